@@ -1,0 +1,287 @@
+"""Kinetic-theory models of homogeneous cooling with one interface.
+
+Every model maps (phi, Theta_T, Theta_R) to (dTheta_T/dt, dTheta_R/dt) in SI via
+    dTheta_T/dt = 2 Gamma_T / (N rho phi),   dTheta_R/dt = 2 Gamma_R / (N_r rho phi)
+(DESIGN.md section 3), with Gamma_T = -c_n X K and X = 1 - e_eff^2 (the "dissipation
+coefficient" of the model), c_n = 12 (3D) or 4 (2D):
+
+* :class:`ClassicalKT`: X = [1 - e^2]_M, no friction (Eqs. 17, 26/27 normal part).
+* :class:`ModelI`: lam fixed by Gamma_R(lam) = 0, X = [1 - e^2]_M + (c_t/c_n) B_T(lam).
+* :class:`ModelII`: Theta_T and Theta_R evolve together (Herbst-Huthmann-Zippelius, Eqs. 19/20
+  in 3D, 22/23 in 2D; normal part with e(v) from Eqs. 26/27).
+* :class:`JenkinsZhang`, :class:`YoonJenkins`, :class:`ChialvoSundaresan`: e_eff(e, mu) fits
+  used in place of e (Sec. III A).
+
+With a velocity-dependent e, theta_c and beta_f use e0 (the paper's approximation, Sec. II).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ._validate import temperature
+from .dissipation import PREFACTORS, brackets, collision_scale
+from .friction import CoulombFriction
+from .particles import Particles
+from .radial_distribution import check_phi, g0_formula
+from .restitution import ConstantRestitution, VelocityDependentRestitution, normal_factor
+
+_SMOOTH = CoulombFriction(0.0, -1.0)
+
+
+class _Model:
+    """Shared machinery; subclasses define the dissipation coefficient X = 1 - e_eff^2."""
+
+    name = "model"
+    carries_rotation = False  # True when Theta_R is an evolved state (Model II)
+    uses_friction = True
+
+    def __init__(self, particles: Particles, restitution, friction: CoulombFriction | None = None):
+        if not isinstance(particles, Particles):
+            raise TypeError("particles must be a closures.Particles")
+        if not isinstance(restitution, (ConstantRestitution, VelocityDependentRestitution)):
+            raise TypeError("restitution must be ConstantRestitution or VelocityDependentRestitution")
+        if friction is not None and not isinstance(friction, CoulombFriction):
+            raise TypeError("friction must be a closures.CoulombFriction or None")
+        self.particles = particles
+        self.restitution = restitution
+        self.friction = friction if (friction is not None and self.uses_friction) else _SMOOTH
+        self.c_n, self.c_t = PREFACTORS[particles.dim]
+        self._eta0, self._cot_c = self.friction.kernel_params(restitution.e_ref, particles.q)
+        self._restitution_params = restitution.params()
+
+    def _normal(self, theta_t):
+        """[1 - e^2]_M at theta_t (Eq. A5), without input checks (inner loops)."""
+        return normal_factor(theta_t, *self._restitution_params)
+
+    # -- friction brackets ------------------------------------------------------------
+    def brackets(self, lam):
+        """(B_T, B_R) at lam = Theta_R/(q Theta_T), dimensionless (Eqs. 19/20 or 22/23)."""
+        return brackets(self.particles.dim, self._eta0, self._cot_c, np.asarray(lam, float),
+                        self.particles.q)
+
+    def lam_gamma_r_zero(self) -> float:
+        """The root lam of Gamma_R(lam) = 0 (Model I, Sec. III A); 0 for smooth particles.
+
+        B_R(0) = -(eta0^2/q)(...) < 0 and B_R grows like sqrt(lam), so the physical root is
+        bracketed by doubling and found by Brent's method to machine precision.
+        """
+        if self._eta0 == 0.0:
+            return 0.0
+        def f(lam):
+            return float(self.brackets(lam)[1])
+        hi = 1.0
+        while f(hi) < 0.0:
+            hi *= 2.0
+            if hi > 1e12:
+                raise RuntimeError("no root of Gamma_R(lam) = 0 below lam = 1e12")
+        return brentq(f, 0.0, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
+
+    def equilibrium_theta_r(self, theta_t):
+        """Theta_R = q lam Theta_T with Gamma_R(lam) = 0 [m^2/s^2] (the paper's 'equilibrium' start)."""
+        return self.particles.q * self.lam_gamma_r_zero() * temperature("theta_t", theta_t)
+
+    # -- the model's dissipation ------------------------------------------------------
+    def _lam(self, theta_t, theta_r):
+        return np.zeros_like(theta_t)
+
+    def dissipation_coefficient(self, theta_t, theta_r=None):
+        """X = 1 - e_eff^2 = -Gamma_T / (c_n K), dimensionless (Sec. III A)."""
+        raise NotImplementedError
+
+    def effective_restitution(self, theta_t, theta_r=None):
+        """e_eff = sqrt(1 - X): the constant e that gives the same Gamma_T in the classical form.
+
+        e_eff > 1 means net heating of translation (a fit outside its range, or Model II
+        with rotation feeding translation); NaN where X > 1 (no real e_eff exists).
+        """
+        x = np.asarray(self.dissipation_coefficient(theta_t, theta_r), dtype=float)
+        with np.errstate(invalid="ignore"):
+            out = np.sqrt(1.0 - x)
+        return float(out) if out.ndim == 0 else out
+
+    def rates(self, phi, theta_t, theta_r=None):
+        """(dTheta_T/dt, dTheta_R/dt) [m^2/s^3] for solid (area) fraction ``phi`` and temperatures [m^2/s^2].
+
+        dTheta_T/dt = -(2/N) c_n X phi g0 Theta_T^{3/2}/(d sqrt(pi)) and
+        dTheta_R/dt = -(2/N_r) c_t B_R phi g0 Theta_T^{3/2}/(d sqrt(pi)) (Model II),
+        i.e. 2 Gamma/(N rho phi) with Gamma from Eqs. (19)-(27). Vectorised over numpy
+        arrays (broadcast). dTheta_R/dt is zero for models that carry no rotational state.
+        """
+        th_t = temperature("theta_t", theta_t)
+        th_r = self._theta_r_or_default(th_t, theta_r)
+        phi = check_phi(phi, self.particles.dim)
+        return self._rates_core(phi, th_t, th_r)
+
+    def _rates_core(self, phi, th_t, th_r):
+        p = self.particles
+        scale = collision_scale(phi, g0_formula(phi, p.dim), p.diameter, th_t) / phi
+        dth_t = -(2.0 / p.dim) * self.c_n * self.dissipation_coefficient(th_t, th_r) * scale
+        return dth_t, self._rotational_rate(th_t, th_r, scale)
+
+    def rate_function(self, phi):
+        """The rates at a fixed, validated ``phi`` as a fast function (theta_t, theta_r) -> rates.
+
+        For the ODE's inner loop: no input checks, float arguments (a solver that keeps
+        temperatures positive by construction).
+        """
+        phi = float(check_phi(phi, self.particles.dim))
+        core = self._rates_core
+        return lambda theta_t, theta_r=0.0: core(phi, theta_t, theta_r)
+
+    def _theta_r_or_default(self, th_t, theta_r):
+        return None if theta_r is None else temperature("theta_r", theta_r)
+
+    def _rotational_rate(self, th_t, th_r, scale):
+        return np.zeros(np.broadcast(th_t, scale).shape)
+
+    def haff_coefficient(self, phi):
+        """B of dTheta_T/dt = -B Theta_T^{3/2} [1/m] when that form is exact (level 0), else None."""
+        if self.carries_rotation or not self.restitution.is_constant:
+            return None
+        one = np.ones(())
+        return float(-self.rates(phi, one)[0])
+
+    def __repr__(self):
+        return (f"{type(self).__name__}({self.particles!r}, {self.restitution!r}, "
+                f"{self.friction!r})")
+
+
+class ClassicalKT(_Model):
+    """Classical kinetic theory of smooth spheres/disks: X = [1 - e^2]_M (Eq. 17, 26/27 normal part).
+
+    ``friction`` is accepted for a uniform constructor and ignored.
+    """
+
+    name = "classical KT"
+    uses_friction = False
+
+    def dissipation_coefficient(self, theta_t, theta_r=None):
+        return self._normal(theta_t)
+
+
+class ModelI(_Model):
+    """Model I: rotation absorbed into e_eff, lam fixed by Gamma_R(lam) = 0 (Sec. III A).
+
+    1 - e_eff^2 = [1 - e^2]_M + (c_t/c_n) B_T(lam); depends on Theta_T only through e(v).
+    """
+
+    name = "Model I"
+
+    def __init__(self, particles, restitution, friction=None):
+        super().__init__(particles, restitution, friction)
+        self.lam = self.lam_gamma_r_zero()
+        self._b_t = float(self.brackets(self.lam)[0])
+
+    def _lam(self, theta_t, theta_r):
+        return np.full_like(theta_t, self.lam)
+
+    def dissipation_coefficient(self, theta_t, theta_r=None):
+        return self._normal(theta_t) + (self.c_t / self.c_n) * self._b_t
+
+
+class ModelII(_Model):
+    """Model II: coupled Theta_T, Theta_R (Herbst-Huthmann-Zippelius; Eqs. 19/20, 22/23, 26/27).
+
+    dTheta_R/dt = 2 Gamma_R/(N_r rho phi) with N_r = 3 (3D) or 1 (2D), Theta_R per
+    rotational degree of freedom. ``theta_r`` is required by :meth:`rates`.
+    """
+
+    name = "Model II"
+    carries_rotation = True
+
+    def _theta_r_or_default(self, th_t, theta_r):
+        if theta_r is None:
+            raise ValueError("theta_r is required for ModelII (m^2/s^2, >= 0)")
+        return temperature("theta_r", theta_r)
+
+    def _lam(self, theta_t, theta_r):
+        q = self.particles.q
+        if np.ndim(theta_t) == 0 and np.ndim(theta_r) == 0:
+            return theta_r / (q * theta_t) if theta_t > 0 else 0.0
+        th_t, th_r = np.broadcast_arrays(np.asarray(theta_t, float), np.asarray(theta_r, float))
+        safe = np.where(th_t > 0, th_t, 1.0)
+        return np.where(th_t > 0, th_r / (q * safe), 0.0)
+
+    def dissipation_coefficient(self, theta_t, theta_r=None):
+        if theta_r is None:
+            raise ValueError("theta_r is required for ModelII (m^2/s^2, >= 0)")
+        b_t, _ = self.brackets(self._lam(theta_t, theta_r))
+        return self._normal(theta_t) + (self.c_t / self.c_n) * b_t
+
+    def _rotational_rate(self, th_t, th_r, scale):
+        _, b_r = self.brackets(self._lam(th_t, th_r))
+        return -(2.0 / self.particles.n_rot) * self.c_t * b_r * scale
+
+    def asymptotic_lam(self) -> float:
+        """Long-time lam of homogeneous cooling with constant e (the fixed point of dlam/dt = 0).
+
+        With Theta_R = q lam Theta_T, dlam/dt = 0 when
+        (2/N_r) c_t B_R(lam) = q lam (2/N) (c_n F_n + c_t B_T(lam)).
+        Not Model I's lam (DESIGN.md section 3). Uses the high-temperature F_n (1 - e0^2).
+        """
+        if self._eta0 == 0.0:
+            return 0.0
+        p = self.particles
+        fn = 1.0 - self.restitution.e0 ** 2
+        def f(lam):
+            b_t, b_r = self.brackets(lam)
+            return float((2.0 / p.n_rot) * self.c_t * b_r - p.q * lam * (2.0 / p.dim) * (self.c_n * fn + self.c_t * b_t))
+        hi = 1.0
+        while f(hi) < 0.0:
+            hi *= 2.0
+            if hi > 1e12:
+                raise RuntimeError("no fixed point of lam below 1e12")
+        return brentq(f, 0.0, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
+
+
+class _EffectiveRestitutionFit(_Model):
+    """A literature fit e_eff(e, mu) used in place of e in the classical form; constant e only."""
+
+    def __init__(self, particles, restitution, friction=None):
+        if not isinstance(restitution, ConstantRestitution):
+            raise ValueError(f"{self.name} is a fit in a constant e: restitution must be "
+                             "ConstantRestitution (use ModelI/ModelII for e(v))")
+        super().__init__(particles, restitution, friction)
+        self.e_eff = float(self._fit(restitution.e0, self.friction.mu))
+
+    @staticmethod
+    def _fit(e, mu):
+        raise NotImplementedError
+
+    def dissipation_coefficient(self, theta_t, theta_r=None):
+        th = temperature("theta_t", theta_t)
+        return np.full_like(th, 1.0 - self.e_eff ** 2)
+
+
+class JenkinsZhang(_EffectiveRestitutionFit):
+    """Jenkins & Zhang (2002): e_eff = e - (pi/2) mu + (9/2) mu^2 (Sec. III A), for small mu."""
+
+    name = "Jenkins-Zhang"
+
+    @staticmethod
+    def _fit(e, mu):
+        return e - 0.5 * math.pi * mu + 4.5 * mu * mu
+
+
+class YoonJenkins(_EffectiveRestitutionFit):
+    """Yoon & Jenkins (2005): e_eff = e - mu + 2 mu^2 (1 + e) (Sec. III A), for small mu."""
+
+    name = "Yoon-Jenkins"
+
+    @staticmethod
+    def _fit(e, mu):
+        return e - mu + 2.0 * mu * mu * (1.0 + e)
+
+
+class ChialvoSundaresan(_EffectiveRestitutionFit):
+    """Chialvo & Sundaresan (2013), DEM fit: e_eff = e - (3/2) mu exp(-3 mu) (Sec. III A)."""
+
+    name = "Chialvo-Sundaresan"
+
+    @staticmethod
+    def _fit(e, mu):
+        return e - 1.5 * mu * math.exp(-3.0 * mu)
