@@ -138,6 +138,24 @@ class _Model:
     def _rotational_rate(self, th_t, th_r, scale):
         return np.zeros(np.broadcast(th_t, scale).shape)
 
+    def kernel_params(self):
+        """Parameter vector of :func:`closures.kernels.homogeneous_rates` for this model."""
+        from . import kernels as k
+        p = k.empty_params()
+        e0, A, Va = self._restitution_params
+        p[k.P_DIM], p[k.P_E0], p[k.P_A], p[k.P_VA] = self.particles.dim, e0, A, Va
+        p[k.P_XADD] = self._kernel_x_add()
+        p[k.P_DYNAMIC] = 1.0 if self.carries_rotation else 0.0
+        p[k.P_ETA0], p[k.P_COT], p[k.P_Q] = self._eta0, self._cot_c, self.particles.q
+        p[k.P_CN], p[k.P_CT], p[k.P_NROT] = self.c_n, self.c_t, self.particles.n_rot
+        return self._kernel_adjust(p)
+
+    def _kernel_x_add(self):
+        return 0.0
+
+    def _kernel_adjust(self, p):
+        return p
+
     def haff_coefficient(self, phi):
         """B of dTheta_T/dt = -B Theta_T^{3/2} [1/m] when that form is exact (level 0), else None."""
         if self.carries_rotation or not self.restitution.is_constant:
@@ -178,6 +196,9 @@ class ModelI(_Model):
 
     def _lam(self, theta_t, theta_r):
         return np.full_like(theta_t, self.lam)
+
+    def _kernel_x_add(self):
+        return (self.c_t / self.c_n) * self._b_t
 
     def dissipation_coefficient(self, theta_t, theta_r=None):
         return self._normal(theta_t) + (self.c_t / self.c_n) * self._b_t
@@ -251,6 +272,12 @@ class _EffectiveRestitutionFit(_Model):
     @staticmethod
     def _fit(e, mu):
         raise NotImplementedError
+
+    def _kernel_adjust(self, p):
+        from . import kernels as k
+        # X = 1 - e_eff^2: the normal factor with e0 = e_eff and A = 0 (e_eff > 1 gives X < 0).
+        p[k.P_E0], p[k.P_A] = self.e_eff, 0.0
+        return p
 
     def dissipation_coefficient(self, theta_t, theta_r=None):
         th = temperature("theta_t", theta_t)

@@ -1,0 +1,158 @@
+"""Monte Carlo of the collision integrals Gamma_T, Gamma_R for a homogeneous Maxwellian state.
+
+Evaluates Eq. (13) (with |c12.k|, DESIGN.md section 3) for Phi = translational and
+rotational energy, with f1, f2 the Maxwellians of Eq. (15) at Theta_T (per translational
+degree of freedom) and Theta_R = I <w^2>/(m N_r) per ROTATIONAL degree of freedom
+(N_r = 3 in 3D, 1 in 2D):
+
+    Gamma = (d^{N-1}/2) g0 n^2 S_N  E_{c,w,k}[ DeltaE |c12.k| ; c12.k < 0 ],
+
+S_N = 4 pi (3D) or 2 pi (2D) the measure of k. With n = 6 phi/(pi d^3), m = rho pi d^3/6 in 3D
+and n = 4 phi/(pi d^2), m = rho pi d^2/4 in 2D (rho per area), and energies in units of
+m Theta_T, velocities in sqrt(Theta_T):
+
+    Gamma / K = C_N sqrt(pi) E[ dE |u| ; approaching ],   C_3 = 12, C_2 = 4,
+    K = rho phi^2 g0 Theta_T^{3/2} / (d sqrt(pi))                               (Eq. 21)
+
+(frictionless check: dE = -(1-e^2) u^2/4 and E[|u|^3; u < 0] = 4/sqrt(pi) for u ~ N(0, 2) give
+-12 (1-e^2) and -4 (1-e^2)). Only c12 ~ N(0, 2 Theta_T) and w12 = w1 + w2 ~ N(0, 2 m Theta_R/I)
+per component enter the map, so only they are sampled.
+
+Two unbiased estimators of the same integral:
+- ``"rate"`` (default): draw the pair from the collision-rate-weighted distribution
+  (|u| Gaussian(u) is a Rayleigh law with scale sqrt(2)), so Gamma/K = C_N E_rate[dE];
+  less variance.
+- ``"weighted"``: c12 Gaussian, k uniform, flipped onto the approaching half (the k
+  distribution is symmetric, so E[F; approaching] = E[F(k flipped)]/2), weight |c12.k|.
+
+Restitution: constant ``e``; or e(v) of Eq. (1), v = |c12.k| in m/s, with Theta_T in
+m^2/s^2 setting the speed scale. For e(v), ``exact=True`` uses e(v) everywhere, including
+the sliding cap mu (1+e) cot(theta)/2; ``exact=False`` is the paper's approximation (Sec. III):
+e(v) in the normal term, e0 in theta_c and beta_f. The two split exactly because
+DeltaE_T = -(m/4)(1-e^2)(c12.k)^2 + (a tangential part that depends on e only through eta).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+from .collision import (collision_delta_2d, collision_delta_3d, eta0_from_beta0,
+                        restitution_of_speed, validate_collision_params)
+
+__all__ = ["GammaMC", "gamma_mc"]
+
+
+class GammaMC(NamedTuple):
+    """Dimensionless collision integrals Gamma_T/K, Gamma_R/K and their standard errors."""
+
+    gamma_T: float
+    gamma_R: float
+    se_T: float
+    se_R: float
+    n_samples: int
+
+
+@numba.njit(cache=True)
+def _mc_kernel(dim, q, e_const, e0, A, va, mu, eta0, lam, exact, rate, n, seed):
+    """Sum and sum of squares of the per-sample estimates of Gamma_T/K and Gamma_R/K.
+
+    Units: m = d = Theta_T = 1, so I = q/4 and w12 has variance 2 Theta_R/I = 8 lam per
+    component; ``va`` is Va/sqrt(Theta_T) (inf for constant e). ``e_const`` < 0 means e(v).
+    """
+    np.random.seed(seed)
+    cn = 12.0 if dim == 3 else 4.0
+    sw = math.sqrt(8.0 * lam)
+    sq2 = math.sqrt(2.0)
+    inertia = 0.25 * q
+    st = sr = stt = srr = 0.0
+    for _ in range(n):
+        # unit normal, uniform on the sphere / circle
+        if dim == 3:
+            kx, ky, kz = np.random.normal(), np.random.normal(), np.random.normal()
+            kk = math.sqrt(kx * kx + ky * ky + kz * kz)
+            kx, ky, kz = kx / kk, ky / kk, kz / kk
+        else:
+            a = 2.0 * math.pi * np.random.random()
+            kx, ky, kz = math.cos(a), math.sin(a), 0.0
+        tx, ty = sq2 * np.random.normal(), sq2 * np.random.normal()
+        tz = sq2 * np.random.normal() if dim == 3 else 0.0
+        if rate:
+            # tangential part of a N(0, 2) vector plus a Rayleigh normal part, approaching
+            tn = tx * kx + ty * ky + tz * kz
+            u = math.sqrt(-4.0 * math.log(1.0 - np.random.random()))
+            cx, cy, cz = tx - (tn + u) * kx, ty - (tn + u) * ky, tz - (tn + u) * kz
+            weight = cn
+        else:
+            cx, cy, cz = tx, ty, tz
+            gn = cx * kx + cy * ky + cz * kz
+            if gn > 0.0:
+                kx, ky, kz = -kx, -ky, -kz
+            u = abs(gn)
+            weight = 0.5 * cn * math.sqrt(math.pi) * u
+        if dim == 3:
+            wx, wy, wz = sw * np.random.normal(), sw * np.random.normal(), sw * np.random.normal()
+        else:
+            wx, wy, wz = 0.0, 0.0, sw * np.random.normal()
+        if e_const > 0.0:
+            e_n = e_t = e_const
+        else:
+            e_n = restitution_of_speed(u, e0, A, va)
+            e_t = e_n if exact else e0
+        if dim == 3:
+            dcx, dcy, dcz, dwx, dwy, dwz, _ = collision_delta_3d(
+                cx, cy, cz, wx, wy, wz, kx, ky, kz, 1.0, q, e_t, mu, eta0)
+        else:
+            dcx, dcy, dwz, _ = collision_delta_2d(cx, cy, wz, kx, ky, 1.0, q, e_t, mu, eta0)
+            dcz = dwx = dwy = 0.0
+        # (m/2)(c1'^2 + c2'^2 - c1^2 - c2^2) = m (Dc.c12 + Dc^2), likewise for the spins
+        det = dcx * (cx + dcx) + dcy * (cy + dcy) + dcz * (cz + dcz)
+        # normal part was computed with e_t; swap in e_n (no-op unless the paper's e(v) split)
+        det += 0.25 * (e_n * e_n - e_t * e_t) * u * u
+        der = inertia * (dwx * (wx + dwx) + dwy * (wy + dwy) + dwz * (wz + dwz))
+        xt, xr = weight * det, weight * der
+        st += xt
+        sr += xr
+        stt += xt * xt
+        srr += xr * xr
+    return st, sr, stt, srr
+
+
+def gamma_mc(dim, q, *, mu, beta0, lam, e=None, e0=None, A=None, Va=None, theta_T=None,
+             exact=False, n_samples=2_000_000, seed=0, sampling="rate"):
+    """Monte Carlo Gamma_T/K and Gamma_R/K of a homogeneous Maxwellian state (Eqs. 13, 15, 21).
+
+    ``dim`` 2 or 3; ``q`` = 4I/(m d^2); ``lam`` = Theta_R/(q Theta_T) >= 0 with Theta_R per
+    rotational degree of freedom; ``mu`` >= 0 (inf allowed), ``beta0`` in [-1, 1].
+    Restitution: constant ``e``, or e(v) of Eq. (1) from ``e0, A, Va`` [m/s] at
+    translational temperature ``theta_T`` [m^2/s^2]; ``exact`` selects per-collision e(v)
+    in the tangential cap too (else the paper's e0 there). Reproducible for a given
+    ``seed``. Returns :class:`GammaMC` (dimensionless ratios and standard errors).
+    """
+    _, q, mu, beta0, e, e0, A, Va = validate_collision_params(dim, 1.0, q, mu, beta0, e, e0, A, Va)
+    lam = float(lam)
+    if not (math.isfinite(lam) and lam >= 0.0):
+        raise ValueError(f"lam = Theta_R/(q Theta_T) must be finite and >= 0, got {lam!r}")
+    if sampling not in ("rate", "weighted"):
+        raise ValueError(f"sampling must be 'rate' or 'weighted', got {sampling!r}")
+    n = int(n_samples)
+    if n < 2:
+        raise ValueError(f"n_samples must be >= 2, got {n_samples!r}")
+    if e is not None:
+        if theta_T is not None:
+            raise ValueError("theta_T is only used with e(v) (e0, A, Va)")
+        e_const, e0, A, va = e, e, 0.0, math.inf
+    else:
+        if theta_T is None or not (math.isfinite(float(theta_T)) and float(theta_T) > 0.0):
+            raise ValueError(f"theta_T must be > 0 (m^2/s^2) with e(v), got {theta_T!r}")
+        e_const, va = -1.0, Va / math.sqrt(float(theta_T))
+    eta0 = eta0_from_beta0(beta0, q)
+    st, sr, stt, srr = _mc_kernel(int(dim), q, e_const, e0, A, va, mu, eta0, lam, bool(exact),
+                                  sampling == "rate", n, int(seed))
+    mt, mr = st / n, sr / n
+    se_t = math.sqrt(max(stt / n - mt * mt, 0.0) / (n - 1))
+    se_r = math.sqrt(max(srr / n - mr * mr, 0.0) / (n - 1))
+    return GammaMC(mt, mr, se_t, se_r, n)

@@ -1,0 +1,38 @@
+"""The compiled kernels equal the numpy rates of every model."""
+
+import math
+
+import numpy as np
+import pytest
+
+from closures import (ChialvoSundaresan, ClassicalKT, ConstantRestitution, CoulombFriction,
+                      JenkinsZhang, ModelI, ModelII, Particles, VelocityDependentRestitution,
+                      radial_distribution)
+from closures.kernels import collision_coefficient, rates_on_arrays
+
+PARTICLES = [Particles(3, 2e-3, 7800.0), Particles(2, 1e-3, 2.0), Particles.monolayer_spheres(2e-3, 7800.0)]
+MODELS = [ClassicalKT, ModelI, ModelII, JenkinsZhang, ChialvoSundaresan]
+
+
+COMBOS = [(M, r) for M in MODELS for r in (ConstantRestitution(0.85), VelocityDependentRestitution())
+          if r.is_constant or M not in (JenkinsZhang, ChialvoSundaresan)]  # fits take a constant e
+
+
+@pytest.mark.parametrize("p", PARTICLES, ids=["3D", "2D", "mono"])
+@pytest.mark.parametrize("M,r", COMBOS, ids=lambda v: getattr(v, "__name__", repr(v)))
+@pytest.mark.parametrize("f", [CoulombFriction(0.4, 0.2), CoulombFriction(0.0, 0.2), CoulombFriction(50.0, 0.9)],
+                         ids=["mu0.4", "smooth", "sticky"])
+def test_kernel_equals_numpy(p, M, r, f):
+    m = M(p, r, f)
+    rng = np.random.default_rng(1)
+    n = 64
+    phi = rng.uniform(0.05, 0.5, n)
+    tt = 10 ** rng.uniform(-7, 0, n)
+    tt[0] = 0.0
+    tr = tt * rng.uniform(0, 3, n)
+    ref_t, ref_r = m.rates(phi, tt, tr)
+    coef = collision_coefficient(phi, radial_distribution(phi, p.dim), p.diameter)
+    out_t, out_r = np.empty(n), np.empty(n)
+    rates_on_arrays(tt, tr, coef, m.kernel_params(), out_t, out_r)
+    np.testing.assert_allclose(out_t, ref_t, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(out_r, ref_r, rtol=1e-12, atol=1e-300)
