@@ -43,14 +43,15 @@ def homogeneous_rates(theta_t, theta_r, coef, p):
     Same equations as ``Model.rates`` (Eqs. 19-27, DESIGN.md section 3); no input checks:
     For physical states (theta >= 0) it equals ``Model.rates``; a negative trial value
     (a rejected stage of an adaptive integrator) gets the odd extension
-    theta |theta|^{1/2} and lam from max(theta_r, 0), finite and pushing back towards 0,
+    sign(theta) x rates(|theta|, max(theta_r, 0)), finite and pushing back towards 0,
     so the integrator can reject the step instead of meeting a NaN.
     """
-    scale = coef * theta_t * math.sqrt(abs(theta_t))
-    x = normal_factor(theta_t, p[P_E0], p[P_A], p[P_VA]) + p[P_XADD]
+    a_t = abs(theta_t)
+    scale = coef * theta_t * math.sqrt(a_t)
+    x = normal_factor(a_t, p[P_E0], p[P_A], p[P_VA]) + p[P_XADD]
     dr = 0.0
     if p[P_DYNAMIC] != 0.0:
-        lam = max(theta_r, 0.0) / (p[P_Q] * theta_t) if theta_t > 0.0 else 0.0
+        lam = max(theta_r, 0.0) / (p[P_Q] * a_t) if a_t > 0.0 else 0.0
         if p[P_DIM] == 3.0:
             b_t = bracket_t_3d(p[P_ETA0], p[P_COT], lam)
             b_r = bracket_r_3d(p[P_ETA0], p[P_COT], lam, p[P_Q])

@@ -1,0 +1,132 @@
+"""``granular-cooling``: run the scenes of :mod:`cases.scenes` from the command line.
+
+    granular-cooling list
+    granular-cooling run SCENE [--output DIR] [--model M] [--restitution constant|velocity]
+                               [--cells N] [--t-end S] [--frames N] [--solver NAME]
+                               [--field] [--force] [--resume] [--no-progress]
+
+A homogeneous scene (uniform, periodic/adiabatic walls) runs the homogeneous solver and
+says so; ``--field`` forces the field solver. Field runs write a ParaView series
+(``field.pvd`` + ``field_*.vtu``), ``statistics.csv``, PNG snapshots and cooling curve,
+``params.json`` and a ``checkpoint.npz`` after every frame, from which ``--resume``
+continues an interrupted run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from cases._common import versions
+from cases.scenes import MODELS, RESTITUTIONS, SCENES
+from continuum import field_plots
+from continuum.field import SolverFailure
+from continuum.fieldrun import RunInterrupted, write_statistics
+from continuum.output import prepare_output_dir, write_csv, write_json
+
+
+def build_parser():
+    ap = argparse.ArgumentParser(prog="granular-cooling", description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    sub.add_parser("list", help="list the scenes")
+    run = sub.add_parser("run", help="run a scene")
+    run.add_argument("scene", help="scene name (see 'granular-cooling list')")
+    run.add_argument("--output", help="output folder (default output/SCENE)")
+    run.add_argument("--model", choices=sorted(MODELS), help="kinetic-theory model (scene default if omitted)")
+    run.add_argument("--restitution", choices=RESTITUTIONS, help="constant e or e(v) of Eq. (1)")
+    run.add_argument("--cells", type=int, help="cells per axis")
+    run.add_argument("--t-end", type=float, help="end time [s]")
+    run.add_argument("--frames", type=int, help="number of output frames")
+    run.add_argument("--solver", help="py-pde solver name (default: scipy)")
+    run.add_argument("--field", action="store_true", help="force the field solver on a homogeneous scene")
+    run.add_argument("--force", action="store_true", help="write into an existing, non-empty output folder")
+    run.add_argument("--resume", action="store_true", help="continue from the output folder's checkpoint")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return ap
+
+
+def make_scene(args):
+    if args.scene not in SCENES:
+        raise ValueError(f"no such scene {args.scene!r}; choose from {sorted(SCENES)}")
+    factory = SCENES[args.scene]
+    kw = {}
+    for opt, name in (("model", "model"), ("restitution", "restitution"), ("cells", "cells"), ("t_end", "t_end")):
+        v = getattr(args, opt)
+        if v is not None:
+            kw[name] = v
+    scene = factory(**kw)
+    if args.frames is not None:
+        scene.n_frames = args.frames
+    if args.solver is not None:
+        scene.solver = args.solver
+        if args.solver != "scipy":
+            scene.solver_options = {}
+    return scene
+
+
+def run(args):
+    scene = make_scene(args)
+    out = Path(args.output or Path("output") / scene.name)
+    if args.resume:
+        out = out.absolute()
+        if not out.is_dir():
+            raise FileNotFoundError(f"--resume: output folder {out} does not exist")
+    else:
+        out = prepare_output_dir(out, force=args.force)
+    reason = scene.homogeneous_reason()
+    params = {"scene": scene.name, "description": scene.description, "model": repr(scene.model),
+              "box_m": scene.box, "cells": scene.cells, "walls": repr(scene.walls), "t_end_s": scene.t_end,
+              "versions": versions()}
+    if reason and not args.field:
+        print(f"{scene.name}: level homogeneous ({reason}); running the homogeneous solver "
+              "(use --field to force the field solver)")
+        res = scene.run_homogeneous()
+        print(f"  level used: {res.level}")
+        write_csv(out / "cooling.csv", {"t_s": res.t, "theta_t_m2_s2": res.theta_t,
+                                        "theta_r_m2_s2": res.theta_r, "e_eff": res.e_eff},
+                  comments=[scene.description, f"level: {res.level}"])
+        field_plots.cooling_png(out / "cooling.png", res.t, res.theta_t, res.theta_t, res.theta_t,
+                                title=f"{scene.name}: homogeneous ({res.level})")
+        write_json(out / "params.json", params | {"level": res.level, "reason": reason, "info": res.info})
+        print(f"wrote {out}/cooling.csv, cooling.png, params.json")
+        return 0
+    print(f"{scene.name}: level field solver ({reason or 'the scene is inhomogeneous'}); "
+          f"grid {scene.cells}, model {scene.model.name}")
+    result, eq = scene.run_field(out_dir=out, resume=args.resume, progress=not args.no_progress,
+                                 force=True)  # the folder was checked above
+    write_statistics(out / "statistics.csv", result, comments=[scene.description])
+    field_plots.cooling_png(out / "cooling.png", result.t, result.stats["theta_t_mean_m2_s2"],
+                            result.stats["theta_t_min_m2_s2"], result.stats["theta_t_max_m2_s2"],
+                            title=f"{scene.name}: {scene.model.name}")
+    if result.snapshots:
+        field_plots.snapshots_png(out / "snapshots.png", eq.grid, result.snapshots, title=scene.name)
+    info = {k: v for k, v in result.info.items() if isinstance(v, (int, float, str, dict, type(None)))}
+    write_json(out / "params.json", params | {"level": "field", "run": info})
+    print(f"wrote {out}/field.pvd (+{len(result.t)} frames), statistics.csv, cooling.png, "
+          f"snapshots.png, params.json; wall time {result.info.get('wall_time_s', 0):.2f} s")
+    return 0
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    if args.command == "list":
+        for name, f in SCENES.items():
+            doc = " ".join(inspect.getdoc(f).split("\n\n")[0].split())
+            print(f"{name:12s} {doc}")
+        return 0
+    try:
+        return run(args)
+    except (ValueError, FileExistsError, FileNotFoundError) as err:
+        print(f"granular-cooling: error: {err}", file=sys.stderr)
+        return 2
+    except (SolverFailure, RunInterrupted) as err:
+        print(f"granular-cooling: {err}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

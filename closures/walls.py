@@ -1,0 +1,107 @@
+"""Boundaries of the temperature field (DESIGN.md section 4): declarative, no solver code.
+
+:class:`JohnsonJacksonWall` is a dissipative wall; :class:`ThermalWall`,
+:class:`AdiabaticWall` and :class:`PeriodicBoundary` are plain declarations that the field
+solver maps to py-pde boundary conditions.
+
+Sign convention: n is the OUTWARD unit normal of the domain at the wall, and the heat flux
+is q = -kappa grad Theta. Energy leaving through the wall is n.q = gamma_w >= 0, i.e.
+    kappa dTheta/dn = -gamma_w            (dTheta/dn = n . grad Theta)
+as in MFIX ``bc_theta`` (there written k grad T . n = G - D, with no slip generation G here).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import positive, scalar_in_range, temperature
+from .particles import PACKING, Particles
+from .radial_distribution import check_phi, g0_formula
+
+
+class JohnsonJacksonWall:
+    """Johnson & Jackson (1987) energy sink of particle-wall collisions, MFIX form.
+
+        gamma_w = (sqrt(3) pi / (4 phi_max)) (1 - e_w^2) rho phi g0 Theta^{3/2}
+                = c_w rho phi g0 Theta^{3/2}
+    per unit wall area (3D, W/m^2) or per unit wall length (2D, W/m), with phi, g0 and
+    Theta taken at the wall. Source: Johnson & Jackson, J. Fluid Mech. 176 (1987) 67-93;
+    coefficient as coded in MFIX ``bc_theta.f`` (THETA_HW_CW: Hw = pi sqrt(3)/(4 (1 - ep_star))
+    (1 - e_w^2) rho_s eps_s g0 sqrt(Theta), the sink being Hw Theta; 1 - ep_star = phi_max).
+    The slip-generation term of JJ is absent (no mean flow at level 2).
+
+    ``e_w`` is the particle-wall restitution in (0, 1] (1: no dissipation, an adiabatic
+    wall). ``phi_max`` defaults to ``closures.particles.PACKING[dim]`` (0.64 in 3D, 0.82 in
+    2D). In 2D the 3D coefficient is used as is with the disk packing (the form DESIGN.md
+    prescribes); no separate disk derivation is implied.
+    """
+
+    def __init__(self, e_w: float, phi_max: float | None = None):
+        self.e_w = scalar_in_range("e_w (particle-wall restitution)", e_w, 0.0, 1.0,
+                                   lo_open=True, hi_open=False)
+        self.phi_max = None if phi_max is None else scalar_in_range(
+            "phi_max (packing fraction)", phi_max, 0.0, 1.0, lo_open=True, hi_open=True)
+
+    def packing(self, particles: Particles) -> float:
+        """phi_max used for ``particles``: the given one or PACKING[dim]."""
+        return PACKING[particles.dim] if self.phi_max is None else self.phi_max
+
+    def coefficient(self, particles: Particles) -> float:
+        """c_w = sqrt(3) pi (1 - e_w^2) / (4 phi_max), dimensionless."""
+        _check_particles(particles)
+        return math.sqrt(3.0) * math.pi * (1.0 - self.e_w ** 2) / (4.0 * self.packing(particles))
+
+    def sink(self, particles: Particles, phi, theta):
+        """gamma_w = c_w rho phi g0 Theta^{3/2} [W/m^2 in 3D, W/m in 2D], vectorised (broadcast)."""
+        cw = self.coefficient(particles)
+        phi = check_phi(phi, particles.dim)
+        th = temperature("theta", theta)
+        out = cw * particles.density * phi * g0_formula(phi, particles.dim) * th * np.sqrt(th)
+        return float(out) if np.ndim(out) == 0 else out
+
+    def robin_coefficient(self, particles: Particles, phi, kappa_hat):
+        """C [1/m] of the Robin form dTheta/dn = -C Theta, C = c_w rho phi g0 / kappa_hat.
+
+        With kappa = kappa_hat sqrt(Theta) the JJ condition kappa dTheta/dn = -gamma_w is
+        exactly linear in Theta: kappa_hat sqrt(Theta) dTheta/dn = -c_w rho phi g0 Theta^{3/2}.
+        ``kappa_hat`` [kg/m^2 in 3D, kg/m in 2D] is the conductivity's kappa/sqrt(Theta) at the
+        wall (e.g. ``conductivity.kappa_hat(phi)``); n is the outward normal. C = 0 for e_w = 1.
+        """
+        cw = self.coefficient(particles)
+        phi = check_phi(phi, particles.dim)
+        kh = np.asarray(kappa_hat, dtype=float)
+        if not np.all(np.isfinite(kh)) or np.any(kh <= 0):
+            raise ValueError(f"kappa_hat must be finite and > 0 (kg/m^2 in 3D, kg/m in 2D), got {kappa_hat!r}")
+        out = cw * particles.density * phi * g0_formula(phi, particles.dim) / kh
+        return float(out) if np.ndim(out) == 0 else out
+
+    def __repr__(self):
+        return f"JohnsonJacksonWall(e_w={self.e_w:g}, phi_max={self.phi_max!r})"
+
+
+@dataclass(frozen=True)
+class ThermalWall:
+    """A wall held at temperature ``theta_w`` [m^2/s^2] (Dirichlet Theta = theta_w), finite and > 0."""
+
+    theta_w: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "theta_w", positive("theta_w (wall temperature)", self.theta_w, "m^2/s^2"))
+
+
+@dataclass(frozen=True)
+class AdiabaticWall:
+    """A wall with zero heat flux (Neumann dTheta/dn = 0)."""
+
+
+@dataclass(frozen=True)
+class PeriodicBoundary:
+    """Periodic in this direction (both sides of the axis)."""
+
+
+def _check_particles(particles):
+    if not isinstance(particles, Particles):
+        raise TypeError("particles must be a closures.Particles")

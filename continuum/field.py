@@ -1,0 +1,223 @@
+"""The level-2 field solver: granular temperature with conduction on py-pde grids.
+
+DESIGN.md section 4, with phi(x) frozen and no mean flow:
+    (N/2) rho phi dTheta_T/dt = div(kappa grad Theta_T) + Gamma_T(phi, Theta_T, Theta_R)
+    (N_r/2) rho phi dTheta_R/dt = Gamma_R(phi, Theta_T, Theta_R)        (Model II, kappa_R = 0)
+kappa = kappa_hat(phi) sqrt(Theta_T) comes from a conductivity closure and Gamma from the
+model's compiled kernel; this module only discretises (finite volumes, ghost cells set by
+py-pde's boundary conditions, see :mod:`continuum.stencils`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pde
+from pde.trackers.base import TrackerBase
+
+from closures.kernels import collision_coefficient
+from closures.radial_distribution import check_phi, g0_formula
+
+from . import stencils
+
+
+class SolverFailure(RuntimeError):
+    """The field became non-finite or negative: the run is stopped, nothing is written."""
+
+
+def _valid(grid):
+    return tuple(slice(1, -1) for _ in range(grid.num_axes))
+
+
+class GranularEnergyPDE(pde.PDEBase):
+    """py-pde PDE for Theta_T (a ScalarField) or [Theta_T, Theta_R] (a FieldCollection, Model II).
+
+    Parameters
+    ----------
+    model : a closures model (supplies ``kernel_params()`` and ``rates``).
+    grid : a py-pde grid (Cartesian 1D/2D/3D).
+    phi : solid (area) fraction, a number or an array of the grid's shape (frozen).
+    kappa_hat : conductivity over sqrt(Theta) per cell [kg/(m s) / (m/s) in 3D], same shape.
+    bc : py-pde boundary conditions for Theta_T (see :func:`continuum.boundaries.to_py_pde`).
+    """
+
+    explicit_time_dependence = False
+
+    def __init__(self, model, grid, phi, kappa_hat, bc, forcing=None):
+        super().__init__()
+        # forcing(coords, t) -> extra dTheta_T/dt (manufactured-solution tests; numpy path only)
+        self.forcing = forcing
+        self.model = model
+        self.grid = grid
+        p = model.particles
+        if grid.dim != p.dim and not (grid.dim == 1):
+            raise ValueError(f"grid dimension {grid.dim} does not match particles.dim = {p.dim} "
+                             "(a 1D grid is allowed for either)")
+        self.phi = np.broadcast_to(np.asarray(check_phi(phi, p.dim), float), grid.shape).copy()
+        self.kappa_hat = np.broadcast_to(np.asarray(kappa_hat, float), grid.shape).copy()
+        if not np.all(np.isfinite(self.kappa_hat)) or np.any(self.kappa_hat < 0):
+            raise ValueError("kappa_hat must be finite and >= 0")
+        self.bc = bc
+        self.rotating = model.carries_rotation
+        self.inv_cap = 2.0 / (p.dim * p.density * self.phi)
+        self.coef = collision_coefficient(self.phi, g0_formula(self.phi, p.dim), p.diameter)
+        self.params = model.kernel_params()
+        # kappa_hat with a ghost layer: wrapped on periodic axes, mirrored (zero gradient) on
+        # walls, so a wall face carries the adjacent cell's kappa_hat.
+        kh = pde.ScalarField(grid, self.kappa_hat)
+        kh_bc = {"xyz"[ax]: "periodic" if per else {"derivative": 0} for ax, per in enumerate(grid.periodic)}
+        kh.set_ghost_cells(bc=kh_bc)
+        self.kappa_full = kh._data_full.copy()
+
+    # -- shared preparation ------------------------------------------------------------
+    def _local(self, state):
+        """Frozen arrays restricted to ``state.grid`` (the subgrid of this MPI rank, if any)."""
+        g = state.grid
+        mesh = getattr(g, "_mesh", None)
+        if mesh is None or len(mesh) == 1:
+            return self.kappa_full, self.inv_cap, self.coef
+        return (mesh.extract_field_data(self.kappa_full, with_ghost_cells=True),
+                mesh.extract_field_data(self.inv_cap), mesh.extract_field_data(self.coef))
+
+    @staticmethod
+    def _face_conductances(grid, kappa_full):
+        """k_f = mean kappa_hat of the two cells / dx^2 on every face, one array per axis."""
+        n = grid.num_axes
+        out = []
+        for ax in range(n):
+            lo = [slice(1, -1)] * n
+            hi = [slice(1, -1)] * n
+            lo[ax] = slice(0, -1)
+            hi[ax] = slice(1, None)
+            k = 0.5 * (kappa_full[tuple(lo)] + kappa_full[tuple(hi)])
+            out.append(np.ascontiguousarray(k / grid.discretization[ax] ** 2))
+        return out
+
+    def explicit_rate_bound(self, theta_max):
+        """Upper bound [1/s] of the rate Jacobian's spectral radius at temperatures <= theta_max.
+
+        Conduction: inv_cap sum_axes 4 kappa_hat sqrt(theta)/dx^2 (the checkerboard mode),
+        plus the sink's (3/2) dsink/dTheta. Forward Euler is stable for dt * bound <= 2.
+        """
+        g = self.grid
+        cond = self.inv_cap * self.kappa_hat * np.sqrt(theta_max) * sum(4.0 / dx ** 2 for dx in g.discretization)
+        one = np.ones(g.shape)
+        sink = np.abs(self.model.rates(self.phi, theta_max * one, 0.3 * theta_max * one)[0]) / theta_max
+        return float(np.max(cond + 1.5 * sink))
+
+    def _split(self, data):
+        return (data[0], data[1]) if self.rotating else (data, None)
+
+    # -- numpy path --------------------------------------------------------------------
+    def evolution_rate(self, state, t=0.0):
+        """Rate by numpy (reference path; the compiled one is tested equal to it)."""
+        grid = state.grid
+        th_t = state[0] if self.rotating else state
+        bcs = grid.get_boundary_conditions(self.bc)
+        full = np.empty(grid._shape_full)
+        full[_valid(grid)] = th_t.data
+        bcs.set_ghost_cells(full, args={"t": t})
+        kappa_full, inv_cap, coef = self._local(state)
+        div = np.zeros(grid.shape)
+        n = grid.num_axes
+        for ax, k in enumerate(self._face_conductances(grid, kappa_full)):
+            lo = [slice(1, -1)] * n
+            hi = [slice(1, -1)] * n
+            lo[ax] = slice(0, -1)
+            hi[ax] = slice(1, None)
+            a, b = full[tuple(lo)], full[tuple(hi)]
+            flux = k * np.sqrt(np.abs(0.5 * (a + b))) * (b - a)  # |.|: see stencils._flux
+            first = [slice(None)] * n
+            last = [slice(None)] * n
+            first[ax] = slice(1, None)
+            last[ax] = slice(0, -1)
+            div += flux[tuple(first)] - flux[tuple(last)]
+        th_r = state[1].data if self.rotating else np.zeros(grid.shape)
+        phi = self.phi if self._local(state)[1] is self.inv_cap else None
+        if phi is None:
+            phi = grid._mesh.extract_field_data(self.phi)
+        # The odd extension of closures.kernels.homogeneous_rates for negative trial states
+        # (rejected stages of adaptive schemes); identical to Model.rates for Theta >= 0.
+        sign = np.sign(th_t.data)
+        st, sr = self.model.rates(phi, np.abs(th_t.data), np.maximum(th_r, 0.0))
+        st, sr = sign * st, sign * sr
+        rate_t = inv_cap * div + st
+        if self.forcing is not None:
+            rate_t = rate_t + self.forcing([grid.cell_coords[..., i] for i in range(grid.num_axes)], t)
+        if self.rotating:
+            out = state.copy()
+            out[0].data[...] = rate_t
+            out[1].data[...] = sr
+            return out
+        return pde.ScalarField(grid, rate_t)
+
+    # -- compiled path -----------------------------------------------------------------
+    def make_evolution_rate(self, state, backend):
+        """Compiled rate for py-pde's numba backend: ghost cells by py-pde, stencil by numba."""
+        if getattr(backend, "name", "") == "numpy":
+            raise NotImplementedError  # py-pde then falls back to evolution_rate
+        if self.forcing is not None:
+            raise NotImplementedError("forcing is supported by the numpy backend only")
+        grid = state.grid
+        field_t = state[0] if self.rotating else state
+        bcs = grid.get_boundary_conditions(self.bc)
+        set_full = backend.make_full_data_setter(bcs)
+        kappa_full, inv_cap, coef = self._local(state)
+        faces = self._face_conductances(grid, kappa_full)
+        shape, shape_full = grid.shape, grid._shape_full
+        p = self.params
+        n = grid.num_axes
+        rotating = self.rotating
+        kernel = (stencils.rate_1d, stencils.rate_2d, stencils.rate_3d)[n - 1]
+        kx = faces[0]
+        ky = faces[1] if n > 1 else faces[0]
+        kz = faces[2] if n > 2 else faces[0]
+        zeros_r = np.zeros(shape)
+        del field_t
+
+        if n == 1:
+            def apply(full, th_r, out_t, out_r):
+                kernel(full, th_r, kx, inv_cap, coef, p, out_t, out_r)
+        elif n == 2:
+            def apply(full, th_r, out_t, out_r):
+                kernel(full, th_r, kx, ky, inv_cap, coef, p, out_t, out_r)
+        else:
+            def apply(full, th_r, out_t, out_r):
+                kernel(full, th_r, kx, ky, kz, inv_cap, coef, p, out_t, out_r)
+        apply = backend.compile_function(apply)
+
+        if rotating:
+            def pde_rhs(state_data, t=0.0):
+                full = np.empty(shape_full)
+                set_full(full, state_data[0], {"t": t})
+                out = np.empty_like(state_data)
+                apply(full, state_data[1], out[0], out[1])
+                return out
+        else:
+            def pde_rhs(state_data, t=0.0):
+                full = np.empty(shape_full)
+                set_full(full, state_data, {"t": t})
+                out = np.empty(shape)
+                scratch = np.empty(shape)
+                apply(full, zeros_r, out, scratch)
+                return out
+        return pde_rhs
+
+
+class PositivityGuard(TrackerBase):
+    """Raises :class:`SolverFailure` when a temperature is non-finite or negative.
+
+    py-pde's own ``consistency`` tracker only logs a warning and returns the garbage; this
+    one stops the run with an error that says when and where.
+    """
+
+    def __init__(self, interrupts=None):
+        super().__init__(interrupts=interrupts if interrupts is not None else 0.0)
+
+    def handle(self, field, t):
+        data = field.data
+        if not np.all(np.isfinite(data)):
+            raise SolverFailure(f"temperature field became non-finite at t = {t:g} s: the time "
+                                "step is unstable (reduce dt or use an adaptive/implicit solver)")
+        if np.any(data < 0):
+            raise SolverFailure(f"temperature became negative (min {data.min():.3e} m^2/s^2) at "
+                                f"t = {t:g} s: the time step is unstable")

@@ -1,0 +1,221 @@
+"""Run the field solver: py-pde controller, trackers, frames, checkpoints and resume.
+
+The run is cut at the frame times only (every tracker uses the same fixed interrupts),
+so a run resumed from its last checkpoint meets exactly the same sequence of stepper
+calls as an uninterrupted one. With the ``scipy`` solver (a fresh ``solve_ivp`` per
+segment) and fixed-step solvers the resumed result is bit-for-bit identical; py-pde's
+adaptive steppers restart their step size at a resume, so they agree to their tolerance.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pde
+from pde.trackers.base import TrackerBase
+from pde.trackers.interrupts import FixedInterrupts
+
+from .field import PositivityGuard, SolverFailure
+from .output import atomic_write, write_csv
+from .vtk_output import VTKSeries
+
+CHECKPOINT = "checkpoint.npz"
+STATS_COLUMNS = ["t_s", "theta_t_mean_m2_s2", "theta_t_min_m2_s2", "theta_t_max_m2_s2",
+                 "theta_r_mean_m2_s2", "energy_J"]
+
+
+@dataclass
+class FieldResult:
+    """Frames of a field run: times [s], per-frame statistics and the final state."""
+
+    t: np.ndarray
+    stats: dict
+    final: object
+    info: dict = field(default_factory=dict)
+    snapshots: dict = field(default_factory=dict)  # frame time -> Theta_T array (kept in memory)
+
+
+def frame_statistics(eq, state):
+    """Mass-weighted mean, min and max of Theta_T (and mean Theta_R); total energy [J, or J/m in 2D... per depth]."""
+    p = eq.model.particles
+    vol = state.grid.cell_volumes
+    mass = p.density * eq.phi * vol
+    th_t = state[0].data if eq.rotating else state.data
+    th_r = state[1].data if eq.rotating else np.zeros_like(th_t)
+    m = mass.sum()
+    energy = float(np.sum(mass * (0.5 * p.dim * th_t + 0.5 * p.n_rot * th_r)))
+    return [float(np.sum(mass * th_t) / m), float(th_t.min()), float(th_t.max()),
+            float(np.sum(mass * th_r) / m), energy]
+
+
+class RunInterrupted(RuntimeError):
+    """The run stopped before its end (Ctrl-C); the last checkpoint allows ``--resume``."""
+
+
+class _FrameTracker(TrackerBase):
+    """At each frame time: check positivity, record statistics, write VTK frame and checkpoint."""
+
+    def __init__(self, runner, times):
+        super().__init__(interrupts=FixedInterrupts(times))
+        self.runner = runner
+
+    def handle(self, state, t):
+        self.runner._on_frame(state, t)
+
+
+class FieldRun:
+    """One field run of ``eq`` from ``state0`` to ``t_end`` with frames at ``frame_times``.
+
+    ``out_dir`` (optional) receives ``field.pvd`` + ``field_*.vtu``, ``checkpoint.npz`` and,
+    at the end, the caller writes CSV/PNG. ``fingerprint`` identifies the scene so that a
+    checkpoint of another scene is never resumed.
+    """
+
+    def __init__(self, eq, state0, frame_times, *, solver="scipy", solver_options=None,
+                 out_dir=None, fingerprint="", progress=False, keep_snapshots=True, stop_after=None):
+        self.eq = eq
+        self.state0 = state0
+        self.frame_times = np.asarray(frame_times, float)
+        if self.frame_times[0] != 0.0 or np.any(np.diff(self.frame_times) <= 0):
+            raise ValueError("frame_times must start at 0 and increase")
+        self.solver = solver
+        self.solver_options = dict(solver_options or {})
+        self.out_dir = None if out_dir is None else Path(out_dir)
+        self.fingerprint = hashlib.sha256(fingerprint.encode()).hexdigest()[:16]
+        self.progress = progress
+        self.keep_snapshots = keep_snapshots
+        self.stop_after = stop_after  # testing aid: stop (as if interrupted) after this many frames
+        self.rows: list[list[float]] = []
+        self.snapshots: dict[float, np.ndarray] = {}
+        self.next_frame = 0
+        self.vtk = None
+
+    # -- frames ---------------------------------------------------------------------
+    def _field_data(self, state):
+        unit = "m2_s2"
+        if self.eq.rotating:
+            return {f"Theta_T_{unit}": state[0].data, f"Theta_R_{unit}": state[1].data,
+                    "phi": self.eq.phi}
+        return {f"Theta_T_{unit}": state.data, "phi": self.eq.phi}
+
+    def _on_frame(self, state, t):
+        k = int(np.argmin(np.abs(self.frame_times - t)))
+        if k < self.next_frame:  # already recorded (the resume point itself)
+            return
+        PositivityGuard().handle(state, t)
+        self.rows.append([float(self.frame_times[k])] + frame_statistics(self.eq, state))
+        if self.keep_snapshots:
+            self.snapshots[float(self.frame_times[k])] = (state[0] if self.eq.rotating else state).data.copy()
+        if self.vtk is not None:
+            self.vtk.write_frame(k, self.frame_times[k], self._field_data(state))
+            self._write_checkpoint(state, k)
+        self.next_frame = k + 1
+        if self.stop_after is not None and self.next_frame >= self.stop_after:
+            raise KeyboardInterrupt(f"stopped after {self.next_frame} frames (stop_after)")
+
+    #: Largest dt * (spectral radius) on the negative real axis for the fixed-step steppers.
+    STABILITY = {"euler": 2.0, "explicit": 2.0, "runge-kutta": 2.785, "adams-bashforth": 1.0}
+
+    def _check_fixed_step(self, state, dt, opts):
+        """Refuse a fixed explicit step that is unstable from the start (a clear error, not NaNs)."""
+        name = self.solver if isinstance(self.solver, str) else getattr(self.solver, "name", "")
+        if name not in self.STABILITY or opts.get("adaptive", False) or dt is None:
+            return
+        th = state[0].data if self.eq.rotating else state.data
+        bound = self.eq.explicit_rate_bound(float(th.max()))
+        dt_max = self.STABILITY[name] / bound
+        if dt > dt_max:
+            raise ValueError(f"dt = {dt:g} s cannot be stable for the fixed-step '{name}' solver: "
+                             f"its limit at the initial temperature is {dt_max:.3g} s (diffusion and "
+                             "cooling); use a smaller dt, adaptive=True or the scipy solver")
+
+    def _write_checkpoint(self, state, k):
+        buf = io.BytesIO()
+        np.savez(buf, data=state.data, t=self.frame_times[k], frame=k, rows=np.array(self.rows),
+                 fingerprint=self.fingerprint, frame_times=self.frame_times)
+        atomic_write(self.out_dir / CHECKPOINT, lambda fh: fh.write(buf.getvalue()), binary=True)
+
+    def _load_checkpoint(self):
+        path = self.out_dir / CHECKPOINT
+        if not path.exists():
+            raise FileNotFoundError(f"--resume: no checkpoint in {self.out_dir} (nothing to resume)")
+        with np.load(path) as ck:
+            if str(ck["fingerprint"]) != self.fingerprint or not np.array_equal(ck["frame_times"], self.frame_times):
+                raise ValueError(f"--resume: the checkpoint in {self.out_dir} belongs to another scene or "
+                                 "other parameters; refusing to mix runs")
+            state = self.state0.copy()
+            state.data[...] = ck["data"]
+            self.rows = [list(r) for r in ck["rows"]]
+            self.next_frame = int(ck["frame"]) + 1
+            t0 = float(ck["t"])
+        self.vtk.entries = [(float(self.frame_times[i]), f"{self.vtk.stem}_{i:05d}.vtu")
+                            for i in range(self.next_frame)]
+        return state, t0
+
+    # -- running --------------------------------------------------------------------
+    def run(self, resume=False):
+        """Integrate to the last frame; return a :class:`FieldResult`. Raises SolverFailure on garbage."""
+        if self.out_dir is not None:
+            self.vtk = VTKSeries(self.out_dir, self.eq.grid)
+        state, t0 = (self._load_checkpoint() if resume else (self.state0.copy(), 0.0))
+        t_end = float(self.frame_times[-1])
+        start = time.perf_counter()
+        info = {}
+        if t0 < t_end:
+            remaining = self.frame_times[self.frame_times >= t0]
+            trackers = [_FrameTracker(self, remaining)]
+            if self.progress:
+                trackers.append(pde.trackers.ProgressTracker(interrupts=FixedInterrupts(remaining)))
+            opts = dict(self.solver_options)
+            dt = opts.pop("dt", None)
+            self._check_fixed_step(state, dt, opts)
+            if self.solver == "scipy" and "atol" not in opts:
+                # scipy's default atol = 1e-6 m^2/s^2 exceeds cooled temperatures; this one keeps
+                # the relative error control meaningful over six decades of cooling.
+                # From the initial state, not the resume point: the same run must see the same atol.
+                th0 = self.state0[0].data if self.eq.rotating else self.state0.data
+                opts["atol"] = 1e-6 * opts.setdefault("rtol", 1e-6) * float(np.max(th0))
+            backend = opts.pop("backend", "numba")
+            solver_cls = pde.solvers.registered_solvers()[self.solver] if isinstance(self.solver, str) else self.solver
+            solver = solver_cls(self.eq, backend=backend, **opts)
+            controller = pde.Controller(solver, t_range=(t0, t_end), tracker=trackers)
+            final = controller.run(state, dt=dt)
+            info = {"solver": str(self.solver), **_plain(controller.info),
+                    "solver_info": _plain(solver.info)}
+            if "interrupted" in str(controller.info.get("stop_reason", "")):
+                where = f"; resume from {self.out_dir} with --resume" if self.out_dir else ""
+                raise RunInterrupted(f"run interrupted at frame {self.next_frame - 1}{where}")
+            if final is None or not controller.info.get("successful", True):
+                raise SolverFailure(f"the field solver stopped early: {controller.info.get('stop_reason')}")
+            state = final
+        else:
+            info["note"] = "already complete"
+        info["wall_time_s"] = time.perf_counter() - start
+        rows = np.array(self.rows)
+        stats = {name: rows[:, i] for i, name in enumerate(STATS_COLUMNS)}
+        return FieldResult(t=stats["t_s"], stats=stats, final=state, info=info, snapshots=self.snapshots)
+
+
+def _plain(d):
+    out = {}
+    for k, v in dict(d).items():
+        if isinstance(v, (int, float, str, bool)) or v is None:
+            out[k] = v
+        elif isinstance(v, np.generic):
+            out[k] = v.item()
+        elif isinstance(v, dict):
+            out[k] = _plain(v)
+        else:
+            out[k] = str(v)
+    return out
+
+
+def write_statistics(path, result, comments=()):
+    """CSV of the per-frame mean, min and max temperatures and the total energy."""
+    write_csv(path, result.stats, comments=comments)

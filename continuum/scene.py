@@ -1,0 +1,171 @@
+"""A scene: geometry, fields, walls and model; the level that represents it; running it.
+
+DESIGN.md section 2: a scene whose phi and initial temperatures are uniform and whose
+walls are periodic or adiabatic is homogeneous, and runs the homogeneous solver (closed
+form or ODE) unless the field solver is forced; any other scene runs the field solver.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+import pde
+
+from closures.conductivity import conductivity_for_model
+from closures.walls import AdiabaticWall, PeriodicBoundary
+
+from . import boundaries
+from .field import GranularEnergyPDE
+from .fieldrun import FieldRun
+from .homogeneous import cool
+from .output import prepare_output_dir
+
+MIN_CELLS = 4
+
+FieldSpec = float | Callable[..., np.ndarray]
+
+
+@dataclass
+class Scene:
+    """Declaration of a cooling scene (SI units).
+
+    ``box``: (lo, hi) per axis [m]; ``cells``: cells per axis; ``walls``: per axis a wall
+    or a (lower, upper) pair (closures.walls objects or "periodic"/"adiabatic").
+    ``phi``, ``theta_t0`` and ``theta_r0``: numbers or functions of the cell-centre
+    coordinates (one array per axis) returning arrays; ``theta_r0`` may be "equilibrium"
+    (Gamma_R = 0, i.e. q lam_I Theta_T0). ``min_feature``: the smallest length [m] the
+    initial fields vary on, checked against the cell size.
+    """
+
+    name: str
+    description: str
+    model: Any
+    box: list
+    cells: list
+    walls: Any
+    phi: FieldSpec
+    theta_t0: FieldSpec
+    t_end: float
+    theta_r0: Any = "equilibrium"
+    n_frames: int = 40
+    frame_spacing: str = "log"
+    min_feature: float | None = None
+    solver: str = "scipy"
+    solver_options: dict = field(default_factory=lambda: {"rtol": 1e-6})
+
+    def __post_init__(self):
+        n = len(self.box)
+        if n not in (1, 2, 3) or len(self.cells) != n:
+            raise ValueError("box and cells need one entry per axis (1, 2 or 3 axes)")
+        for ax, ((lo, hi), c) in enumerate(zip(self.box, self.cells)):
+            if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
+                raise ValueError(f"box[{ax}] must be (lo, hi) with hi > lo [m], got {(lo, hi)}")
+            if int(c) != c or c < MIN_CELLS:
+                raise ValueError(f"cells[{ax}] = {c}: a grid needs at least {MIN_CELLS} cells per "
+                                 "axis to resolve anything")
+        if self.min_feature is not None:
+            dx = max((hi - lo) / c for (lo, hi), c in zip(self.box, self.cells))
+            if self.min_feature < 2 * dx:
+                raise ValueError(f"grid too coarse: the initial field varies on {self.min_feature:g} m, "
+                                 f"but cells are {dx:g} m wide (need at least 2 cells per feature; "
+                                 "raise cells)")
+        self.walls = boundaries.normalise(self.walls, n)
+        if not (math.isfinite(self.t_end) and self.t_end > 0):
+            raise ValueError(f"t_end must be finite and > 0 (s), got {self.t_end!r}")
+        if self.frame_spacing not in ("log", "linear"):
+            raise ValueError("frame_spacing must be 'log' or 'linear'")
+        if int(self.n_frames) < 2:
+            raise ValueError("n_frames must be >= 2")
+
+    # -- geometry and fields ----------------------------------------------------------
+    def grid(self):
+        return pde.CartesianGrid([list(b) for b in self.box], [int(c) for c in self.cells],
+                                 periodic=boundaries.periodic_flags(self.walls))
+
+    def _evaluate(self, spec, grid, name):
+        if callable(spec):
+            coords = [grid.cell_coords[..., i] for i in range(grid.num_axes)]
+            arr = np.asarray(spec(*coords), float)
+        else:
+            arr = np.full(grid.shape, float(spec))
+        arr = np.broadcast_to(arr, grid.shape).copy()
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{name}: the initial field has non-finite values")
+        return arr
+
+    def fields(self, grid):
+        """(phi, Theta_T0, Theta_R0) cell arrays, validated."""
+        phi = self._evaluate(self.phi, grid, "phi")
+        th = self._evaluate(self.theta_t0, grid, "theta_t0")
+        if np.any(th <= 0):
+            raise ValueError(f"theta_t0 must be > 0 everywhere (m^2/s^2); minimum is {th.min():g}")
+        if isinstance(self.theta_r0, str):
+            if self.theta_r0 != "equilibrium":
+                raise ValueError("theta_r0 must be a temperature, a function or 'equilibrium'")
+            tr = np.asarray(self.model.equilibrium_theta_r(th)) if self.model.carries_rotation else np.zeros_like(th)
+        else:
+            tr = self._evaluate(self.theta_r0, grid, "theta_r0")
+            if np.any(tr < 0):
+                raise ValueError(f"theta_r0 must be >= 0 everywhere (m^2/s^2); minimum is {tr.min():g}")
+        return phi, th, tr
+
+    def frame_times(self):
+        n = int(self.n_frames)
+        if self.frame_spacing == "linear":
+            return np.linspace(0.0, self.t_end, n)
+        return np.concatenate(([0.0], np.geomspace(self.t_end * 1e-3, self.t_end, n - 1)))
+
+    # -- level ----------------------------------------------------------------------
+    def homogeneous_reason(self):
+        """Why the scene is homogeneous (a string), or None if it needs the field solver."""
+        grid = self.grid()
+        phi, th, tr = self.fields(grid)
+        closed = all(isinstance(w, (PeriodicBoundary, AdiabaticWall)) for pair in self.walls for w in pair)
+        uniform = all(np.ptp(a) <= 1e-14 * max(abs(a).max(), 1e-300) for a in (phi, th, tr))
+        if closed and uniform:
+            return "uniform phi and temperatures with periodic/adiabatic walls: no heat flows"
+        return None
+
+    def fingerprint(self):
+        return json.dumps({"name": self.name, "box": self.box, "cells": self.cells,
+                           "model": repr(self.model), "walls": repr(self.walls), "t_end": self.t_end,
+                           "n_frames": self.n_frames, "solver": self.solver,
+                           "solver_options": repr(sorted(self.solver_options.items()))}, sort_keys=True)
+
+    # -- building the field problem ---------------------------------------------------
+    def build(self):
+        """(grid, pde, initial state) of the field problem."""
+        grid = self.grid()
+        phi, th, tr = self.fields(grid)
+        cond = conductivity_for_model(self.model)
+        kappa_hat = cond.kappa_hat(phi)
+        bc = boundaries.to_py_pde(self.walls, self.model.particles, phi, kappa_hat)
+        eq = GranularEnergyPDE(self.model, grid, phi, kappa_hat, bc)
+        t_field = pde.ScalarField(grid, th, label="Theta_T")
+        if self.model.carries_rotation:
+            state = pde.FieldCollection([t_field, pde.ScalarField(grid, tr, label="Theta_R")])
+        else:
+            state = t_field
+        return grid, eq, state
+
+    def run_field(self, out_dir=None, resume=False, progress=False, stop_after=None, force=False):
+        """Run the field solver; frames, checkpoints into ``out_dir`` (never silently overwritten:
+        an existing non-empty folder needs ``force`` or ``resume``)."""
+        if out_dir is not None and not resume:
+            out_dir = prepare_output_dir(out_dir, force=force)
+        grid, eq, state = self.build()
+        runner = FieldRun(eq, state, self.frame_times(), solver=self.solver,
+                          solver_options=self.solver_options, out_dir=out_dir,
+                          fingerprint=self.fingerprint(), progress=progress, stop_after=stop_after)
+        return runner.run(resume=resume), eq
+
+    def run_homogeneous(self):
+        grid = self.grid()
+        phi, th, tr = self.fields(grid)
+        theta_r0 = "equilibrium" if isinstance(self.theta_r0, str) else float(tr.flat[0])
+        return cool(self.model, float(phi.flat[0]), float(th.flat[0]), self.t_end,
+                    theta_r0=theta_r0, t_eval=self.frame_times())
