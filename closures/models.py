@@ -12,7 +12,12 @@ coefficient" of the model), c_n = 12 (3D) or 4 (2D):
 * :class:`JenkinsZhang`, :class:`YoonJenkins`, :class:`ChialvoSundaresan`: e_eff(e, mu) fits
   used in place of e (Sec. III A).
 
-With a velocity-dependent e, theta_c and beta_f use e0 (the paper's approximation, Sec. II).
+With a velocity-dependent e, theta_c and beta_f use e0 (the paper's approximation, Sec. II)
+by default (``closure="paper"``). ``ModelI(..., closure="exact")`` and
+``ModelII(..., closure="exact")`` use the per-collision e(v) there too, through the tabulated
+quadrature of :mod:`closures.exact`; then the friction brackets depend on Theta_T as well as
+lam, and Model I's lam (the root of the exact Gamma_R = 0) depends on Theta_T. With a
+constant e the two closures coincide. Exact models have no field-solver kernel yet.
 """
 
 from __future__ import annotations
@@ -31,6 +36,9 @@ from .restitution import ConstantRestitution, VelocityDependentRestitution, norm
 
 _SMOOTH = CoulombFriction(0.0, -1.0)
 
+#: Valid values of the ``closure`` argument of ModelI and ModelII.
+CLOSURES = ("paper", "exact")
+
 
 class _Model:
     """Shared machinery; subclasses define the dissipation coefficient X = 1 - e_eff^2."""
@@ -38,6 +46,8 @@ class _Model:
     name = "model"
     carries_rotation = False  # True when Theta_R is an evolved state (Model II)
     uses_friction = True
+    closure = "paper"
+    _exact = None  # closures.exact.ExactClosure when closure="exact" changes anything
 
     def __init__(self, particles: Particles, restitution, friction: CoulombFriction | None = None):
         if not isinstance(particles, Particles):
@@ -53,6 +63,23 @@ class _Model:
         self._eta0, self._cot_c = self.friction.kernel_params(restitution.e_ref, particles.q)
         self._restitution_params = restitution.params()
 
+    def _setup_closure(self, closure):
+        """Validate ``closure`` and build the exact closure when it differs from the paper's."""
+        if not isinstance(closure, str) or closure not in CLOSURES:
+            raise ValueError(f"closure must be one of {CLOSURES}, got {closure!r}")
+        self.closure = closure
+        if closure == "exact" and not self.restitution.is_constant:
+            from .exact import ExactClosure
+            self._exact = ExactClosure(self.particles.dim, self.particles.q, self.friction,
+                                       self.restitution)
+
+    def brackets_at(self, theta_t, lam):
+        """(B_T, B_R) at Theta_T [m^2/s^2] and lam: the paper's closed forms (independent of
+        Theta_T), or with ``closure="exact"`` and e(v) the exact closure of :mod:`closures.exact`."""
+        if self._exact is None:
+            return self.brackets(lam)
+        return self._exact.brackets(theta_t, lam)
+
     def _normal(self, theta_t):
         """[1 - e^2]_M at theta_t (Eq. A5), without input checks (inner loops)."""
         return normal_factor(theta_t, *self._restitution_params)
@@ -63,12 +90,19 @@ class _Model:
         return brackets(self.particles.dim, self._eta0, self._cot_c, np.asarray(lam, float),
                         self.particles.q)
 
-    def lam_gamma_r_zero(self) -> float:
+    def lam_gamma_r_zero(self, theta_t=None):
         """The root lam of Gamma_R(lam) = 0 (Model I, Sec. III A); 0 for smooth particles.
 
         B_R(0) = -(eta0^2/q)(...) < 0 and B_R grows like sqrt(lam), so the physical root is
         bracketed by doubling and found by Brent's method to machine precision.
+        With the exact closure and e(v) the root depends on Theta_T: ``theta_t``
+        [m^2/s^2] is then required (tabulated root, array in, array out).
         """
+        if self._exact is not None:
+            if theta_t is None:
+                raise ValueError("theta_t (m^2/s^2, > 0) is required: with closure='exact' "
+                                 "and e(v) lam depends on Theta_T")
+            return self._exact.lam_gamma_r_zero(temperature("theta_t", theta_t))
         if self._eta0 == 0.0:
             return 0.0
         def f(lam):
@@ -82,7 +116,9 @@ class _Model:
 
     def equilibrium_theta_r(self, theta_t):
         """Theta_R = q lam Theta_T with Gamma_R(lam) = 0 [m^2/s^2] (the paper's 'equilibrium' start)."""
-        return self.particles.q * self.lam_gamma_r_zero() * temperature("theta_t", theta_t)
+        th = temperature("theta_t", theta_t)
+        lam = self.lam_gamma_r_zero() if self._exact is None else self.lam_gamma_r_zero(th)
+        return self.particles.q * lam * th
 
     # -- the model's dissipation ------------------------------------------------------
     def _lam(self, theta_t, theta_r):
@@ -140,6 +176,8 @@ class _Model:
 
     def kernel_params(self):
         """Parameter vector of :func:`closures.kernels.homogeneous_rates` for this model."""
+        if self._exact is not None:
+            raise NotImplementedError("exact closure is not available in the field solver yet")
         from . import kernels as k
         p = k.empty_params()
         e0, A, Va = self._restitution_params
@@ -164,8 +202,9 @@ class _Model:
         return float(-self.rates(phi, one)[0])
 
     def __repr__(self):
+        extra = ", closure='exact'" if self.closure == "exact" else ""
         return (f"{type(self).__name__}({self.particles!r}, {self.restitution!r}, "
-                f"{self.friction!r})")
+                f"{self.friction!r}{extra})")
 
 
 class ClassicalKT(_Model):
@@ -185,22 +224,44 @@ class ModelI(_Model):
     """Model I: rotation absorbed into e_eff, lam fixed by Gamma_R(lam) = 0 (Sec. III A).
 
     1 - e_eff^2 = [1 - e^2]_M + (c_t/c_n) B_T(lam); depends on Theta_T only through e(v).
+
+    ``closure``: ``"paper"`` (e0 in theta_c and beta_f, the paper) or ``"exact"``
+    (per-collision e(v) there, :mod:`closures.exact`). With the exact closure and e(v),
+    lam = lam(Theta_T) is the root of the exact Gamma_R(Theta_T, lam) = 0 at each
+    temperature (use :meth:`lam_at`); the attribute ``lam`` is then NaN (there is no single
+    value), and B_T is evaluated at (Theta_T, lam(Theta_T)).
     """
 
     name = "Model I"
 
-    def __init__(self, particles, restitution, friction=None):
+    def __init__(self, particles, restitution, friction=None, *, closure="paper"):
         super().__init__(particles, restitution, friction)
-        self.lam = self.lam_gamma_r_zero()
-        self._b_t = float(self.brackets(self.lam)[0])
+        self._setup_closure(closure)
+        if self._exact is None:
+            self.lam = self.lam_gamma_r_zero()
+            self._b_t = float(self.brackets(self.lam)[0])
+        else:
+            self.lam = math.nan
+            self._b_t = math.nan
+
+    def lam_at(self, theta_t):
+        """lam = Theta_R/(q Theta_T) of Model I at Theta_T [m^2/s^2] (constant unless exact + e(v))."""
+        th = temperature("theta_t", theta_t)
+        if self._exact is None:
+            return np.full_like(th, self.lam)
+        return self._exact.lam_gamma_r_zero(th)
 
     def _lam(self, theta_t, theta_r):
-        return np.full_like(theta_t, self.lam)
+        if self._exact is None:
+            return np.full_like(theta_t, self.lam)
+        return self._exact.lam_gamma_r_zero(theta_t)
 
     def _kernel_x_add(self):
         return (self.c_t / self.c_n) * self._b_t
 
     def dissipation_coefficient(self, theta_t, theta_r=None):
+        if self._exact is not None:
+            return self._normal(theta_t) + (self.c_t / self.c_n) * self._exact.model_i_bracket_t(theta_t)
         return self._normal(theta_t) + (self.c_t / self.c_n) * self._b_t
 
 
@@ -209,10 +270,16 @@ class ModelII(_Model):
 
     dTheta_R/dt = 2 Gamma_R/(N_r rho phi) with N_r = 3 (3D) or 1 (2D), Theta_R per
     rotational degree of freedom. ``theta_r`` is required by :meth:`rates`.
+    ``closure``: ``"paper"`` or ``"exact"`` (per-collision e(v) in theta_c and beta_f,
+    brackets B(Theta_T, lam) from :mod:`closures.exact`; only differs for e(v)).
     """
 
     name = "Model II"
     carries_rotation = True
+
+    def __init__(self, particles, restitution, friction=None, *, closure="paper"):
+        super().__init__(particles, restitution, friction)
+        self._setup_closure(closure)
 
     def _theta_r_or_default(self, th_t, theta_r):
         if theta_r is None:
@@ -230,11 +297,11 @@ class ModelII(_Model):
     def dissipation_coefficient(self, theta_t, theta_r=None):
         if theta_r is None:
             raise ValueError("theta_r is required for ModelII (m^2/s^2, >= 0)")
-        b_t, _ = self.brackets(self._lam(theta_t, theta_r))
+        b_t, _ = self.brackets_at(theta_t, self._lam(theta_t, theta_r))
         return self._normal(theta_t) + (self.c_t / self.c_n) * b_t
 
     def _rotational_rate(self, th_t, th_r, scale):
-        _, b_r = self.brackets(self._lam(th_t, th_r))
+        _, b_r = self.brackets_at(th_t, self._lam(th_t, th_r))
         return -(2.0 / self.particles.n_rot) * self.c_t * b_r * scale
 
     def asymptotic_lam(self) -> float:
