@@ -19,7 +19,6 @@ import inspect
 import sys
 from pathlib import Path
 
-import numpy as np
 
 from cases._common import versions
 from cases.scenes import MODELS, RESTITUTIONS, SCENES

@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
+from ._roots import positive_root
 
 from ._validate import temperature
 from .dissipation import PREFACTORS, brackets, collision_scale
@@ -107,12 +107,7 @@ class _Model:
             return 0.0
         def f(lam):
             return float(self.brackets(lam)[1])
-        hi = 1.0
-        while f(hi) < 0.0:
-            hi *= 2.0
-            if hi > 1e12:
-                raise RuntimeError("no root of Gamma_R(lam) = 0 below lam = 1e12")
-        return brentq(f, 0.0, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
+        return positive_root(f, "Gamma_R(lam) = 0")
 
     def equilibrium_theta_r(self, theta_t):
         """Theta_R = q lam Theta_T with Gamma_R(lam) = 0 [m^2/s^2] (the paper's 'equilibrium' start)."""
@@ -318,12 +313,7 @@ class ModelII(_Model):
         def f(lam):
             b_t, b_r = self.brackets(lam)
             return float((2.0 / p.n_rot) * self.c_t * b_r - p.q * lam * (2.0 / p.dim) * (self.c_n * fn + self.c_t * b_t))
-        hi = 1.0
-        while f(hi) < 0.0:
-            hi *= 2.0
-            if hi > 1e12:
-                raise RuntimeError("no fixed point of lam below 1e12")
-        return brentq(f, 0.0, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
+        return positive_root(f, "the fixed point of lam")
 
 
 class _EffectiveRestitutionFit(_Model):

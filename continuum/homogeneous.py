@@ -120,7 +120,10 @@ def cool(model, phi, theta_t0, t_end, theta_r0="equilibrium", t_eval=None, *,
         lam = lam_ode
         theta_r = q * lam * theta_t
     else:
-        lam = np.full_like(theta_t, getattr(model, "lam", 0.0))
+        # Model I's lam (constant, or a function of Theta_T with the exact closure and e(v));
+        # zero for models without rotation.
+        lam = (np.asarray(model.lam_at(theta_t), float) if hasattr(model, "lam_at")
+               else np.zeros_like(theta_t))
         theta_r = q * lam * theta_t
     e_eff = np.asarray(model.effective_restitution(theta_t, theta_r), dtype=float) * np.ones_like(theta_t)
     return CoolingResult(t=t, theta_t=theta_t, theta_r=theta_r, e_eff=e_eff, lam=lam,
@@ -134,11 +137,26 @@ def _check_heating(model, b):
                          "so the model heats instead of cooling; the fit is outside its range of mu")
 
 
+def _fast_rates(model, phi):
+    """The model's compiled scalar kernel at fixed phi (a few times faster per call than the
+    numpy path in the ODE's inner loop); the numpy path where a model has no kernel."""
+    try:
+        params = model.kernel_params()
+    except NotImplementedError:
+        return model.rate_function(phi)
+    from closures.kernels import collision_coefficient, homogeneous_rates
+    from closures.radial_distribution import g0_formula
+
+    p = model.particles
+    coef = collision_coefficient(float(phi), g0_formula(float(phi), p.dim), p.diameter)
+    return lambda theta_t, theta_r=0.0: homogeneous_rates(theta_t, theta_r, coef, params)
+
+
 def _integrate(model, phi, theta_t0, theta_r0, t, method, rtol, atol):
     q = model.particles.q
     u0 = theta_t0 ** -0.5
     rot = model.carries_rotation
-    rates = model.rate_function(phi)
+    rates = _fast_rates(model, phi)
 
     def rhs(_t, y):
         u = y[0] * u0

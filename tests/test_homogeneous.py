@@ -92,3 +92,12 @@ def test_model_II_rotation_from_zero_rises_then_falls():
     res = cool(ModelII(MONO, ConstantRestitution(0.9), FRIC), PHI, 2.5e-3, 100.0, theta_r0=0.0)
     i = int(np.argmax(res.theta_r))
     assert 0 < i < res.t.size - 1 and res.theta_r[-1] < res.theta_r[i]
+
+
+def test_exact_model_I_reports_its_temperature_dependent_lam():
+    """With the exact closure and e(v), Model I's lam follows Theta_T; the result must carry it."""
+    m = ModelI(MONO, VelocityDependentRestitution(), FRIC, closure="exact")
+    res = cool(m, PHI, 2.5e-3, 20.0)
+    assert np.all(np.isfinite(res.lam)) and np.all(np.isfinite(res.theta_r))
+    np.testing.assert_allclose(res.lam, m.lam_at(res.theta_t), rtol=1e-12)
+    assert np.ptp(res.lam) > 1e-3 * res.lam.mean()  # it does change as e(v) changes

@@ -1,6 +1,5 @@
 """The compiled kernels equal the numpy rates of every model."""
 
-import math
 
 import numpy as np
 import pytest

@@ -1,6 +1,5 @@
 """Scenes, the command line, VTK output read back with vtk, checkpoints and resume."""
 
-import json
 import xml.etree.ElementTree as ET
 
 import numpy as np

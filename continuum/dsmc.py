@@ -1,0 +1,387 @@
+"""Direct simulation Monte Carlo (DSMC) of a homogeneous cooling granular gas.
+
+N particles carry velocities c_i and spins w_i (no positions: the gas is homogeneous).
+Collisions are the binary map of :mod:`closures.collision` (corrected Eqs. 2-12, DESIGN.md
+section 3), with constant e or the per-collision e(v) of Eq. (1), v = |c12.k|.
+
+Collision rate (Enskog, the normalisation of Eq. 13 / :mod:`closures.montecarlo`)
+--------------------------------------------------------------------------------
+Eq. (13) counts, per unit volume and time, (1/2) n^2 g0 d^{N-1} dk |c12.k| f1 f2 dc1 dc2
+collisions with normal k on the approaching half (c12.k < 0). For one pair (i, j) of a
+gas of N_p particles in a volume V (n = N_p/V) the rate is therefore
+
+    r_ij = g0 d^{N-1} |c12| S / V,    S = int_{c12.k<0} |c12.k|/|c12| dk = pi (3D), 2 (2D),
+
+and the normal of a collision has the density |c12.k| on that half. The total rate
+sum_{i<j} r_ij, expanded over a Maxwellian, is (1/2) n omega_E N_p with the Enskog
+frequency omega_E = 4 n d^2 g0 sqrt(pi Theta_T) (3D), 2 n d g0 sqrt(pi Theta_T) (2D), and
+the energy it removes is exactly the Gamma of Eqs. (19)-(27) (the frictionless limit
+-c_n (1-e^2) K of Eq. 21), so DSMC time is the kinetic theory's time. With n = 6 phi/(pi d^3)
+(3D) or 4 phi/(pi d^2) (2D): nu = n g0 d^{N-1} S = 6 phi g0/d (3D), 8 phi g0/(pi d) (2D) [1/m],
+r_ij = nu |c12| / N_p.
+
+Scheme (exact for the homogeneous Boltzmann-Enskog master equation)
+-------------------------------------------------------------------
+Uniformisation / thinning of the Markov jump process: candidate pairs arrive as a Poisson
+process of rate R = (1/2)(N_p - 1) nu g_max, with g_max = 2 max_i |c_i| >= |c_i - c_j| for
+every pair (a majorant that is updated after every collision, so it stays valid when spin
+energy feeds translation, and recomputed every N_p candidates, so it follows the cooling);
+a uniformly drawn pair is accepted with probability |c12|/g_max. The thinned process has
+exactly the rates r_ij, so there is no time-step error: the time step adapts itself to
+the collision rate (about 2 N_p / (N_p acceptance) candidates per collision per particle),
+and cooling over any number of decades costs a fixed number of collisions per decade.
+State is piecewise constant between events, so recorded values at the requested times are
+exact samples, not interpolations.
+
+``closure="exact"`` (default) uses the per-collision e(v) everywhere, including the sliding
+cap mu (1+e) cot(theta)/2. ``closure="paper"`` uses e0 in the cap (theta_c and beta_f, the
+paper's approximation of Sec. II) and e(v) in the normal impulse: the collision rule whose
+Maxwellian averages are exactly the paper's closures.
+
+Recorded: Theta_T = <|c - <c>|^2>/N, Theta_R = I<|w|^2>/(m N_r) (per degree of freedom,
+DESIGN.md section 3), the Sonine coefficient a2 = (N/(N+2)) <c^4>/<c^2>^2 - 1 of the
+translational velocities, the cumulative number of collisions and of candidates.
+SI units: velocities m/s, spins rad/s, temperatures m^2/s^2, times s.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numba
+import numpy as np
+
+from closures.collision import collision_delta_2d, collision_delta_3d, restitution_of_speed
+from closures.friction import CoulombFriction
+from closures.particles import Particles
+from closures.radial_distribution import check_phi, g0_formula
+from closures.restitution import ConstantRestitution, VelocityDependentRestitution
+
+__all__ = ["DSMCResult", "simulate", "rate_coefficient", "enskog_collision_frequency",
+           "sonine_a2_van_noije_ernst", "CLOSURES"]
+
+CLOSURES = ("exact", "paper")
+
+
+@dataclass
+class DSMCResult:
+    """A DSMC cooling curve at the requested times, SI units.
+
+    ``collisions`` is the cumulative number of accepted collisions at each time; each
+    involves two particles, so the mean number per particle is ``2 collisions / n_particles``.
+    ``info`` holds the run's parameters, candidate count and timing (``collisions_per_s``).
+    """
+
+    t: np.ndarray
+    theta_t: np.ndarray
+    theta_r: np.ndarray
+    a2: np.ndarray
+    collisions: np.ndarray
+    n_particles: int
+    info: dict = field(default_factory=dict)
+
+    @property
+    def collisions_per_particle(self) -> np.ndarray:
+        return 2.0 * self.collisions / self.n_particles
+
+
+def rate_coefficient(particles: Particles, phi) -> float:
+    """nu = n g0 d^{N-1} S [1/m]: 6 phi g0/d (3D), 8 phi g0/(pi d) (2D); r_ij = nu |c12|/N_p."""
+    phi = float(check_phi(phi, particles.dim))
+    g0 = g0_formula(phi, particles.dim)
+    d = particles.diameter
+    return 6.0 * phi * g0 / d if particles.dim == 3 else 8.0 * phi * g0 / (math.pi * d)
+
+
+def enskog_collision_frequency(particles: Particles, phi, theta_t):
+    """Collisions per particle per second of a Maxwellian at Theta_T [m^2/s^2] (Enskog).
+
+    nu <|c12|> with <|c12|> = 4 sqrt(Theta/pi) (3D) or sqrt(pi Theta) (2D), i.e.
+    4 n d^2 g0 sqrt(pi Theta) and 2 n d g0 sqrt(pi Theta).
+    """
+    th = np.asarray(theta_t, dtype=float)
+    mean_g = 4.0 * np.sqrt(th / math.pi) if particles.dim == 3 else np.sqrt(math.pi * th)
+    return rate_coefficient(particles, phi) * mean_g
+
+
+def sonine_a2_van_noije_ernst(e, dim):
+    """First Sonine approximation of a2 in the homogeneous cooling state of smooth inelastic
+    hard spheres (dim = 3) or disks (dim = 2):
+
+        a2 = 16 (1-e)(1-2e^2) / (9 + 24 d - e (41 - 8 d) + 30 (1-e) e^2),
+
+    T. P. C. van Noije and M. H. Ernst, Granular Matter 1, 57 (1998), Eq. (5.6) (also
+    Brilliantov & Poeschel, Kinetic Theory of Granular Gases, 2004). The cooling rate
+    is then zeta = zeta_Maxwell (1 + 3 a2/16) in any dimension (same reference).
+    """
+    e = np.asarray(e, dtype=float)
+    d = float(dim)
+    return 16.0 * (1.0 - e) * (1.0 - 2.0 * e * e) / (
+        9.0 + 24.0 * d - e * (41.0 - 8.0 * d) + 30.0 * (1.0 - e) * e * e)
+
+
+@numba.njit(cache=True)
+def _moments(c, w, dim, n_rot):
+    """(<|c-<c>|^2>/N, <|w|^2>/N_r, a2) of the particle arrays."""
+    n = c.shape[0]
+    mx = my = mz = 0.0
+    for i in range(n):
+        mx += c[i, 0]
+        my += c[i, 1]
+        mz += c[i, 2]
+    mx /= n
+    my /= n
+    mz /= n
+    s2 = s4 = sw = 0.0
+    for i in range(n):
+        x, y, z = c[i, 0] - mx, c[i, 1] - my, c[i, 2] - mz
+        v2 = x * x + y * y + z * z
+        s2 += v2
+        s4 += v2 * v2
+        sw += w[i, 0] * w[i, 0] + w[i, 1] * w[i, 1] + w[i, 2] * w[i, 2]
+    c2 = s2 / n
+    c4 = s4 / n
+    a2 = dim / (dim + 2.0) * c4 / (c2 * c2) - 1.0 if c2 > 0.0 else 0.0
+    return c2 / dim, sw / (n * n_rot), a2
+
+
+@numba.njit(cache=True)
+def _max_speed2(c):
+    m = 0.0
+    for i in range(c.shape[0]):
+        v2 = c[i, 0] * c[i, 0] + c[i, 1] * c[i, 1] + c[i, 2] * c[i, 2]
+        if v2 > m:
+            m = v2
+    return m
+
+
+@numba.njit(cache=True)
+def _dsmc_kernel(c, w, dim, d, q, nu, e_const, e0, A, va, mu, eta0, exact, t_rec,
+                 out_tt, out_tr, out_a2, out_coll, out_cand, seed, max_coll):
+    """Advance (c, w) in place through the times ``t_rec`` (sorted, s); see module docstring.
+
+    ``e_const`` > 0 is a constant e; otherwise e(v) of Eq. (1) with e0, A, va [m/s].
+    Returns (number of records written, final time, collisions, candidates).
+    """
+    np.random.seed(seed)
+    n = c.shape[0]
+    n_rot = 3 if dim == 3 else 1
+    inertia = 0.25 * q * d * d  # I/m [m^2]
+    nrec = t_rec.shape[0]
+    irec = 0
+    t = 0.0
+    ncoll = 0
+    ncand = 0
+    gmax = 2.0 * math.sqrt(_max_speed2(c))
+    since_refresh = 0
+    half_rate = 0.5 * (n - 1) * nu
+    while irec < nrec:
+        if gmax <= 0.0:
+            # all particles at rest: nothing ever collides again
+            t_next = math.inf
+        else:
+            t_next = t - math.log(1.0 - np.random.random()) / (half_rate * gmax)
+        while irec < nrec and t_rec[irec] < t_next:
+            tt, ww, a2 = _moments(c, w, dim, n_rot)
+            out_tt[irec] = tt
+            out_tr[irec] = inertia * ww
+            out_a2[irec] = a2
+            out_coll[irec] = ncoll
+            out_cand[irec] = ncand
+            irec += 1
+        if irec >= nrec or ncoll >= max_coll:
+            break
+        t = t_next
+        ncand += 1
+        since_refresh += 1
+        i = int(np.random.random() * n)
+        j = int(np.random.random() * (n - 1))
+        if j >= i:
+            j += 1
+        gx = c[i, 0] - c[j, 0]
+        gy = c[i, 1] - c[j, 1]
+        gz = c[i, 2] - c[j, 2]
+        g2 = gx * gx + gy * gy + gz * gz
+        u = np.random.random() * gmax
+        if u * u < g2:
+            g = math.sqrt(g2)
+            # normal with density |c12.k| on the approaching half (k points from j to i)
+            if dim == 3:
+                # Lambert trick: normalise(unit g + uniform unit vector) is cosine-distributed
+                z = 2.0 * np.random.random() - 1.0
+                a = 2.0 * math.pi * np.random.random()
+                r = math.sqrt(max(1.0 - z * z, 0.0))
+                kx = gx / g + r * math.cos(a)
+                ky = gy / g + r * math.sin(a)
+                kz = gz / g + z
+                kk = math.sqrt(kx * kx + ky * ky + kz * kz)
+                if kk == 0.0:
+                    kx, ky, kz, kk = gx / g, gy / g, gz / g, 1.0
+                kx, ky, kz = -kx / kk, -ky / kk, -kz / kk
+            else:
+                s = 2.0 * np.random.random() - 1.0  # sin of the angle to -g: density cos
+                co = math.sqrt(max(1.0 - s * s, 0.0))
+                ux, uy = gx / g, gy / g
+                kx = -(co * ux - s * uy)
+                ky = -(co * uy + s * ux)
+                kz = 0.0
+            gn = gx * kx + gy * ky + gz * kz
+            if e_const > 0.0:
+                e_n = e_const
+                e_t = e_const
+            else:
+                e_n = restitution_of_speed(-gn, e0, A, va)
+                e_t = e_n if exact else e0
+            if dim == 3:
+                dcx, dcy, dcz, dwx, dwy, dwz, _ = collision_delta_3d(
+                    gx, gy, gz, w[i, 0] + w[j, 0], w[i, 1] + w[j, 1], w[i, 2] + w[j, 2],
+                    kx, ky, kz, d, q, e_t, mu, eta0)
+            else:
+                dcx, dcy, dwz, _ = collision_delta_2d(gx, gy, w[i, 2] + w[j, 2], kx, ky,
+                                                      d, q, e_t, mu, eta0)
+                dcz = 0.0
+                dwx = 0.0
+                dwy = 0.0
+            if e_n != e_t:
+                # paper's rule: e0 in the sliding cap, e(v) in the normal impulse
+                fix = -0.5 * (e_n - e_t) * gn
+                dcx += fix * kx
+                dcy += fix * ky
+                dcz += fix * kz
+            c[i, 0] += dcx
+            c[i, 1] += dcy
+            c[i, 2] += dcz
+            c[j, 0] -= dcx
+            c[j, 1] -= dcy
+            c[j, 2] -= dcz
+            w[i, 0] += dwx
+            w[i, 1] += dwy
+            w[i, 2] += dwz
+            w[j, 0] += dwx
+            w[j, 1] += dwy
+            w[j, 2] += dwz
+            ncoll += 1
+            # keep g_max a majorant: spin energy can speed a particle up
+            vi = c[i, 0] * c[i, 0] + c[i, 1] * c[i, 1] + c[i, 2] * c[i, 2]
+            vj = c[j, 0] * c[j, 0] + c[j, 1] * c[j, 1] + c[j, 2] * c[j, 2]
+            vm = 2.0 * math.sqrt(max(vi, vj))
+            if vm > gmax:
+                gmax = vm
+        if since_refresh >= n:
+            # shrink the majorant as the gas cools (a tighter one wastes fewer candidates)
+            gmax = 2.0 * math.sqrt(_max_speed2(c))
+            since_refresh = 0
+    return irec, t, ncoll, ncand
+
+
+def _check_int(name, value, lo):
+    try:
+        v = int(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an integer >= {lo}, got {value!r}") from None
+    if v != value or v < lo:
+        raise ValueError(f"{name} must be an integer >= {lo}, got {value!r}")
+    return v
+
+
+def _check_temperature(name, value, allow_zero):
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real number (m^2/s^2), got {value!r}") from None
+    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        rng = "[0, inf)" if allow_zero else "(0, inf)"
+        raise ValueError(f"{name} must lie in {rng} m^2/s^2, got {value!r}")
+    return v
+
+
+def initial_state(particles: Particles, n_particles: int, theta_t0: float, theta_r0: float,
+                  seed: int):
+    """Maxwellian velocities and spins rescaled to exactly Theta_T0, Theta_R0 [m^2/s^2].
+
+    Zero total momentum; arrays of shape (n, 3) (2D: z components zero, spin along z only).
+    Rescaling removes the O(N^-1/2) start-up noise of the temperatures, not of the shape.
+    """
+    rng = np.random.default_rng(seed)
+    n, dim = n_particles, particles.dim
+    c = np.zeros((n, 3))
+    w = np.zeros((n, 3))
+    c[:, :dim] = rng.standard_normal((n, dim))
+    c[:, :dim] -= c[:, :dim].mean(axis=0)
+    c *= math.sqrt(theta_t0 * n * dim / np.sum(c * c))
+    if theta_r0 > 0:
+        if dim == 3:
+            w[:] = rng.standard_normal((n, 3))
+        else:
+            w[:, 2] = rng.standard_normal(n)
+        inertia = 0.25 * particles.q * particles.diameter ** 2
+        w *= math.sqrt(theta_r0 * n * particles.n_rot / (inertia * np.sum(w * w)))
+    return c, w
+
+
+def simulate(particles: Particles, restitution, friction: CoulombFriction | None = None, *,
+             phi, theta_t0, theta_r0=0.0, t_eval, n_particles=50_000, seed=0,
+             closure="exact", max_collisions=10**10) -> DSMCResult:
+    """Run a homogeneous DSMC from a Maxwellian state and record it at ``t_eval`` [s].
+
+    Parameters
+    ----------
+    particles : :class:`closures.Particles` (dimension, diameter d [m], q).
+    restitution : ConstantRestitution or VelocityDependentRestitution (Eq. 1, Va in m/s).
+    friction : CoulombFriction (mu, beta0) or None (smooth particles).
+    phi : solid (area) fraction, in (0, packing); enters through g0 and n.
+    theta_t0, theta_r0 : initial temperatures per degree of freedom [m^2/s^2].
+    t_eval : sorted times in [0, inf) [s] at which the state is recorded.
+    n_particles : number of simulated particles (>= 2).
+    seed : seeds both the initial state and the collision sequence (reproducible).
+    closure : ``"exact"`` (per-collision e(v) in the sliding cap) or ``"paper"`` (e0 there).
+    max_collisions : safety limit; if reached, the remaining records are NaN and
+        ``info["complete"]`` is False.
+    """
+    if not isinstance(particles, Particles):
+        raise TypeError("particles must be a closures.Particles")
+    if not isinstance(restitution, (ConstantRestitution, VelocityDependentRestitution)):
+        raise TypeError("restitution must be ConstantRestitution or VelocityDependentRestitution")
+    if friction is None:
+        friction = CoulombFriction(0.0, -1.0)
+    if not isinstance(friction, CoulombFriction):
+        raise TypeError("friction must be a closures.CoulombFriction or None")
+    if closure not in CLOSURES:
+        raise ValueError(f"closure must be one of {CLOSURES}, got {closure!r}")
+    nu = rate_coefficient(particles, phi)
+    theta_t0 = _check_temperature("theta_t0", theta_t0, allow_zero=False)
+    theta_r0 = _check_temperature("theta_r0", theta_r0, allow_zero=True)
+    n = _check_int("n_particles", n_particles, 2)
+    seed = _check_int("seed", seed, 0)
+    max_coll = _check_int("max_collisions", max_collisions, 1)
+    t_rec = np.asarray(t_eval, dtype=float).ravel()
+    if t_rec.size == 0 or not np.all(np.isfinite(t_rec)) or t_rec.min() < 0:
+        raise ValueError("t_eval must hold finite times >= 0 (s)")
+    if np.any(np.diff(t_rec) < 0):
+        raise ValueError("t_eval must be sorted in increasing order")
+
+    e0, A, Va = restitution.params()
+    e_const = e0 if restitution.is_constant else -1.0
+    eta0 = friction.eta0(particles.q) if not friction.is_smooth else 0.0
+    mu = friction.mu if not friction.is_smooth else 0.0
+    c, w = initial_state(particles, n, theta_t0, theta_r0, seed)
+    nrec = t_rec.size
+    out = [np.full(nrec, np.nan) for _ in range(3)]
+    coll = np.zeros(nrec, dtype=np.int64)
+    cand = np.zeros(nrec, dtype=np.int64)
+    start = time.perf_counter()
+    written, t_final, ncoll, ncand = _dsmc_kernel(
+        c, w, particles.dim, particles.diameter, particles.q, nu, e_const, e0, A, Va, mu,
+        eta0, closure == "exact", t_rec, out[0], out[1], out[2], coll, cand, seed, max_coll)
+    wall = time.perf_counter() - start
+    coll[written:] = -1
+    info = {"n_particles": n, "seed": seed, "closure": closure, "phi": float(phi),
+            "rate_coefficient_per_m": nu, "collisions": int(ncoll), "candidates": int(ncand),
+            "acceptance": ncoll / ncand if ncand else float("nan"),
+            "wall_time_s": wall, "collisions_per_s": ncoll / wall if wall > 0 else float("nan"),
+            "complete": bool(written == nrec), "restitution": repr(restitution),
+            "friction": repr(friction)}
+    return DSMCResult(t=t_rec, theta_t=out[0], theta_r=out[1], a2=out[2], collisions=coll,
+                      n_particles=n, info=info)

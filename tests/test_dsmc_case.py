@@ -1,0 +1,41 @@
+"""cases.dsmc_comparison runs in quick mode, writes its files and reports the errors."""
+
+import json
+
+import numpy as np
+
+from continuum.output import read_csv
+
+SCENES = ("2d_constant_e", "2d_e_of_v", "3d_constant_e", "3d_e_of_v")
+
+
+def test_dsmc_comparison_quick(tmp_path, capsys):
+    from cases import dsmc_comparison
+
+    run = dsmc_comparison.main(["--output", str(tmp_path / "out"), "--quick"])
+    names = {p.name for p in run.files}
+    assert {"dsmc_comparison.png", "params.json"} | {f"{s}.csv" for s in SCENES} <= names
+    meta = json.loads((run.output_dir / "params.json").read_text())
+    assert meta["parameters"]["quick"] is True
+    scenes = meta["results"]["scenes"]
+    for s in SCENES:
+        cols, comments = read_csv(run.output_dir / f"{s}.csv")
+        assert comments[0].startswith("granular-cooling")
+        assert cols["t_s"][0] == 0.0 and np.all(np.diff(cols["t_s"]) > 0)
+        # starts Maxwellian at theta0 exactly, a2 starts near 0, one decade of cooling
+        assert abs(cols["theta_t_dsmc_m2_s2"][0] / meta["parameters"]["theta0"] - 1) < 1e-12
+        assert 0.8 < scenes[s]["dsmc"]["decades_fallen"] < 1.2
+        models = scenes[s]["models"]
+        expected = {"model_i_paper", "model_ii_paper"} | (
+            {"model_i_exact", "model_ii_exact"} if "e_of_v" in s else set())
+        assert set(models) == expected
+        for key, m in models.items():
+            for q in ("theta_t", "theta_r"):
+                err = cols[f"rel_err_{q}_{key}"]
+                assert abs(m[q]["rel_error"]) == np.max(np.abs(err))
+                assert np.all(np.isfinite(err))
+        # Model II tracks DSMC over a decade within a few per cent even with 5000 particles
+        assert abs(models["model_ii_paper"]["theta_t"]["rel_error"]) < 0.05
+        if "e_of_v" in s:
+            assert "e0_approximation" in models["model_ii_paper"]
+    assert "largest relative errors" in capsys.readouterr().out
