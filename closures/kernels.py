@@ -37,17 +37,16 @@ def _brackets_2d(eta0, cot_c, lam, q):
 
 
 @nb.njit(cache=True)
-def homogeneous_rates(theta_t, theta_r, coef, p):
-    """(dTheta_T/dt, dTheta_R/dt) [m^2/s^3] at one point; ``p`` from ``kernel_params()``.
+def sink_coefficients(theta_t, theta_r, coef, p):
+    """(b, dTheta_R/dt) with dTheta_T/dt = -b Theta_T^{3/2} [b in 1/m, rate in m^2/s^3].
 
-    Same equations as ``Model.rates`` (Eqs. 19-27, DESIGN.md section 3); no input checks:
-    For physical states (theta >= 0) it equals ``Model.rates``; a negative trial value
-    (a rejected stage of an adaptive integrator) gets the odd extension
-    sign(theta) x rates(|theta|, max(theta_r, 0)), finite and pushing back towards 0,
-    so the integrator can reject the step instead of meeting a NaN.
+    b = (2/N) c_n X coef, X = F_n + x_add (+ (c_t/c_n) B_T(lam) for Model II); the same
+    equations as ``Model.rates`` (Eqs. 19-27, DESIGN.md section 3). For physical states
+    (theta >= 0) the rates equal ``Model.rates``; a negative trial value (a rejected stage
+    of an adaptive integrator) is evaluated at |theta| and max(theta_r, 0), so the caller
+    can extend the rates oddly, finite and pushing back towards 0, instead of meeting a NaN.
     """
     a_t = abs(theta_t)
-    scale = coef * theta_t * math.sqrt(a_t)
     x = normal_factor(a_t, p[P_E0], p[P_A], p[P_VA]) + p[P_XADD]
     dr = 0.0
     if p[P_DYNAMIC] != 0.0:
@@ -58,8 +57,19 @@ def homogeneous_rates(theta_t, theta_r, coef, p):
         else:
             b_t, b_r = _brackets_2d(p[P_ETA0], p[P_COT], lam, p[P_Q])
         x += (p[P_CT] / p[P_CN]) * b_t
-        dr = -(2.0 / p[P_NROT]) * p[P_CT] * b_r * scale
-    return -(2.0 / p[P_DIM]) * p[P_CN] * x * scale, dr
+        dr = -(2.0 / p[P_NROT]) * p[P_CT] * b_r * coef * theta_t * math.sqrt(a_t)
+    return (2.0 / p[P_DIM]) * p[P_CN] * x * coef, dr
+
+
+@nb.njit(cache=True)
+def homogeneous_rates(theta_t, theta_r, coef, p):
+    """(dTheta_T/dt, dTheta_R/dt) [m^2/s^3] at one point; ``p`` from ``kernel_params()``.
+
+    Same equations as ``Model.rates``; no input checks (see :func:`sink_coefficients`
+    for negative trial values: the odd extension sign(theta) x rates(|theta|)).
+    """
+    b, dr = sink_coefficients(theta_t, theta_r, coef, p)
+    return -b * theta_t * math.sqrt(abs(theta_t)), dr
 
 
 @nb.njit(cache=True)

@@ -92,7 +92,7 @@ class GranularEnergyPDE(pde.PDEBase):
             out.append(np.ascontiguousarray(k / grid.discretization[ax] ** 2))
         return out
 
-    def explicit_rate_bound(self, theta_max):
+    def explicit_rate_bound(self, theta_max, sink=True):
         """Upper bound [1/s] of the rate Jacobian's spectral radius at temperatures <= theta_max.
 
         Conduction: inv_cap sum_axes 4 kappa_hat sqrt(theta)/dx^2 (the checkerboard mode),
@@ -100,9 +100,11 @@ class GranularEnergyPDE(pde.PDEBase):
         """
         g = self.grid
         cond = self.inv_cap * self.kappa_hat * np.sqrt(theta_max) * sum(4.0 / dx ** 2 for dx in g.discretization)
+        if not sink:
+            return float(np.max(cond))
         one = np.ones(g.shape)
-        sink = np.abs(self.model.rates(self.phi, theta_max * one, 0.3 * theta_max * one)[0]) / theta_max
-        return float(np.max(cond + 1.5 * sink))
+        s = np.abs(self.model.rates(self.phi, theta_max * one, 0.3 * theta_max * one)[0]) / theta_max
+        return float(np.max(cond + 1.5 * s))
 
     def _split(self, data):
         return (data[0], data[1]) if self.rotating else (data, None)

@@ -20,6 +20,7 @@ import pde
 from pde.trackers.base import TrackerBase
 from pde.trackers.interrupts import FixedInterrupts
 
+from . import fused  # noqa: F401  (registers the 'fused' solver with py-pde)
 from .field import PositivityGuard, SolverFailure
 from .output import atomic_write, write_csv
 from .vtk_output import VTKSeries
@@ -119,7 +120,7 @@ class FieldRun:
             raise KeyboardInterrupt(f"stopped after {self.next_frame} frames (stop_after)")
 
     #: Largest dt * (spectral radius) on the negative real axis for the fixed-step steppers.
-    STABILITY = {"euler": 2.0, "explicit": 2.0, "runge-kutta": 2.785, "adams-bashforth": 1.0}
+    STABILITY = {"fused": 2.0, "euler": 2.0, "explicit": 2.0, "runge-kutta": 2.785, "adams-bashforth": 1.0}
 
     def _check_fixed_step(self, state, dt, opts):
         """Refuse a fixed explicit step that is unstable from the start (a clear error, not NaNs)."""
@@ -127,7 +128,8 @@ class FieldRun:
         if name not in self.STABILITY or opts.get("adaptive", False) or dt is None:
             return
         th = state[0].data if self.eq.rotating else state.data
-        bound = self.eq.explicit_rate_bound(float(th.max()))
+        # the fused step integrates the sink exactly: only conduction limits it
+        bound = self.eq.explicit_rate_bound(float(th.max()), sink=(name != "fused"))
         dt_max = self.STABILITY[name] / bound
         if dt > dt_max:
             raise ValueError(f"dt = {dt:g} s cannot be stable for the fixed-step '{name}' solver: "

@@ -54,8 +54,8 @@ class Scene:
     n_frames: int = 40
     frame_spacing: str = "log"
     min_feature: float | None = None
-    solver: str = "scipy"
-    solver_options: dict = field(default_factory=lambda: {"rtol": 1e-6})
+    solver: str = "fused"
+    solver_options: dict = field(default_factory=dict)
 
     def __post_init__(self):
         n = len(self.box)

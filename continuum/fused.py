@@ -1,0 +1,361 @@
+"""A fused, cached explicit stepper for the granular energy equation (serial).
+
+One pass over the grid per step does conduction and dissipation together:
+    Theta* = Theta + dt inv_cap sum_faces +-F_f          (forward Euler, the flux of stencils.py)
+    Theta' = Theta* / (1 + b sqrt(Theta*) dt / 2)^2       (exact local step of dTheta/dt = -b Theta^{3/2})
+with b = (2/N) c_n X coef frozen at the start of the step (closures.kernels.sink_coefficients),
+Theta_R' = Theta_R + dt dTheta_R/dt (Model II). The dissipation step can never cross zero
+(DESIGN.md section 4), however large dt; conduction keeps forward Euler's limit. Each face
+flux is computed once (carried along the row, buffered across rows), so a step costs two
+face square roots and one sink square root per cell in 2D.
+
+The time step adapts to the cooling gas: dt = min(cfl * 2 / lambda_max, accuracy / r_max)
+with lambda_max = max(inv_cap sum_axes 4 kappa_hat / dx^2) sqrt(max Theta) the conduction
+operator's spectral bound and r_max = max b sqrt(Theta) the fastest local cooling rate, so
+steps grow like 1/sqrt(Theta) as the gas cools.
+
+Boundary ghost cells are set by this module's own cached kernel from the py-pde conditions
+(linear forms Theta_g = alpha Theta_i + beta: zero gradient, Dirichlet, Robin) so that the whole
+step loop is compiled once and cached on disk: a second run pays no compile time. The
+py-pde path (GranularEnergyPDE.make_evolution_rate) stays the reference and the MPI path.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numba as nb
+import numpy as np
+from pde.solvers.base import SolverBase
+
+from closures.kernels import sink_coefficients
+
+from .field import SolverFailure
+
+
+# -- ghost cells ------------------------------------------------------------------------
+def linear_ghost_forms(eq):
+    """Per axis: (periodic, alpha[2, ...], beta[2, ...]) with Theta_g = alpha Theta_i + beta.
+
+    From py-pde's boundary conditions of ``eq``: zero derivative (alpha 1, beta 0), value v
+    (alpha -1, beta 2v), mixed dTheta/dn + gamma Theta = 0 (alpha (1 - gamma dx/2)/(1 + gamma dx/2)),
+    exactly as py-pde's first-order conditions set their ghost cells.
+    """
+    from pde.grids.boundaries.local import DirichletBC, MixedBC, NeumannBC, _PeriodicBC
+
+    grid = eq.grid
+    bcs = grid.get_boundary_conditions(eq.bc)
+    out = []
+    for ax, bc_axis in enumerate(bcs):
+        other = tuple(n for i, n in enumerate(grid.shape) if i != ax)
+        alpha = np.ones((2,) + other)
+        beta = np.zeros((2,) + other)
+        periodic = False
+        for side, bc in enumerate((bc_axis.low, bc_axis.high)):
+            if isinstance(bc, _PeriodicBC):
+                periodic = True
+                continue
+            dx = grid.discretization[ax]
+            if isinstance(bc, MixedBC):
+                if np.any(np.asarray(bc.const) != 0):
+                    raise NotImplementedError("mixed conditions with a constant term")
+                a = 0.5 * np.asarray(bc.value, float) * dx
+                alpha[side] = (1 - a) / (1 + a)
+            elif isinstance(bc, DirichletBC):
+                alpha[side] = -1.0
+                beta[side] = 2.0 * np.asarray(bc.value, float)
+            elif isinstance(bc, NeumannBC):
+                if np.any(np.asarray(bc.value) != 0):
+                    raise NotImplementedError("non-zero derivative conditions")
+            else:
+                raise NotImplementedError(f"boundary condition {bc!r} in the fused stepper")
+        out.append((periodic, alpha, beta))
+    return out
+
+
+@nb.njit(cache=True)
+def _ghost_1d(F, per, ax_a, ax_b):
+    n = F.shape[0] - 2
+    if per[0]:
+        F[0], F[n + 1] = F[n], F[1]
+    else:
+        F[0] = ax_a[0] * F[1] + ax_b[0]
+        F[n + 1] = ax_a[1] * F[n] + ax_b[1]
+
+
+@nb.njit(cache=True)
+def _ghost_2d(F, per, ax_a, ax_b, ay_a, ay_b):
+    nx, ny = F.shape[0] - 2, F.shape[1] - 2
+    for j in range(1, ny + 1):
+        if per[0]:
+            F[0, j], F[nx + 1, j] = F[nx, j], F[1, j]
+        else:
+            F[0, j] = ax_a[0, j - 1] * F[1, j] + ax_b[0, j - 1]
+            F[nx + 1, j] = ax_a[1, j - 1] * F[nx, j] + ax_b[1, j - 1]
+    for i in range(1, nx + 1):
+        if per[1]:
+            F[i, 0], F[i, ny + 1] = F[i, ny], F[i, 1]
+        else:
+            F[i, 0] = ay_a[0, i - 1] * F[i, 1] + ay_b[0, i - 1]
+            F[i, ny + 1] = ay_a[1, i - 1] * F[i, ny] + ay_b[1, i - 1]
+
+
+@nb.njit(cache=True)
+def _ghost_3d(F, per, ax_a, ax_b, ay_a, ay_b, az_a, az_b):
+    nx, ny, nz = F.shape[0] - 2, F.shape[1] - 2, F.shape[2] - 2
+    for j in range(1, ny + 1):
+        for k in range(1, nz + 1):
+            if per[0]:
+                F[0, j, k], F[nx + 1, j, k] = F[nx, j, k], F[1, j, k]
+            else:
+                F[0, j, k] = ax_a[0, j - 1, k - 1] * F[1, j, k] + ax_b[0, j - 1, k - 1]
+                F[nx + 1, j, k] = ax_a[1, j - 1, k - 1] * F[nx, j, k] + ax_b[1, j - 1, k - 1]
+    for i in range(1, nx + 1):
+        for k in range(1, nz + 1):
+            if per[1]:
+                F[i, 0, k], F[i, ny + 1, k] = F[i, ny, k], F[i, 1, k]
+            else:
+                F[i, 0, k] = ay_a[0, i - 1, k - 1] * F[i, 1, k] + ay_b[0, i - 1, k - 1]
+                F[i, ny + 1, k] = ay_a[1, i - 1, k - 1] * F[i, ny, k] + ay_b[1, i - 1, k - 1]
+    for i in range(1, nx + 1):
+        for j in range(1, ny + 1):
+            if per[2]:
+                F[i, j, 0], F[i, j, nz + 1] = F[i, j, nz], F[i, j, 1]
+            else:
+                F[i, j, 0] = az_a[0, i - 1, j - 1] * F[i, j, 1] + az_b[0, i - 1, j - 1]
+                F[i, j, nz + 1] = az_a[1, i - 1, j - 1] * F[i, j, nz] + az_b[1, i - 1, j - 1]
+
+
+# -- the fused step ---------------------------------------------------------------------
+@nb.njit(cache=True, inline="always")
+def _flux(k, a, b):
+    return k * math.sqrt(abs(0.5 * (a + b))) * (b - a)
+
+
+@nb.njit(cache=True, inline="always")
+def _update(c, div, r, icap, coef, p, b_const, dt):
+    """New (Theta_T, Theta_R) of one cell and its cooling rate b sqrt(Theta)."""
+    if b_const >= 0.0:
+        b, dr = b_const * coef, 0.0
+    else:
+        b, dr = sink_coefficients(c, r, coef, p)
+    ts = c + dt * icap * div
+    d = 1.0 + 0.5 * b * math.sqrt(abs(ts)) * dt
+    new = ts / (d * d) if d > 0.0 else np.nan
+    return new, r + dt * dr, b * math.sqrt(abs(c))
+
+
+@nb.njit(cache=True)
+def _step_1d(F, G, R, Rn, kx, icap, coef, p, b_const, dt):
+    n = F.shape[0] - 2
+    tmax, tmin, rmax = 0.0, np.inf, 0.0
+    f_lo = _flux(kx[0], F[0], F[1])
+    for i in range(n):
+        c = F[i + 1]
+        f_up = _flux(kx[i + 1], c, F[i + 2])
+        new, Rn[i], rate = _update(c, f_up - f_lo, R[i], icap[i], coef[i], p, b_const, dt)
+        f_lo = f_up
+        G[i + 1] = new
+        tmax, tmin, rmax = max(tmax, new), min(tmin, new), max(rmax, rate)
+    return tmax, tmin, rmax
+
+
+@nb.njit(cache=True)
+def _step_2d(F, G, R, Rn, kx, ky, icap, coef, p, b_const, dt):
+    nx, ny = F.shape[0] - 2, F.shape[1] - 2
+    tmax, tmin, rmax = 0.0, np.inf, 0.0
+    fx = np.empty(ny)  # flux through the lower x-face of the current row's cells
+    for j in range(ny):
+        fx[j] = _flux(kx[0, j], F[0, j + 1], F[1, j + 1])
+    for i in range(nx):
+        fy = _flux(ky[i, 0], F[i + 1, 0], F[i + 1, 1])
+        for j in range(ny):
+            c = F[i + 1, j + 1]
+            fxu = _flux(kx[i + 1, j], c, F[i + 2, j + 1])
+            fyu = _flux(ky[i, j + 1], c, F[i + 1, j + 2])
+            new, Rn[i, j], rate = _update(c, fxu - fx[j] + fyu - fy, R[i, j], icap[i, j], coef[i, j],
+                                          p, b_const, dt)
+            fx[j] = fxu
+            fy = fyu
+            G[i + 1, j + 1] = new
+            tmax, tmin, rmax = max(tmax, new), min(tmin, new), max(rmax, rate)
+    return tmax, tmin, rmax
+
+
+@nb.njit(cache=True)
+def _step_3d(F, G, R, Rn, kx, ky, kz, icap, coef, p, b_const, dt):
+    nx, ny, nz = F.shape[0] - 2, F.shape[1] - 2, F.shape[2] - 2
+    tmax, tmin, rmax = 0.0, np.inf, 0.0
+    fx = np.empty((ny, nz))
+    fy = np.empty(nz)
+    for j in range(ny):
+        for k in range(nz):
+            fx[j, k] = _flux(kx[0, j, k], F[0, j + 1, k + 1], F[1, j + 1, k + 1])
+    for i in range(nx):
+        for j in range(ny):
+            if j == 0:
+                for k in range(nz):
+                    fy[k] = _flux(ky[i, 0, k], F[i + 1, 0, k + 1], F[i + 1, 1, k + 1])
+            fz = _flux(kz[i, j, 0], F[i + 1, j + 1, 0], F[i + 1, j + 1, 1])
+            for k in range(nz):
+                c = F[i + 1, j + 1, k + 1]
+                fxu = _flux(kx[i + 1, j, k], c, F[i + 2, j + 1, k + 1])
+                fyu = _flux(ky[i, j + 1, k], c, F[i + 1, j + 2, k + 1])
+                fzu = _flux(kz[i, j, k + 1], c, F[i + 1, j + 1, k + 2])
+                new, Rn[i, j, k], rate = _update(c, fxu - fx[j, k] + fyu - fy[k] + fzu - fz, R[i, j, k],
+                                                 icap[i, j, k], coef[i, j, k], p, b_const, dt)
+                fx[j, k] = fxu
+                fy[k] = fyu
+                fz = fzu
+                G[i + 1, j + 1, k + 1] = new
+                tmax, tmin, rmax = max(tmax, new), min(tmin, new), max(rmax, rate)
+    return tmax, tmin, rmax
+
+
+@nb.njit(cache=True)
+def _next_dt(t, t_end, tmax, rmax, lam_hat, cfl, accuracy, dt_fixed):
+    if dt_fixed > 0.0:
+        dt = dt_fixed
+    else:
+        dt = cfl * 2.0 / (lam_hat * math.sqrt(tmax)) if lam_hat > 0.0 else np.inf
+        if rmax > 0.0:
+            dt = min(dt, accuracy / rmax)
+    return min(dt, t_end - t)
+
+
+@nb.njit(cache=True)
+def _loop_1d(rmax, F, G, R, Rn, per, gx_a, gx_b, kx, icap, coef, p, b_const, t, t_end, lam_hat, cfl,
+             accuracy, dt_fixed, max_steps):
+    steps, ok, tmax = 0, True, np.max(F)
+    while t < t_end * (1.0 - 1e-14) and steps < max_steps:
+        dt = _next_dt(t, t_end, tmax, rmax, lam_hat, cfl, accuracy, dt_fixed)
+        _ghost_1d(F, per, gx_a, gx_b)
+        tmax, tmin, rmax = _step_1d(F, G, R, Rn, kx, icap, coef, p, b_const, dt)
+        F, G, R, Rn = G, F, Rn, R
+        t += dt
+        steps += 1
+        if not (tmin > 0.0) or not math.isfinite(tmax):
+            ok = False
+            break
+    return t, steps, ok, F, R
+
+
+@nb.njit(cache=True)
+def _loop_2d(rmax, F, G, R, Rn, per, gx_a, gx_b, gy_a, gy_b, kx, ky, icap, coef, p, b_const, t, t_end,
+             lam_hat, cfl, accuracy, dt_fixed, max_steps):
+    steps, ok, tmax = 0, True, np.max(F)
+    while t < t_end * (1.0 - 1e-14) and steps < max_steps:
+        dt = _next_dt(t, t_end, tmax, rmax, lam_hat, cfl, accuracy, dt_fixed)
+        _ghost_2d(F, per, gx_a, gx_b, gy_a, gy_b)
+        tmax, tmin, rmax = _step_2d(F, G, R, Rn, kx, ky, icap, coef, p, b_const, dt)
+        F, G, R, Rn = G, F, Rn, R
+        t += dt
+        steps += 1
+        if not (tmin > 0.0) or not math.isfinite(tmax):
+            ok = False
+            break
+    return t, steps, ok, F, R
+
+
+@nb.njit(cache=True)
+def _loop_3d(rmax, F, G, R, Rn, per, gx_a, gx_b, gy_a, gy_b, gz_a, gz_b, kx, ky, kz, icap, coef, p, b_const,
+             t, t_end, lam_hat, cfl, accuracy, dt_fixed, max_steps):
+    steps, ok, tmax = 0, True, np.max(F)
+    while t < t_end * (1.0 - 1e-14) and steps < max_steps:
+        dt = _next_dt(t, t_end, tmax, rmax, lam_hat, cfl, accuracy, dt_fixed)
+        _ghost_3d(F, per, gx_a, gx_b, gy_a, gy_b, gz_a, gz_b)
+        tmax, tmin, rmax = _step_3d(F, G, R, Rn, kx, ky, kz, icap, coef, p, b_const, dt)
+        F, G, R, Rn = G, F, Rn, R
+        t += dt
+        steps += 1
+        if not (tmin > 0.0) or not math.isfinite(tmax):
+            ok = False
+            break
+    return t, steps, ok, F, R
+
+
+def _maybe_uniform(a):
+    """A zero-stride view when all entries are equal (one cache line instead of a stream)."""
+    a = np.ascontiguousarray(a, float)
+    if a.size and np.all(a == a.flat[0]):
+        return np.broadcast_to(a.flat[:1].reshape((1,) * a.ndim), a.shape)
+    return a
+
+
+class FusedSolver(SolverBase):
+    """py-pde solver "fused": the fused explicit step of this module with adaptive dt (serial).
+
+    Parameters: ``cfl`` (fraction of forward Euler's conduction limit, default 0.9),
+    ``accuracy`` (largest fraction of the local cooling time per step, default 0.05),
+    ``adaptive`` (default True; False keeps the ``dt`` given to the controller),
+    ``max_steps`` per call. Works with the Controller, trackers and storage like any
+    py-pde solver; ``info["steps"]`` counts the steps.
+    """
+
+    name = "fused"
+
+    def __init__(self, pde, *, backend="numba", cfl=0.9, accuracy=0.05, adaptive=True,
+                 max_steps=10 ** 9):
+        super().__init__(pde, backend=backend)
+        if not 0 < cfl <= 1:
+            raise ValueError(f"cfl must lie in (0, 1], got {cfl!r}")
+        if not 0 < accuracy <= 1:
+            raise ValueError(f"accuracy must lie in (0, 1], got {accuracy!r}")
+        self.cfl, self.accuracy, self.adaptive, self.max_steps = float(cfl), float(accuracy), adaptive, int(max_steps)
+
+    def make_stepper(self, state, dt=None):
+        eq = self.pde
+        grid = state.grid
+        n = grid.num_axes
+        self.info.update({"steps": 0, "dt_adaptive": self.adaptive, "cfl": self.cfl, "accuracy": self.accuracy})
+        if not self.adaptive:
+            if dt is None:
+                raise ValueError("the fused solver with adaptive=False needs dt")
+            self.info["dt"] = float(dt)
+        dt_fixed = 0.0 if self.adaptive else float(dt)
+        faces = [_maybe_uniform(k) for k in eq._face_conductances(grid, eq.kappa_full)]
+        icap, coef = _maybe_uniform(eq.inv_cap), _maybe_uniform(eq.coef)
+        p = eq.params
+        from closures.kernels import P_A, P_DYNAMIC, P_XADD, normal_factor
+        # constant X (constant e, no rotational state): b = b_const * coef, no per-cell closure call
+        b_const = -1.0
+        if p[P_A] == 0.0 and p[P_DYNAMIC] == 0.0:
+            b_const = (2.0 / p[0]) * p[9] * (normal_factor(1.0, p[1], 0.0, 1.0) + p[P_XADD])
+        ghosts = []
+        per = np.zeros(n, dtype=np.bool_)
+        for ax, (periodic, alpha, beta) in enumerate(linear_ghost_forms(eq)):
+            per[ax] = periodic
+            ghosts += [_maybe_uniform(alpha), _maybe_uniform(beta)]
+        lam_hat = float(np.max(eq.inv_cap * eq.kappa_hat) * sum(4.0 / h ** 2 for h in grid.discretization))
+        full_shape = grid._shape_full
+        valid = tuple(slice(1, -1) for _ in range(n))
+        loop = (_loop_1d, _loop_2d, _loop_3d)[n - 1]
+        rotating = eq.rotating
+        solver = self
+
+        def stepper(state, t_start, t_end):
+            # zeros, not empty: the loop's first max(F) must not see uninitialised ghost cells
+            F = np.zeros(full_shape)
+            F[valid] = state.data[0] if rotating else state.data
+            G = np.zeros(full_shape)
+            R = np.array(state.data[1], float) if rotating else np.zeros(grid.shape)
+            Rn = np.empty_like(R)
+            # the fastest local cooling rate b sqrt(Theta) of the start, for the first dt
+            th = state.data[0] if rotating else state.data
+            rate0 = np.abs(eq.model.rates(eq.phi, th, R)[0]) / np.where(th > 0, th, 1.0)
+            t, steps, ok, F_out, R_out = loop(float(rate0.max()), F, G, R, Rn, per, *ghosts, *faces, icap, coef, p, b_const,
+                                              float(t_start), float(t_end), lam_hat, solver.cfl,
+                                              solver.accuracy, dt_fixed, solver.max_steps)
+            solver.info["steps"] += int(steps)
+            if not ok:
+                raise SolverFailure(f"the fused step produced a non-positive or non-finite temperature at "
+                                    f"t = {t:g} s (dt too large for conduction: lower cfl or dt)")
+            if rotating:
+                state.data[0] = F_out[valid]
+                state.data[1] = R_out
+            else:
+                state.data[...] = F_out[valid]
+            return t
+
+        return stepper

@@ -1,0 +1,83 @@
+"""The fused stepper: exact dissipation step, one step against an independent formula, order."""
+
+import math
+
+import numpy as np
+import pytest
+
+from closures import ConstantRestitution, ModelI, ModelII
+from closures.walls import AdiabaticWall, JohnsonJacksonWall, PeriodicBoundary, ThermalWall
+from continuum.field import SolverFailure
+from continuum.fieldrun import FieldRun
+from continuum.homogeneous import haff
+
+from field_helpers import FRIC, MONO, SPHERES, build, restitution
+
+
+def test_uniform_state_is_exact_haff_for_any_step():
+    """Constant X: the exact local step is Haff's law itself, so huge fixed steps stay exact."""
+    model = ModelI(MONO, ConstantRestitution(0.9), FRIC)
+    eq, st = build(model, [6, 6], 0.02, PeriodicBoundary(), 0.2, 2.5e-3)
+    b = model.haff_coefficient(0.2)
+    t_end = 1000 * 2 / (b * math.sqrt(2.5e-3))  # ~ six decades
+    times = np.linspace(0, t_end, 6)
+    run = FieldRun(eq, st, times, solver="fused", solver_options={"adaptive": False, "dt": t_end / 50})
+    run._check_fixed_step = lambda *a: None  # far beyond the conduction limit on purpose: no gradients here
+    res = run.run()
+    np.testing.assert_allclose(res.stats["theta_t_mean_m2_s2"], haff(2.5e-3, b, times), rtol=1e-12)
+
+
+@pytest.mark.parametrize("model_cls,dims", [(ModelI, 1), (ModelII, 2), (ModelI, 3)])
+def test_one_fused_step_equals_the_formula(model_cls, dims):
+    """Theta' = Theta*/(1 + b sqrt(Theta*) dt/2)^2, Theta* = Theta + dt x conduction (numpy path)."""
+    particles = MONO if dims == 2 else SPHERES
+    model = model_cls(particles, restitution("vdep"), FRIC)
+    rng = np.random.default_rng(3)
+    walls = [(ThermalWall(2e-3), JohnsonJacksonWall(0.7)), PeriodicBoundary(), (AdiabaticWall(), AdiabaticWall())][:dims]
+    eq, st = build(model, [7, 6, 5][:dims], 0.02, walls, lambda *x: 0.15 + 0.1 * np.sin(40 * x[0]),
+                   lambda *x: 1e-3 * (1 + 0.5 * rng.random(x[0].shape)))
+    dt = 0.2 / eq.explicit_rate_bound(1.5e-3, sink=False)
+    th = (st[0] if model.carries_rotation else st).data
+    tr = st[1].data if model.carries_rotation else np.zeros_like(th)
+    sink_t, sink_r = model.rates(eq.phi, th, tr)
+    conduction = (eq.evolution_rate(st)[0] if model.carries_rotation else eq.evolution_rate(st)).data - sink_t
+    b = -sink_t / th ** 1.5
+    star = th + dt * conduction
+    expected = star / (1 + 0.5 * b * np.sqrt(star) * dt) ** 2
+    res = FieldRun(eq, st, [0.0, dt], solver="fused", solver_options={"adaptive": False, "dt": dt}).run()
+    got = res.final[0].data if model.carries_rotation else res.final.data
+    np.testing.assert_allclose(got, expected, rtol=1e-12)
+    if model.carries_rotation:
+        np.testing.assert_allclose(res.final[1].data, tr + dt * sink_r, rtol=1e-12)
+
+
+def test_adaptive_fused_converges_at_first_order_to_the_scipy_reference():
+    model = ModelI(MONO, ConstantRestitution(0.9), FRIC)
+    make = lambda: build(model, [16, 16], 0.05, PeriodicBoundary(), 0.2,  # noqa: E731
+                         lambda x, y: 1e-3 * (1 + 5 * np.exp(-((x - 0.025) ** 2 + (y - 0.025) ** 2) / 1e-4)))
+    times = [0.0, 1.0]
+    eq, st = make()
+    ref = FieldRun(eq, st, times, solver="scipy",
+                   solver_options={"method": "DOP853", "rtol": 1e-11, "backend": "numpy"}).run().final.data
+    errs = []
+    for cfl in (0.4, 0.2, 0.1):
+        eq, st = make()
+        out = FieldRun(eq, st, times, solver="fused", solver_options={"cfl": cfl, "accuracy": cfl / 8}).run()
+        errs.append(np.max(np.abs(out.final.data / ref - 1)))
+    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all(np.abs(orders - 1) < 0.2), (errs, orders)
+
+
+def test_fused_refuses_an_unstable_step_and_stops_on_garbage():
+    model = ModelI(MONO, ConstantRestitution(0.9), FRIC)
+    rng = np.random.default_rng(0)
+    eq, st = build(model, [16, 16], 0.01, PeriodicBoundary(), 0.2, lambda x, y: 1e-2 * (1 + 1e-3 * rng.random(x.shape)))
+    lim = 2.0 / eq.explicit_rate_bound(1e-2, sink=False)
+    with pytest.raises(ValueError, match="cannot be stable for the fixed-step 'fused' solver"):
+        FieldRun(eq, st, [0.0, 1.0], solver="fused", solver_options={"adaptive": False, "dt": 3 * lim}).run()
+    run = FieldRun(eq, st, [0.0, 500 * lim], solver="fused", solver_options={"adaptive": False, "dt": 3 * lim})
+    run._check_fixed_step = lambda *a: None
+    with pytest.raises(SolverFailure, match="non-positive or non-finite"):
+        run.run()
+    with pytest.raises(ValueError, match="cfl must lie in"):
+        FieldRun(eq, st, [0.0, 1.0], solver="fused", solver_options={"cfl": 1.5}).run()
