@@ -127,7 +127,8 @@ class GranularEnergyPDE(pde.PDEBase):
             lo[ax] = slice(0, -1)
             hi[ax] = slice(1, None)
             a, b = full[tuple(lo)], full[tuple(hi)]
-            flux = k * np.sqrt(np.abs(0.5 * (a + b))) * (b - a)  # |.|: see stencils._flux
+            # psi = (2/3) Theta |Theta|^{1/2}: -kappa_hat sqrt(Theta) grad Theta = -kappa_hat grad psi
+            flux = k * (2.0 / 3.0) * (b * np.sqrt(np.abs(b)) - a * np.sqrt(np.abs(a)))
             first = [slice(None)] * n
             last = [slice(None)] * n
             first[ax] = slice(1, None)

@@ -1,13 +1,14 @@
 """A fused, cached explicit stepper for the granular energy equation (serial).
 
 One pass over the grid per step does conduction and dissipation together:
-    Theta* = Theta + dt inv_cap sum_faces +-F_f          (forward Euler, the flux of stencils.py)
-    Theta' = Theta* / (1 + b sqrt(Theta*) dt / 2)^2       (exact local step of dTheta/dt = -b Theta^{3/2})
-with b = (2/N) c_n X coef frozen at the start of the step (closures.kernels.sink_coefficients),
-Theta_R' = Theta_R + dt dTheta_R/dt (Model II). The dissipation step can never cross zero
-(DESIGN.md section 4), however large dt; conduction keeps forward Euler's limit. Each face
-flux is computed once (carried along the row, buffered across rows), so a step costs two
-face square roots and one sink square root per cell in 2D.
+    Theta* = Theta + dt inv_cap sum_faces +-k_f (psi_b - psi_a)   (forward Euler, stencils.py's flux)
+    Theta' = Theta* / (1 + b sqrt(Theta) dt / 2)^2
+with psi = (2/3) Theta^{3/2} and b = (2/N) c_n X coef frozen at the start of the step
+(closures.kernels.sink_coefficients), Theta_R' = Theta_R + dt dTheta_R/dt (Model II). The second
+line is the exact step of dTheta/dt = -b sqrt(Theta_0) Theta (DESIGN.md section 4): positive for
+any dt, and the exact Haff step where conduction vanishes. psi is computed once per cell
+(rolling row buffers), and its square root serves the dissipation too: one sqrt and one
+division per cell.
 
 The time step adapts to the cooling gas: dt = min(cfl * 2 / lambda_max, accuracy / r_max)
 with lambda_max = max(inv_cap sum_axes 4 kappa_hat / dx^2) sqrt(max Theta) the conduction
@@ -129,87 +130,129 @@ def _ghost_3d(F, per, ax_a, ax_b, ay_a, ay_b, az_a, az_b):
 
 # -- the fused step ---------------------------------------------------------------------
 @nb.njit(cache=True, inline="always")
-def _flux(k, a, b):
-    return k * math.sqrt(abs(0.5 * (a + b))) * (b - a)
+def _exact_step(c, s, div, icap, b, dt):
+    """New Theta_T of one cell and its cooling rate b sqrt(Theta).
+
+    Theta* = c + dt icap div, then the exact step of dTheta/dt = -b sqrt(c) Theta with the
+    square root s = sqrt(c) frozen at the start of the step: Theta* / (1 + b s dt/2)^2. For a
+    uniform state (div = 0) this is the exact Haff step; it is positive for any dt.
+    (b and dTheta_R/dt come from closures.kernels.sink_coefficients, or b = b_const coef.)
+    """
+    ts = c + dt * icap * div
+    d = 1.0 + 0.5 * b * s * dt
+    return (ts / (d * d) if d > 0.0 else np.nan), b * s
 
 
 @nb.njit(cache=True, inline="always")
-def _update(c, div, r, icap, coef, p, b_const, dt):
-    """New (Theta_T, Theta_R) of one cell and its cooling rate b sqrt(Theta)."""
-    if b_const >= 0.0:
-        b, dr = b_const * coef, 0.0
-    else:
-        b, dr = sink_coefficients(c, r, coef, p)
-    ts = c + dt * icap * div
-    d = 1.0 + 0.5 * b * math.sqrt(abs(ts)) * dt
-    new = ts / (d * d) if d > 0.0 else np.nan
-    return new, r + dt * dr, b * math.sqrt(abs(c))
+def _fill_row(src, psi_row, sq_row):
+    for j in range(src.shape[0]):
+        v = src[j]
+        q = math.sqrt(abs(v))
+        sq_row[j] = q
+        psi_row[j] = (2.0 / 3.0) * v * q
 
 
 @nb.njit(cache=True)
-def _step_1d(F, G, R, Rn, kx, icap, coef, p, b_const, dt):
+def _step_1d(F, G, R, Rn, kx, icap, coef, p, b_const, dt, uni, rot):
     n = F.shape[0] - 2
     tmax, tmin, rmax = 0.0, np.inf, 0.0
-    f_lo = _flux(kx[0], F[0], F[1])
+    k0, ic0, co0 = kx[0], icap[0], coef[0]
+    s_c = math.sqrt(abs(F[1]))
+    p_lo, p_c = (2.0 / 3.0) * F[0] * math.sqrt(abs(F[0])), (2.0 / 3.0) * F[1] * s_c
     for i in range(n):
-        c = F[i + 1]
-        f_up = _flux(kx[i + 1], c, F[i + 2])
-        new, Rn[i], rate = _update(c, f_up - f_lo, R[i], icap[i], coef[i], p, b_const, dt)
-        f_lo = f_up
+        s_hi = math.sqrt(abs(F[i + 2]))
+        p_hi = (2.0 / 3.0) * F[i + 2] * s_hi
+        if uni:
+            div = k0 * (p_hi + p_lo - 2.0 * p_c)
+        else:
+            div = kx[i + 1] * (p_hi - p_c) - kx[i] * (p_c - p_lo)
+        c, ic, co = F[i + 1], ic0 if uni else icap[i], co0 if uni else coef[i]
+        if b_const >= 0.0:
+            b = b_const * co
+        else:
+            r = R[i] if rot else 0.0
+            b, dr = sink_coefficients(c, r, co, p)
+            if rot:
+                Rn[i] = r + dt * dr
+        new, rate = _exact_step(c, s_c, div, ic, b, dt)
         G[i + 1] = new
         tmax, tmin, rmax = max(tmax, new), min(tmin, new), max(rmax, rate)
+        p_lo, p_c, s_c = p_c, p_hi, s_hi
     return tmax, tmin, rmax
 
 
 @nb.njit(cache=True)
-def _step_2d(F, G, R, Rn, kx, ky, icap, coef, p, b_const, dt):
+def _step_2d(F, G, R, Rn, kx, ky, icap, coef, p, b_const, dt, uni, rot):
     nx, ny = F.shape[0] - 2, F.shape[1] - 2
     tmax, tmin, rmax = 0.0, np.inf, 0.0
-    fx = np.empty(ny)  # flux through the lower x-face of the current row's cells
-    for j in range(ny):
-        fx[j] = _flux(kx[0, j], F[0, j + 1], F[1, j + 1])
+    kx0, ky0, ic0, co0 = kx[0, 0], ky[0, 0], icap[0, 0], coef[0, 0]
+    # psi of full rows i, i+1, i+2 (rolling), and sqrt(Theta) of row i+1: one sqrt per cell
+    P0, P1, P2 = np.empty(ny + 2), np.empty(ny + 2), np.empty(ny + 2)
+    S1, S2 = np.empty(ny + 2), np.empty(ny + 2)
+    _fill_row(F[0], P0, S2)
+    _fill_row(F[1], P1, S1)
     for i in range(nx):
-        fy = _flux(ky[i, 0], F[i + 1, 0], F[i + 1, 1])
+        _fill_row(F[i + 2], P2, S2)
         for j in range(ny):
-            c = F[i + 1, j + 1]
-            fxu = _flux(kx[i + 1, j], c, F[i + 2, j + 1])
-            fyu = _flux(ky[i, j + 1], c, F[i + 1, j + 2])
-            new, Rn[i, j], rate = _update(c, fxu - fx[j] + fyu - fy, R[i, j], icap[i, j], coef[i, j],
-                                          p, b_const, dt)
-            fx[j] = fxu
-            fy = fyu
+            pc = P1[j + 1]
+            if uni:
+                div = kx0 * (P2[j + 1] + P0[j + 1] - 2.0 * pc) + ky0 * (P1[j + 2] + P1[j] - 2.0 * pc)
+            else:
+                div = (kx[i + 1, j] * (P2[j + 1] - pc) - kx[i, j] * (pc - P0[j + 1])
+                       + ky[i, j + 1] * (P1[j + 2] - pc) - ky[i, j] * (pc - P1[j]))
+            c, ic, co = F[i + 1, j + 1], ic0 if uni else icap[i, j], co0 if uni else coef[i, j]
+            if b_const >= 0.0:
+                b = b_const * co
+            else:
+                r = R[i, j] if rot else 0.0
+                b, dr = sink_coefficients(c, r, co, p)
+                if rot:
+                    Rn[i, j] = r + dt * dr
+            new, rate = _exact_step(c, S1[j + 1], div, ic, b, dt)
             G[i + 1, j + 1] = new
             tmax, tmin, rmax = max(tmax, new), min(tmin, new), max(rmax, rate)
+        P0, P1, P2 = P1, P2, P0
+        S1, S2 = S2, S1
     return tmax, tmin, rmax
 
 
 @nb.njit(cache=True)
-def _step_3d(F, G, R, Rn, kx, ky, kz, icap, coef, p, b_const, dt):
+def _step_3d(F, G, R, Rn, kx, ky, kz, icap, coef, p, b_const, dt, uni, rot):
     nx, ny, nz = F.shape[0] - 2, F.shape[1] - 2, F.shape[2] - 2
     tmax, tmin, rmax = 0.0, np.inf, 0.0
-    fx = np.empty((ny, nz))
-    fy = np.empty(nz)
-    for j in range(ny):
-        for k in range(nz):
-            fx[j, k] = _flux(kx[0, j, k], F[0, j + 1, k + 1], F[1, j + 1, k + 1])
+    kx0, ky0, kz0, ic0, co0 = kx[0, 0, 0], ky[0, 0, 0], kz[0, 0, 0], icap[0, 0, 0], coef[0, 0, 0]
+    P0, P1, P2 = np.empty((ny + 2, nz + 2)), np.empty((ny + 2, nz + 2)), np.empty((ny + 2, nz + 2))
+    S1, S2 = np.empty((ny + 2, nz + 2)), np.empty((ny + 2, nz + 2))
+    for j in range(ny + 2):
+        _fill_row(F[0, j], P0[j], S2[j])
+        _fill_row(F[1, j], P1[j], S1[j])
     for i in range(nx):
+        for j in range(ny + 2):
+            _fill_row(F[i + 2, j], P2[j], S2[j])
         for j in range(ny):
-            if j == 0:
-                for k in range(nz):
-                    fy[k] = _flux(ky[i, 0, k], F[i + 1, 0, k + 1], F[i + 1, 1, k + 1])
-            fz = _flux(kz[i, j, 0], F[i + 1, j + 1, 0], F[i + 1, j + 1, 1])
             for k in range(nz):
-                c = F[i + 1, j + 1, k + 1]
-                fxu = _flux(kx[i + 1, j, k], c, F[i + 2, j + 1, k + 1])
-                fyu = _flux(ky[i, j + 1, k], c, F[i + 1, j + 2, k + 1])
-                fzu = _flux(kz[i, j, k + 1], c, F[i + 1, j + 1, k + 2])
-                new, Rn[i, j, k], rate = _update(c, fxu - fx[j, k] + fyu - fy[k] + fzu - fz, R[i, j, k],
-                                                 icap[i, j, k], coef[i, j, k], p, b_const, dt)
-                fx[j, k] = fxu
-                fy[k] = fyu
-                fz = fzu
+                pc = P1[j + 1, k + 1]
+                if uni:
+                    div = (kx0 * (P2[j + 1, k + 1] + P0[j + 1, k + 1] - 2.0 * pc)
+                           + ky0 * (P1[j + 2, k + 1] + P1[j, k + 1] - 2.0 * pc)
+                           + kz0 * (P1[j + 1, k + 2] + P1[j + 1, k] - 2.0 * pc))
+                else:
+                    div = (kx[i + 1, j, k] * (P2[j + 1, k + 1] - pc) - kx[i, j, k] * (pc - P0[j + 1, k + 1])
+                           + ky[i, j + 1, k] * (P1[j + 2, k + 1] - pc) - ky[i, j, k] * (pc - P1[j, k + 1])
+                           + kz[i, j, k + 1] * (P1[j + 1, k + 2] - pc) - kz[i, j, k] * (pc - P1[j + 1, k]))
+                c, ic, co = F[i + 1, j + 1, k + 1], ic0 if uni else icap[i, j, k], co0 if uni else coef[i, j, k]
+                if b_const >= 0.0:
+                    b = b_const * co
+                else:
+                    r = R[i, j, k] if rot else 0.0
+                    b, dr = sink_coefficients(c, r, co, p)
+                    if rot:
+                        Rn[i, j, k] = r + dt * dr
+                new, rate = _exact_step(c, S1[j + 1, k + 1], div, ic, b, dt)
                 G[i + 1, j + 1, k + 1] = new
                 tmax, tmin, rmax = max(tmax, new), min(tmin, new), max(rmax, rate)
+        P0, P1, P2 = P1, P2, P0
+        S1, S2 = S2, S1
     return tmax, tmin, rmax
 
 
@@ -226,12 +269,12 @@ def _next_dt(t, t_end, tmax, rmax, lam_hat, cfl, accuracy, dt_fixed):
 
 @nb.njit(cache=True)
 def _loop_1d(rmax, F, G, R, Rn, per, gx_a, gx_b, kx, icap, coef, p, b_const, t, t_end, lam_hat, cfl,
-             accuracy, dt_fixed, max_steps):
+             accuracy, dt_fixed, max_steps, uni, rot):
     steps, ok, tmax = 0, True, np.max(F)
     while t < t_end * (1.0 - 1e-14) and steps < max_steps:
         dt = _next_dt(t, t_end, tmax, rmax, lam_hat, cfl, accuracy, dt_fixed)
         _ghost_1d(F, per, gx_a, gx_b)
-        tmax, tmin, rmax = _step_1d(F, G, R, Rn, kx, icap, coef, p, b_const, dt)
+        tmax, tmin, rmax = _step_1d(F, G, R, Rn, kx, icap, coef, p, b_const, dt, uni, rot)
         F, G, R, Rn = G, F, Rn, R
         t += dt
         steps += 1
@@ -243,12 +286,12 @@ def _loop_1d(rmax, F, G, R, Rn, per, gx_a, gx_b, kx, icap, coef, p, b_const, t, 
 
 @nb.njit(cache=True)
 def _loop_2d(rmax, F, G, R, Rn, per, gx_a, gx_b, gy_a, gy_b, kx, ky, icap, coef, p, b_const, t, t_end,
-             lam_hat, cfl, accuracy, dt_fixed, max_steps):
+             lam_hat, cfl, accuracy, dt_fixed, max_steps, uni, rot):
     steps, ok, tmax = 0, True, np.max(F)
     while t < t_end * (1.0 - 1e-14) and steps < max_steps:
         dt = _next_dt(t, t_end, tmax, rmax, lam_hat, cfl, accuracy, dt_fixed)
         _ghost_2d(F, per, gx_a, gx_b, gy_a, gy_b)
-        tmax, tmin, rmax = _step_2d(F, G, R, Rn, kx, ky, icap, coef, p, b_const, dt)
+        tmax, tmin, rmax = _step_2d(F, G, R, Rn, kx, ky, icap, coef, p, b_const, dt, uni, rot)
         F, G, R, Rn = G, F, Rn, R
         t += dt
         steps += 1
@@ -260,12 +303,12 @@ def _loop_2d(rmax, F, G, R, Rn, per, gx_a, gx_b, gy_a, gy_b, kx, ky, icap, coef,
 
 @nb.njit(cache=True)
 def _loop_3d(rmax, F, G, R, Rn, per, gx_a, gx_b, gy_a, gy_b, gz_a, gz_b, kx, ky, kz, icap, coef, p, b_const,
-             t, t_end, lam_hat, cfl, accuracy, dt_fixed, max_steps):
+             t, t_end, lam_hat, cfl, accuracy, dt_fixed, max_steps, uni, rot):
     steps, ok, tmax = 0, True, np.max(F)
     while t < t_end * (1.0 - 1e-14) and steps < max_steps:
         dt = _next_dt(t, t_end, tmax, rmax, lam_hat, cfl, accuracy, dt_fixed)
         _ghost_3d(F, per, gx_a, gx_b, gy_a, gy_b, gz_a, gz_b)
-        tmax, tmin, rmax = _step_3d(F, G, R, Rn, kx, ky, kz, icap, coef, p, b_const, dt)
+        tmax, tmin, rmax = _step_3d(F, G, R, Rn, kx, ky, kz, icap, coef, p, b_const, dt, uni, rot)
         F, G, R, Rn = G, F, Rn, R
         t += dt
         steps += 1
@@ -275,12 +318,8 @@ def _loop_3d(rmax, F, G, R, Rn, per, gx_a, gx_b, gy_a, gy_b, gz_a, gz_b, kx, ky,
     return t, steps, ok, F, R
 
 
-def _maybe_uniform(a):
-    """A zero-stride view when all entries are equal (one cache line instead of a stream)."""
-    a = np.ascontiguousarray(a, float)
-    if a.size and np.all(a == a.flat[0]):
-        return np.broadcast_to(a.flat[:1].reshape((1,) * a.ndim), a.shape)
-    return a
+def _is_uniform(*arrays):
+    return all(np.all(a == a.flat[0]) for a in arrays)
 
 
 class FusedSolver(SolverBase):
@@ -314,8 +353,10 @@ class FusedSolver(SolverBase):
                 raise ValueError("the fused solver with adaptive=False needs dt")
             self.info["dt"] = float(dt)
         dt_fixed = 0.0 if self.adaptive else float(dt)
-        faces = [_maybe_uniform(k) for k in eq._face_conductances(grid, eq.kappa_full)]
-        icap, coef = _maybe_uniform(eq.inv_cap), _maybe_uniform(eq.coef)
+        faces = [np.ascontiguousarray(k) for k in eq._face_conductances(grid, eq.kappa_full)]
+        icap, coef = np.ascontiguousarray(eq.inv_cap), np.ascontiguousarray(eq.coef)
+        # uniform coefficients: the kernel reads scalars instead of streaming four arrays
+        uni = _is_uniform(icap, coef, *faces)
         p = eq.params
         from closures.kernels import P_A, P_DYNAMIC, P_XADD, normal_factor
         # constant X (constant e, no rotational state): b = b_const * coef, no per-cell closure call
@@ -326,7 +367,7 @@ class FusedSolver(SolverBase):
         per = np.zeros(n, dtype=np.bool_)
         for ax, (periodic, alpha, beta) in enumerate(linear_ghost_forms(eq)):
             per[ax] = periodic
-            ghosts += [_maybe_uniform(alpha), _maybe_uniform(beta)]
+            ghosts += [np.ascontiguousarray(alpha), np.ascontiguousarray(beta)]
         lam_hat = float(np.max(eq.inv_cap * eq.kappa_hat) * sum(4.0 / h ** 2 for h in grid.discretization))
         full_shape = grid._shape_full
         valid = tuple(slice(1, -1) for _ in range(n))
@@ -346,7 +387,7 @@ class FusedSolver(SolverBase):
             rate0 = np.abs(eq.model.rates(eq.phi, th, R)[0]) / np.where(th > 0, th, 1.0)
             t, steps, ok, F_out, R_out = loop(float(rate0.max()), F, G, R, Rn, per, *ghosts, *faces, icap, coef, p, b_const,
                                               float(t_start), float(t_end), lam_hat, solver.cfl,
-                                              solver.accuracy, dt_fixed, solver.max_steps)
+                                              solver.accuracy, dt_fixed, solver.max_steps, uni, rotating)
             solver.info["steps"] += int(steps)
             if not ok:
                 raise SolverFailure(f"the fused step produced a non-positive or non-finite temperature at "

@@ -1,14 +1,18 @@
 """Compiled finite-volume stencils for the granular energy equation (no physics inside).
 
-Conservative form on a cell-centred grid whose data carry one ghost layer (set by py-pde's
-boundary conditions before the call):
-    dTheta_i/dt = inv_cap_i * sum_faces +-F_f / dx  +  sink_i,
-    F_f = k_f sqrt((Theta_a + Theta_b)/2) (Theta_b - Theta_a)
-with ``k_f`` the face conductance (kappa_hat at the face over dx^2, supplied by the
-caller) and ``sink`` the homogeneous rate from :func:`closures.kernels.homogeneous_rates`.
-The face value sqrt of the mean keeps a Dirichlet face exactly at the wall temperature
-and stays real when a ghost value is negative. Each face flux is computed once and
-added to both neighbours, so the discrete conduction conserves energy to round-off.
+With kappa = kappa_hat sqrt(Theta) the heat flux is exactly a gradient of psi = (2/3) Theta^{3/2}:
+    -kappa grad Theta = -kappa_hat grad psi.
+On a cell-centred grid whose data carry one ghost layer (set by py-pde's boundary conditions
+before the call), the conservative discretisation is
+    dTheta_i/dt = inv_cap_i * sum_faces +-k_f (psi_b - psi_a)  +  sink_i,
+with ``k_f`` the face conductance (kappa_hat at the face over dx^2, from the caller) and
+``sink`` the homogeneous rate of :func:`closures.kernels.homogeneous_rates`. It costs one square
+root per cell (psi), shared with the sink's Theta^{3/2}, and it conserves energy to round-off
+(each face flux enters its two cells with opposite signs). Second order in space, also at walls:
+with a mirrored (Dirichlet) ghost Theta_g = 2 Theta_w - Theta_i the face difference
+psi(Theta_g) - psi(Theta_i) equals psi'(Theta_w)(Theta_g - Theta_i) up to O(dx^3).
+``psi`` uses the odd extension Theta |Theta|^{1/2}, so a negative trial value (a rejected stage
+of an adaptive integrator, or a mirrored ghost) stays finite instead of becoming NaN.
 """
 
 from __future__ import annotations
@@ -20,28 +24,19 @@ import numba as nb
 from closures.kernels import homogeneous_rates
 
 
-@nb.njit(cache=True)
-def _flux(k, a, b):
-    # |.| extends the flux continuously to negative trial states (an adaptive scheme's
-    # rejected stage), so the controller can shrink the step instead of meeting a NaN;
-    # accepted states are checked by PositivityGuard.
-    return k * math.sqrt(abs(0.5 * (a + b))) * (b - a)
+@nb.njit(cache=True, inline="always")
+def psi(theta):
+    """(2/3) Theta |Theta|^{1/2}: the potential whose gradient is sqrt(Theta) grad Theta."""
+    return (2.0 / 3.0) * theta * math.sqrt(abs(theta))
 
 
 @nb.njit(cache=True)
 def rate_1d(full_t, theta_r, kx, inv_cap, coef, p, out_t, out_r):
     nx = out_t.shape[0]
     for i in range(nx):
-        out_t[i] = 0.0
-    for i in range(nx + 1):
-        f = _flux(kx[i], full_t[i], full_t[i + 1])
-        if i > 0:
-            out_t[i - 1] += f
-        if i < nx:
-            out_t[i] -= f
-    for i in range(nx):
+        div = kx[i + 1] * (psi(full_t[i + 2]) - psi(full_t[i + 1])) - kx[i] * (psi(full_t[i + 1]) - psi(full_t[i]))
         st, sr = homogeneous_rates(full_t[i + 1], theta_r[i], coef[i], p)
-        out_t[i] = inv_cap[i] * out_t[i] + st
+        out_t[i] = inv_cap[i] * div + st
         out_r[i] = sr
 
 
@@ -50,25 +45,11 @@ def rate_2d(full_t, theta_r, kx, ky, inv_cap, coef, p, out_t, out_r):
     nx, ny = out_t.shape
     for i in range(nx):
         for j in range(ny):
-            out_t[i, j] = 0.0
-    for i in range(nx + 1):
-        for j in range(ny):
-            f = _flux(kx[i, j], full_t[i, j + 1], full_t[i + 1, j + 1])
-            if i > 0:
-                out_t[i - 1, j] += f
-            if i < nx:
-                out_t[i, j] -= f
-    for i in range(nx):
-        for j in range(ny + 1):
-            f = _flux(ky[i, j], full_t[i + 1, j], full_t[i + 1, j + 1])
-            if j > 0:
-                out_t[i, j - 1] += f
-            if j < ny:
-                out_t[i, j] -= f
-    for i in range(nx):
-        for j in range(ny):
+            c = psi(full_t[i + 1, j + 1])
+            div = (kx[i + 1, j] * (psi(full_t[i + 2, j + 1]) - c) - kx[i, j] * (c - psi(full_t[i, j + 1]))
+                   + ky[i, j + 1] * (psi(full_t[i + 1, j + 2]) - c) - ky[i, j] * (c - psi(full_t[i + 1, j])))
             st, sr = homogeneous_rates(full_t[i + 1, j + 1], theta_r[i, j], coef[i, j], p)
-            out_t[i, j] = inv_cap[i, j] * out_t[i, j] + st
+            out_t[i, j] = inv_cap[i, j] * div + st
             out_r[i, j] = sr
 
 
@@ -78,34 +59,13 @@ def rate_3d(full_t, theta_r, kx, ky, kz, inv_cap, coef, p, out_t, out_r):
     for i in range(nx):
         for j in range(ny):
             for k in range(nz):
-                out_t[i, j, k] = 0.0
-    for i in range(nx + 1):
-        for j in range(ny):
-            for k in range(nz):
-                f = _flux(kx[i, j, k], full_t[i, j + 1, k + 1], full_t[i + 1, j + 1, k + 1])
-                if i > 0:
-                    out_t[i - 1, j, k] += f
-                if i < nx:
-                    out_t[i, j, k] -= f
-    for i in range(nx):
-        for j in range(ny + 1):
-            for k in range(nz):
-                f = _flux(ky[i, j, k], full_t[i + 1, j, k + 1], full_t[i + 1, j + 1, k + 1])
-                if j > 0:
-                    out_t[i, j - 1, k] += f
-                if j < ny:
-                    out_t[i, j, k] -= f
-    for i in range(nx):
-        for j in range(ny):
-            for k in range(nz + 1):
-                f = _flux(kz[i, j, k], full_t[i + 1, j + 1, k], full_t[i + 1, j + 1, k + 1])
-                if k > 0:
-                    out_t[i, j, k - 1] += f
-                if k < nz:
-                    out_t[i, j, k] -= f
-    for i in range(nx):
-        for j in range(ny):
-            for k in range(nz):
+                c = psi(full_t[i + 1, j + 1, k + 1])
+                div = (kx[i + 1, j, k] * (psi(full_t[i + 2, j + 1, k + 1]) - c)
+                       - kx[i, j, k] * (c - psi(full_t[i, j + 1, k + 1]))
+                       + ky[i, j + 1, k] * (psi(full_t[i + 1, j + 2, k + 1]) - c)
+                       - ky[i, j, k] * (c - psi(full_t[i + 1, j, k + 1]))
+                       + kz[i, j, k + 1] * (psi(full_t[i + 1, j + 1, k + 2]) - c)
+                       - kz[i, j, k] * (c - psi(full_t[i + 1, j + 1, k])))
                 st, sr = homogeneous_rates(full_t[i + 1, j + 1, k + 1], theta_r[i, j, k], coef[i, j, k], p)
-                out_t[i, j, k] = inv_cap[i, j, k] * out_t[i, j, k] + st
+                out_t[i, j, k] = inv_cap[i, j, k] * div + st
                 out_r[i, j, k] = sr

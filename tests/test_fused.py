@@ -29,7 +29,7 @@ def test_uniform_state_is_exact_haff_for_any_step():
 
 @pytest.mark.parametrize("model_cls,dims", [(ModelI, 1), (ModelII, 2), (ModelI, 3)])
 def test_one_fused_step_equals_the_formula(model_cls, dims):
-    """Theta' = Theta*/(1 + b sqrt(Theta*) dt/2)^2, Theta* = Theta + dt x conduction (numpy path)."""
+    """Theta' = Theta*/(1 + b sqrt(Theta) dt/2)^2, Theta* = Theta + dt x conduction (numpy path)."""
     particles = MONO if dims == 2 else SPHERES
     model = model_cls(particles, restitution("vdep"), FRIC)
     rng = np.random.default_rng(3)
@@ -43,7 +43,7 @@ def test_one_fused_step_equals_the_formula(model_cls, dims):
     conduction = (eq.evolution_rate(st)[0] if model.carries_rotation else eq.evolution_rate(st)).data - sink_t
     b = -sink_t / th ** 1.5
     star = th + dt * conduction
-    expected = star / (1 + 0.5 * b * np.sqrt(star) * dt) ** 2
+    expected = star / (1 + 0.5 * b * np.sqrt(th) * dt) ** 2
     res = FieldRun(eq, st, [0.0, dt], solver="fused", solver_options={"adaptive": False, "dt": dt}).run()
     got = res.final[0].data if model.carries_rotation else res.final.data
     np.testing.assert_allclose(got, expected, rtol=1e-12)

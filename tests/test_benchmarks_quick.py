@@ -1,0 +1,93 @@
+"""The speed-against-accuracy benchmarks run (quick mode) and measure sensible errors.
+
+Nothing here asserts a time: the machine is shared and timings are what the benchmarks
+report, not what they guarantee. Each benchmark runs in its own process, as a user runs it.
+"""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from continuum.output import read_csv
+
+BENCH = Path(__file__).resolve().parent.parent / "benchmarks"
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def run_quick(script, out):
+    proc = subprocess.run([sys.executable, str(BENCH / script), "--quick", "--output", str(out)],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return proc.stdout
+
+
+def assert_png(path):
+    assert path.is_file() and path.stat().st_size > 10_000
+    assert path.read_bytes()[:8] == PNG_MAGIC
+
+
+@pytest.fixture(scope="module")
+def work_precision(tmp_path_factory):
+    out = tmp_path_factory.mktemp("wp")
+    stdout = run_quick("bench_work_precision_ode.py", out)
+    return out, stdout
+
+
+@pytest.fixture(scope="module")
+def levels(tmp_path_factory):
+    out = tmp_path_factory.mktemp("levels")
+    stdout = run_quick("bench_levels.py", out)
+    return out, stdout
+
+
+def test_work_precision_files_and_errors(work_precision):
+    out, stdout = work_precision
+    assert_png(out / "work_precision_ode.png")
+    cols, comments = read_csv(out / "work_precision_ode.csv")
+    assert any("reference converged" in c for c in comments)
+    scene, method, rtol, err, nfev = (cols[k] for k in ("scene", "method", "rtol", "error", "nfev"))
+    assert set(scene) == {"a", "b", "c"}
+    assert set(method) == {"RK45", "DOP853", "Radau", "BDF", "LSODA", "closed_form"}
+    assert np.all(np.isfinite(err)) and np.all(err >= 0) and np.all(np.isfinite(cols["median_s"]))
+    ode = method != "closed_form"
+    assert np.all(nfev[ode] > 0)
+    # (a) the closed form is at round-off against the 40-digit Haff law, and so is every ODE
+    # method (u = Theta^-1/2 is linear in t there)
+    closed = method == "closed_form"
+    assert closed.sum() == 1 and scene[closed][0] == "a" and err[closed][0] < 1e-12
+    assert np.all(err[(scene == "a") & ode] < 1e-11)
+    # (b), (c): DOP853's error falls as the tolerance tightens, and tracks it
+    for s in ("b", "c"):
+        sel = (scene == s) & (method == "DOP853")
+        order = np.argsort(-rtol[sel])
+        e = err[sel][order]
+        assert len(e) >= 3 and np.all(np.diff(e) < 0), e
+        assert e[-1] < 1e-8 and e[0] < 1e-2
+        # every method gets better from its loosest to its tightest tolerance
+        for m in ("RK45", "Radau", "BDF", "LSODA"):
+            sm = (scene == s) & (method == m)
+            assert err[sm][np.argmin(rtol[sm])] < err[sm][np.argmax(rtol[sm])]
+    summary, _ = read_csv(out / "work_precision_ode_summary.csv")
+    assert np.all(summary["error"] <= summary["target_error"])
+    assert "fastest at a given error" in stdout
+
+
+def test_levels_files_and_errors(levels):
+    out, stdout = levels
+    assert_png(out / "levels.png")
+    cols, comments = read_csv(out / "levels.csv")
+    lev, err = cols["level"], cols["error"]
+    assert set(lev) == {0, 1, 2}
+    assert np.all(np.isfinite(err)) and np.all(err <= 1e-6)  # every level at the stated accuracy
+    assert np.all(err[lev == 0] < 1e-12)
+    field = lev == 2
+    assert field.sum() >= 2
+    # a uniform field is a stack of identical ODEs: the grid size does not change the error
+    np.testing.assert_allclose(err[field], err[field][0], rtol=1e-6)
+    assert np.all(cols["nfev"][field] > 0)
+    for k in ("median_s", "integrate_s", "first_s"):
+        assert np.all(np.isfinite(cols[k][field]))
+    assert "compile per run_field" in stdout
