@@ -41,7 +41,10 @@ from continuum.fused import FusedSolver  # noqa: E402
 from continuum.output import save_figure, write_csv  # noqa: E402
 
 
-@nb.njit(cache=True, inline="always")
+FASTMATH = {"reassoc", "contract", "arcp"}  # as continuum.fused: the fastest legal code
+
+
+@nb.njit(cache=True, inline="always", fastmath=FASTMATH)
 def _fill(src, P, S):
     for j in range(src.shape[0]):
         q = math.sqrt(abs(src[j]))
@@ -49,7 +52,7 @@ def _fill(src, P, S):
         P[j] = (2.0 / 3.0) * src[j] * q
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, fastmath=FASTMATH)
 def hand_steps(T, Tn, k, icap, b, dt, nsteps):
     """nsteps of the fused step on a periodic n x n grid, written by hand (one pass per step,
     periodic wrap by index arithmetic, psi rows rolling, one sqrt per cell)."""

@@ -34,6 +34,10 @@ from closures.kernels import sink_coefficients
 
 from .field import SolverFailure
 
+#: LLVM may reassociate, contract to FMA and use reciprocals in the step kernels (vectorises the
+#: row loops, ~25 % faster); no 'nnan'/'ninf', so the NaN and positivity checks stay exact.
+FASTMATH = {"reassoc", "contract", "arcp"}
+
 
 # -- ghost cells ------------------------------------------------------------------------
 def linear_ghost_forms(eq):
@@ -129,7 +133,7 @@ def _ghost_3d(F, per, ax_a, ax_b, ay_a, ay_b, az_a, az_b):
 
 
 # -- the fused step ---------------------------------------------------------------------
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, inline="always", fastmath=FASTMATH)
 def _exact_step(c, s, div, icap, b, dt):
     """New Theta_T of one cell and its cooling rate b sqrt(Theta).
 
@@ -143,7 +147,7 @@ def _exact_step(c, s, div, icap, b, dt):
     return (ts / (d * d) if d > 0.0 else np.nan), b * s
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, inline="always", fastmath=FASTMATH)
 def _fill_row(src, psi_row, sq_row):
     for j in range(src.shape[0]):
         v = src[j]
@@ -152,7 +156,7 @@ def _fill_row(src, psi_row, sq_row):
         psi_row[j] = (2.0 / 3.0) * v * q
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, fastmath=FASTMATH)
 def _step_1d(F, G, R, Rn, kx, icap, coef, p, b_const, dt, uni, rot):
     n = F.shape[0] - 2
     tmax, tmin, rmax = 0.0, np.inf, 0.0
@@ -181,7 +185,7 @@ def _step_1d(F, G, R, Rn, kx, icap, coef, p, b_const, dt, uni, rot):
     return tmax, tmin, rmax
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, fastmath=FASTMATH)
 def _step_2d(F, G, R, Rn, kx, ky, icap, coef, p, b_const, dt, uni, rot):
     nx, ny = F.shape[0] - 2, F.shape[1] - 2
     tmax, tmin, rmax = 0.0, np.inf, 0.0
@@ -216,7 +220,7 @@ def _step_2d(F, G, R, Rn, kx, ky, icap, coef, p, b_const, dt, uni, rot):
     return tmax, tmin, rmax
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, fastmath=FASTMATH)
 def _step_3d(F, G, R, Rn, kx, ky, kz, icap, coef, p, b_const, dt, uni, rot):
     nx, ny, nz = F.shape[0] - 2, F.shape[1] - 2, F.shape[2] - 2
     tmax, tmin, rmax = 0.0, np.inf, 0.0
