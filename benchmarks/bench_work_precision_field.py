@@ -1,0 +1,461 @@
+"""Work-precision of the field solver (level 2) on the hot-spot scene, and the time-to-solution target.
+
+    OMP_WAIT_POLICY=passive python benchmarks/bench_work_precision_field.py [--quick] [--output output/benchmarks]
+        [--sizes 32,64,128] [--target-cells 256] [--skip-target]
+
+Scene: ``cases.scenes.hot_spot`` (2D periodic steel monolayer, Model I, constant e, uniform phi,
+a Gaussian hot spot 10x the background). Every stepper py-pde offers that can run it, plus the
+package's ``fused`` solver, integrates from t = 0 to T_100 = 6.78 s, when the mean temperature
+has fallen 100-fold (printed and checked on every grid). Errors, against a converged reference on
+the same grid (scipy DOP853 at rtol 1e-10; its distance to rtol 1e-9 is printed and written as
+the reference's own error):
+
+* ``err_mean``: |<Theta> - <Theta>_ref| / <Theta>_ref,
+* ``err_l2``: ||Theta - Theta_ref||_2 / ||Theta_ref||_2 (the whole field, not only its norm).
+
+Wall time EXCLUDES compilation by warm-up: each configured solver builds its stepper once
+(``make_stepper``, where py-pde compiles), takes one short warm-up call (where scipy's lazy numba
+compile lands), and only then is the stepper timed on the full interval from a fresh copy of the
+initial state (median of ``--repeat`` calls for runs under 1 s). The fused solver is numba-cached
+on disk; the same warm-up applies. The driver (:func:`prepare`) calls the steppers the way
+``continuum.fieldrun.FieldRun`` does (same solver options, same scipy atol rule), without frames.
+Fixed steps are chosen to divide T exactly (py-pde rounds the step count, P5 of the probe).
+
+Failed runs (py-pde ConvergenceError of the Picard iterations, NaN, SolverFailure) are kept in
+the CSV with their error message and drawn as crosses at the bottom of the chart.
+
+Time-to-solution target (issue 4): hot spot on 256^2 cooled 1000-fold in the mean (t = 23.2 s) to
+1e-3 relative accuracy in the L2 field error and in the mean, against fixed-step py-pde Euler at
+its INITIAL stability limit, dt = 0.9 * 2 / explicit_rate_bound(Theta_max(0)). The reference is
+DOP853 at rtol 1e-9, checked against rtol 1e-8 (the distance is printed). Candidates are tuned
+(fused cfl/accuracy, BDF + sparse Jacobian rtol, DOP853 rtol); the fastest one that meets 1e-3 in
+both errors is reported with its speed-up over the Euler baseline (target >= 10x).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+import traceback
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+import numpy as np  # noqa: E402
+import pde  # noqa: E402
+import scipy.sparse as sp  # noqa: E402
+
+from cases.scenes import hot_spot  # noqa: E402
+from continuum import fused  # noqa: E402,F401  (registers "fused")
+from continuum.field import SolverFailure  # noqa: E402
+from continuum.fieldrun import ADAPTIVE_RTOL, FieldRun  # noqa: E402
+from continuum.output import save_figure, write_csv  # noqa: E402
+
+#: time [s] at which the mean temperature of the hot spot has fallen 100-fold / 1000-fold
+T_100 = 6.78
+T_1000 = 23.2
+#: largest dt * spectral radius on the negative real axis, as FieldRun.STABILITY
+STABILITY = FieldRun.STABILITY
+
+
+# -- shared driver (also used by bench_stability and bench_scaling) ----------------------
+def build(cells, noise=0.0, seed=0, scene=None):
+    """(grid, eq, state) of the hot spot on cells^2 (or of ``scene``), with optional relative noise."""
+    sc = scene if scene is not None else hot_spot(cells=cells)
+    grid, eq, state = sc.build()
+    if noise:
+        rng = np.random.default_rng(seed)
+        state.data[...] *= 1.0 + noise * rng.standard_normal(state.data.shape)
+    return grid, eq, state
+
+
+def euler_limit(eq, state, sink=True):
+    """Forward Euler's stability limit 2 / bound at the initial maximum temperature [s]."""
+    return 2.0 / eq.explicit_rate_bound(float(state.data.max()), sink=sink)
+
+
+def step_limit(name, eq, state):
+    """The fixed-step stability limit of stepper ``name`` at the initial state [s] (as FieldRun)."""
+    return STABILITY[name] / eq.explicit_rate_bound(float(state.data.max()), sink=(name != "fused"))
+
+
+def exact_dt(dt, t_end):
+    """The largest step <= dt that divides t_end exactly (py-pde rounds the number of steps)."""
+    return t_end / math.ceil(t_end / dt * (1 - 1e-12))
+
+
+def periodic_pattern(shape):
+    """Sparsity of the 5-point (2D) / 3-point (1D) / 7-point (3D) stencil with periodic wrap, C order."""
+    mats = []
+    for n in shape:
+        c = sp.diags([1.0, 1.0, 1.0], [-1, 0, 1], shape=(n, n), format="lil", dtype=float)
+        c[0, n - 1] = c[n - 1, 0] = 1
+        mats.append(sp.csr_matrix(c))
+    total = None
+    for ax in range(len(shape)):
+        term = None
+        for k, n in enumerate(shape):
+            m = mats[k] if k == ax else sp.identity(n, format="csr")
+            term = m if term is None else sp.kron(term, m, format="csr")
+        total = term if total is None else total + term
+    total.data[:] = 1.0
+    return total.tocsc()
+
+
+def solver_options(name, opts, state):
+    """The options FieldRun would pass (scipy atol, py-pde adaptive tolerance relative to Theta_max(0))."""
+    opts = dict(opts)
+    th0 = float(np.max(state.data))
+    if name == "scipy" and "atol" not in opts:
+        opts["atol"] = 1e-6 * opts.setdefault("rtol", 1e-6) * th0
+    if opts.get("adaptive") and name in ("euler", "runge-kutta"):
+        opts["tolerance"] = opts.pop("rtol", ADAPTIVE_RTOL) * th0
+    if opts.pop("sparse_jac", False):
+        opts["jac_sparsity"] = periodic_pattern(state.grid.shape)
+    return opts
+
+
+_SCIPY: dict = {}
+
+
+def prepare(eq, state, name, opts=None, dt=None):
+    """Compile stepper ``name`` and warm it up; return run(t_end) -> dict(data, wall_s, steps, t).
+
+    ``run`` starts from a fresh copy of ``state`` each call and raises SolverFailure on a
+    non-finite or negative result (py-pde's fixed steppers do not check: P6 of the probe).
+    """
+    cls = pde.solvers.registered_solvers()[name]
+    o = solver_options(name, opts or {}, state)
+    adaptive = name == "scipy" or (name in ("fused",) and o.get("adaptive", True)) or o.get("adaptive", False)
+    dt0 = dt if dt is not None else (None if name == "scipy" else 0.25 * euler_limit(eq, state))
+    key = (id(eq), id(state))
+    if name == "scipy" and key in _SCIPY:
+        # ScipySolver passes solver_params to solve_ivp at every call: one compiled rhs serves
+        # every method and tolerance on this problem (no recompilation between configurations)
+        solver, stepper, _keep = _SCIPY[key]
+        solver.solver_params = dict(o)
+    else:
+        solver = cls(eq, backend="numba", **o)
+        work = state.copy()
+        stepper = solver.make_stepper(work, dt0)
+        stepper(work, 0.0, dt0 if dt0 is not None else 1e-6)  # warm-up: lazy compiles land here
+        if name == "scipy":
+            _SCIPY[key] = (solver, stepper, (eq, state))
+
+    def run(t_end):
+        solver.info["steps"] = 0
+        if dt0 is not None:
+            solver.info["dt"] = dt0  # adaptive steppers start from the same dt each call
+        s = state.copy()
+        t0 = time.perf_counter()
+        t = stepper(s, 0.0, t_end)
+        wall = time.perf_counter() - t0
+        data = s.data
+        if not np.all(np.isfinite(data)):
+            raise SolverFailure(f"non-finite field at the end (t = {t:g} s)")
+        if np.any(data < 0):
+            raise SolverFailure(f"negative temperature at the end (min {data.min():.3g})")
+        return {"data": data.copy(), "wall_s": wall, "steps": int(solver.info.get("steps", 0)), "t": float(t),
+                "adaptive": adaptive}
+
+    return run
+
+
+def timed(run, t_end, repeat):
+    """Run once; if it took < 1 s, run ``repeat`` times and keep the median wall time."""
+    out = run(t_end)
+    walls = [out["wall_s"]]
+    if out["wall_s"] < 1.0:
+        for _ in range(repeat - 1):
+            walls.append(run(t_end)["wall_s"])
+    out["wall_s"] = float(np.median(walls))
+    return out
+
+
+def errors(data, ref):
+    """(relative error of the mean, relative L2 error of the field)."""
+    em = abs(data.mean() - ref.mean()) / ref.mean()
+    el = float(np.linalg.norm(data - ref) / np.linalg.norm(ref))
+    return float(em), el
+
+
+def reference(eq, state, t_end, rtol=1e-10, check_rtol=1e-9):
+    """DOP853 at ``rtol`` and its distance to ``check_rtol`` (errors of the looser one)."""
+    ref = prepare(eq, state, "scipy", {"method": "DOP853", "rtol": rtol})(t_end)
+    chk = prepare(eq, state, "scipy", {"method": "DOP853", "rtol": check_rtol})(t_end)
+    return ref, errors(chk["data"], ref["data"])
+
+
+def short_error(exc):
+    msg = f"{type(exc).__name__}: {exc}".replace("\n", " ").replace(",", ";")
+    return msg[:160]
+
+
+# -- the method list -------------------------------------------------------------------
+def methods(eq, state, quick=False):
+    """(family, label, solver name, options, fixed dt or None) of every configuration."""
+    lim = {n: step_limit(n, eq, state) for n in ("fused", "euler", "runge-kutta", "adams-bashforth")}
+    e_lim = lim["euler"]
+    out = []
+    if quick:  # a smoke run: one configuration per kind, few compilations
+        return [("fused", "fused cfl0.9 acc0.05", "fused", {"cfl": 0.9, "accuracy": 0.05}, None),
+                ("fused", "fused cfl0.9 acc0.005", "fused", {"cfl": 0.9, "accuracy": 0.005}, None),
+                ("euler fixed", "euler 0.9x lim", "euler", {}, exact_dt(0.9 * e_lim, T_100)),
+                ("implicit (Picard)", "implicit 1.5x euler lim", "implicit", {}, exact_dt(1.5 * e_lim, T_100)),
+                ("scipy RK45", "RK45 rtol1e-06", "scipy", {"method": "RK45", "rtol": 1e-6}, None),
+                ("scipy DOP853", "DOP853 rtol1e-07", "scipy", {"method": "DOP853", "rtol": 1e-7}, None),
+                ("scipy BDF + sparse J", "BDF rtol0.0001", "scipy",
+                 {"method": "BDF", "rtol": 1e-4, "sparse_jac": True}, None)]
+    acc = [0.1, 0.02, 0.005] if quick else [0.1, 0.03, 0.01, 0.003, 0.001]
+    for a in acc:
+        out.append(("fused", f"fused cfl0.9 acc{a:g}", "fused", {"cfl": 0.9, "accuracy": a}, None))
+    if not quick:
+        for c, a in [(0.5, 0.003), (0.5, 0.001), (0.25, 0.0003)]:
+            out.append(("fused", f"fused cfl{c:g} acc{a:g}", "fused", {"cfl": c, "accuracy": a}, None))
+    for f in ([0.9, 0.3] if quick else [0.9, 0.5, 0.25]):
+        out.append(("euler fixed", f"euler {f:g}x lim", "euler", {}, exact_dt(f * e_lim, T_100)))
+    for r in ([1e-6] if quick else [1e-5, 1e-6, 1e-7]):
+        out.append(("euler adaptive", f"euler adaptive tol{r:g}", "euler", {"adaptive": True, "rtol": r}, None))
+    for f in ([0.9] if quick else [0.9, 0.5]):
+        out.append(("rk4 fixed", f"rk4 {f:g}x lim", "runge-kutta", {}, exact_dt(f * lim["runge-kutta"], T_100)))
+    for r in ([1e-7] if quick else [1e-6, 1e-8, 1e-10]):
+        out.append(("rk45 adaptive (py-pde)", f"rk adaptive tol{r:g}", "runge-kutta", {"adaptive": True, "rtol": r}, None))
+    for f in ([0.9] if quick else [0.9, 0.5]):
+        out.append(("adams-bashforth fixed", f"ab2 {f:g}x lim", "adams-bashforth", {},
+                    exact_dt(f * lim["adams-bashforth"], T_100)))
+    for f in ([0.5, 1.5] if quick else [0.5, 0.9, 1.5, 3.0]):
+        out.append(("implicit (Picard)", f"implicit {f:g}x euler lim", "implicit", {}, exact_dt(f * e_lim, T_100)))
+        out.append(("crank-nicolson (Picard)", f"cn {f:g}x euler lim", "crank-nicolson", {},
+                    exact_dt(f * e_lim, T_100)))
+    for r in ([1e-6] if quick else [1e-4, 1e-6, 1e-8]):
+        out.append(("scipy RK45", f"RK45 rtol{r:g}", "scipy", {"method": "RK45", "rtol": r}, None))
+    for r in ([1e-7] if quick else [1e-5, 1e-7, 1e-9]):
+        out.append(("scipy DOP853", f"DOP853 rtol{r:g}", "scipy", {"method": "DOP853", "rtol": r}, None))
+    for r in ([1e-4, 1e-6] if quick else [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8]):
+        out.append(("scipy BDF + sparse J", f"BDF rtol{r:g}", "scipy",
+                    {"method": "BDF", "rtol": r, "sparse_jac": True}, None))
+    # LSODA takes no sparsity pattern; lband = uband = n gives it a banded FD Jacobian (the
+    # periodic wrap of the outer axis lies outside the band: an approximate Newton matrix)
+    n = state.grid.shape[1]
+    for r in ([1e-4] if quick else [1e-4, 1e-6]):
+        out.append(("scipy LSODA banded J", f"LSODA rtol{r:g}", "scipy",
+                    {"method": "LSODA", "rtol": r, "lband": n, "uband": n}, None))
+    return out
+
+
+FAMILY_STYLE = {
+    "fused": ("C3", "o"), "euler fixed": ("C0", "s"), "euler adaptive": ("C0", "D"),
+    "rk4 fixed": ("C1", "s"), "rk45 adaptive (py-pde)": ("C1", "D"), "adams-bashforth fixed": ("C5", "s"),
+    "implicit (Picard)": ("C7", "v"), "crank-nicolson (Picard)": ("C8", "^"), "scipy RK45": ("C2", "P"),
+    "scipy DOP853": ("C4", "X"), "scipy BDF + sparse J": ("C9", "*"), "scipy LSODA banded J": ("C6", "h"),
+}
+
+
+def work_precision(cells, repeat, quick, log=print):
+    grid, eq, state = build(cells)
+    lim_e = euler_limit(eq, state)
+    log(f"\n== {cells}^2: Euler limit at t=0 {lim_e:.3g} s, conduction-only limit {euler_limit(eq, state, False):.3g} s")
+    t0 = time.perf_counter()
+    ref, (ref_em, ref_el) = reference(eq, state, T_100)
+    m0 = state.data.mean()
+    log(f"reference DOP853 rtol 1e-10: {ref['steps']} rhs evaluations, {ref['wall_s']:.1f} s; mean fell "
+        f"{m0 / ref['data'].mean():.1f}-fold; rtol 1e-9 differs by {ref_em:.2e} (mean), {ref_el:.2e} (L2) "
+        f"[{time.perf_counter() - t0:.0f} s incl. compile]")
+    rows = []
+    for family, label, name, opts, dt in methods(eq, state, quick):
+        row = {"cells": cells * cells, "family": family, "label": label, "solver": name,
+               "dt_over_euler_limit": (dt / lim_e) if dt else float("nan"), "wall_s": float("nan"),
+               "steps": 0, "err_mean": float("nan"), "err_l2": float("nan"), "status": "ok",
+               "ref_err_mean": ref_em, "ref_err_l2": ref_el}
+        try:
+            out = timed(prepare(eq, state, name, opts, dt), T_100, repeat)
+            row["wall_s"], row["steps"] = out["wall_s"], out["steps"]
+            if abs(out["t"] - T_100) > 1e-9 * T_100:
+                raise RuntimeError(f"ended at t = {out['t']} instead of {T_100}")
+            row["err_mean"], row["err_l2"] = errors(out["data"], ref["data"])
+        except Exception as exc:  # noqa: BLE001  failures are results here
+            row["status"] = short_error(exc)
+            if not isinstance(exc, (SolverFailure, RuntimeError, ValueError, FloatingPointError)):
+                traceback.print_exc()
+        rows.append(row)
+        log(f"  {label:28s} {row['wall_s']:9.3f} s  steps {row['steps']:8d}  mean {row['err_mean']:.2e}  "
+            f"L2 {row['err_l2']:.2e}  {'' if row['status'] == 'ok' else row['status'][:90]}")
+    return rows
+
+
+def fastest_at(rows, cells, tol):
+    ok = [r for r in rows if r["cells"] == cells * cells and r["status"] == "ok"
+          and r["err_mean"] <= tol and r["err_l2"] <= tol]
+    return min(ok, key=lambda r: r["wall_s"]) if ok else None
+
+
+# -- time-to-solution ------------------------------------------------------------------
+def target(cells, t_end, repeat, quick, log=print):
+    """Fastest method to 1e-3 against fixed-step py-pde Euler at 0.9x its initial limit."""
+    grid, eq, state = build(cells)
+    m0 = state.data.mean()
+    rtol_ref, rtol_chk = (1e-9, 1e-8)
+    t0 = time.perf_counter()
+    ref, (em, el) = reference(eq, state, t_end, rtol=rtol_ref, check_rtol=rtol_chk)
+    log(f"\n== target {cells}^2 to t = {t_end} s: reference DOP853 rtol {rtol_ref:g} ({ref['wall_s']:.0f} s, "
+        f"{ref['steps']} rhs evaluations), mean fell {m0 / ref['data'].mean():.0f}-fold; rtol {rtol_chk:g} "
+        f"differs by {em:.1e} (mean) {el:.1e} (L2) [{time.perf_counter() - t0:.0f} s]")
+    dt_e = exact_dt(0.9 * euler_limit(eq, state), t_end)
+    cands = [("euler fixed 0.9x initial limit (baseline)", "euler", {}, dt_e),
+             ("fused fixed dt = same dt (adaptive=False)", "fused", {"adaptive": False}, dt_e)]
+    for c in ((0.9,) if quick else (1.0, 0.9, 0.7)):
+        for a in ([0.05, 0.01] if quick else [0.1, 0.05, 0.02, 0.01]):
+            cands.append((f"fused cfl {c:g} accuracy {a:g}", "fused", {"cfl": c, "accuracy": a}, None))
+    for r in ([1e-4] if quick else [1e-3, 1e-4, 1e-5]):
+        cands.append((f"scipy BDF sparse J rtol {r:g}", "scipy", {"method": "BDF", "rtol": r, "sparse_jac": True}, None))
+    for r in ([1e-5] if quick else [1e-4, 1e-5]):
+        cands.append((f"scipy DOP853 rtol {r:g}", "scipy", {"method": "DOP853", "rtol": r}, None))
+    rows = []
+    for label, name, opts, dt in cands:
+        row = {"label": label, "solver": name, "wall_s": float("nan"), "steps": 0, "err_mean": float("nan"),
+               "err_l2": float("nan"), "status": "ok", "cells": cells * cells, "t_end_s": t_end}
+        try:
+            out = timed(prepare(eq, state, name, opts, dt), t_end, repeat)
+            row["wall_s"], row["steps"] = out["wall_s"], out["steps"]
+            row["err_mean"], row["err_l2"] = errors(out["data"], ref["data"])
+        except Exception as exc:  # noqa: BLE001
+            row["status"] = short_error(exc)
+        rows.append(row)
+        log(f"  {label:44s} {row['wall_s']:8.2f} s  steps {row['steps']:7d}  mean {row['err_mean']:.1e}  "
+            f"L2 {row['err_l2']:.1e}  {'' if row['status'] == 'ok' else row['status'][:80]}")
+    base = rows[0]["wall_s"]
+    for r in rows:
+        r["speedup_vs_euler"] = base / r["wall_s"] if r["wall_s"] > 0 else float("nan")
+        r["meets_1e-3"] = bool(r["status"] == "ok" and r["err_mean"] <= 1e-3 and r["err_l2"] <= 1e-3)
+    good = [r for r in rows[1:] if r["meets_1e-3"]]
+    best = min(good, key=lambda r: r["wall_s"]) if good else None
+    if best:
+        log(f"TIME-TO-SOLUTION {cells}^2, cooled {m0 / ref['data'].mean():.0f}-fold, 1e-3: fastest is "
+            f"'{best['label']}' {best['wall_s']:.2f} s vs Euler baseline {base:.2f} s: "
+            f"{best['speedup_vs_euler']:.1f}x shorter (target >= 10x: {'met' if best['speedup_vs_euler'] >= 10 else 'NOT met'})")
+    else:
+        log("TIME-TO-SOLUTION: no candidate met 1e-3")
+    return rows, {"ref_err_mean": em, "ref_err_l2": el, "ref_wall_s": ref["wall_s"],
+                  "cooled": m0 / ref["data"].mean(), "best": best}
+
+
+# -- chart -----------------------------------------------------------------------------
+def plot(path, rows, sizes):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(max(8.0, 5.2 * len(sizes)), 9), layout="constrained")
+    axes = fig.subplots(2, len(sizes), squeeze=False)
+    for col, n in enumerate(sizes):
+        sel = [r for r in rows if r["cells"] == n * n]
+        for row_i, key in enumerate(("err_l2", "err_mean")):
+            ax = axes[row_i, col]
+            okvals = [r[key] for r in sel if r["status"] == "ok" and r[key] > 0]
+            floor = min(okvals) / 10 if okvals else 1e-12
+            for fam, (color, marker) in FAMILY_STYLE.items():
+                good = [r for r in sel if r["family"] == fam and r["status"] == "ok"]
+                bad = [r for r in sel if r["family"] == fam and r["status"] != "ok"]
+                if good:
+                    good.sort(key=lambda r: r["wall_s"])
+                    ax.loglog([r["wall_s"] for r in good], [max(r[key], 1e-16) for r in good], marker=marker,
+                              color=color, ls="-", lw=1, ms=6, label=fam)
+                if bad:
+                    w = [r["wall_s"] if np.isfinite(r["wall_s"]) else 1e-3 for r in bad]
+                    ax.scatter(w, [floor] * len(bad), marker="x", color=color, s=50,
+                               label=None if good else f"{fam} (failed)")
+            ax.axhline(1e-3, color="k", ls=":", lw=0.8)
+            ax.axhline(1e-6, color="k", ls=":", lw=0.8)
+            ax.axhline(sel[0]["ref_err_l2" if key == "err_l2" else "ref_err_mean"], color="0.5", ls="--", lw=0.8)
+            ax.set_xlabel("wall time [s] (compilation excluded)")
+            ax.set_ylabel("relative L2 error of the field" if key == "err_l2" else "relative error of the mean")
+            ax.set_title(f"hot spot {n}x{n}, t = {T_100} s (mean cooled 100x)", fontsize=10)
+            ax.grid(True, which="both", alpha=0.25)
+    handles, labels = {}, {}
+    for ax in axes.flat:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(lab, h)
+    fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=min(6, len(handles)), fontsize=8)
+    fig.suptitle("Work-precision of the field solvers on the hot spot\n(x at the bottom: run failed; dotted: 1e-3 "
+                 "and 1e-6; dashed: reference DOP853 rtol 1e-10 vs 1e-9)", fontsize=10)
+    save_figure(fig, path)
+
+
+def plot_target(path, rows, info):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8, 5.5), layout="constrained")
+    ax = fig.subplots()
+    for r in rows:
+        if r["status"] != "ok":
+            continue
+        err = max(r["err_mean"], r["err_l2"])
+        color = "C0" if r["solver"] == "euler" else "C3" if r["solver"] == "fused" else "C9"
+        ax.loglog(r["wall_s"], err, "o", color=color, ms=7)
+        ax.annotate(r["label"].replace("scipy ", ""), (r["wall_s"], err), fontsize=6.5, xytext=(4, 2),
+                    textcoords="offset points")
+    ax.axhline(1e-3, color="k", ls=":", lw=1)
+    base = rows[0]["wall_s"]
+    ax.axvline(base, color="C0", ls="--", lw=1)
+    ax.axvline(base / 10, color="C2", ls="--", lw=1)
+    ax.text(base / 10, ax.get_ylim()[1], " 10x shorter", color="C2", fontsize=8, va="top")
+    ax.set_xlabel("wall time [s] (compilation excluded)")
+    ax.set_ylabel("max(relative L2 error, relative error of the mean)")
+    b = info["best"]
+    ax.set_title(f"hot spot {int(math.sqrt(rows[0]['cells']))}^2 cooled {info['cooled']:.0f}-fold: fastest to 1e-3 "
+                 + (f"{b['label']} ({b['speedup_vs_euler']:.1f}x vs Euler)" if b else "none"), fontsize=9)
+    ax.grid(True, which="both", alpha=0.25)
+    save_figure(fig, path)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="32^2 only, one configuration per kind; target on 32^2 (< 1 min)")
+    ap.add_argument("--output", default="output/benchmarks")
+    ap.add_argument("--sizes", default=None, help="comma-separated grid sizes (default 32,64,128)")
+    ap.add_argument("--target-cells", type=int, default=None, help="grid of the time-to-solution target (256)")
+    ap.add_argument("--skip-target", action="store_true")
+    ap.add_argument("--target-only", action="store_true", help="only the time-to-solution target")
+    ap.add_argument("--repeat", type=int, default=3, help="timed repeats of runs under 1 s (median)")
+    args = ap.parse_args(argv)
+    pde.config["backend.numba.multithreading"] = "never"  # serial: P9 of the probe
+    sizes = [int(s) for s in args.sizes.split(",")] if args.sizes else ([32] if args.quick else [32, 64, 128])
+    out = Path(args.output)
+    out.mkdir(parents=True, exist_ok=True)
+    cmd = "OMP_WAIT_POLICY=passive python benchmarks/bench_work_precision_field.py " + " ".join(argv or sys.argv[1:])
+    print(f"bench_work_precision_field: {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.2f}")
+    rows = []
+    for n in ([] if args.target_only else sizes):
+        rows += work_precision(n, args.repeat, args.quick)
+    if rows:
+        _write_work_precision(out, rows, sizes, cmd)
+    if not args.skip_target:
+        tc = args.target_cells or (32 if args.quick else 256)
+        trows, info = target(tc, T_1000, args.repeat, args.quick)
+        cols = ["label", "solver", "cells", "t_end_s", "wall_s", "steps", "err_mean", "err_l2", "speedup_vs_euler",
+                "meets_1e-3", "status"]
+        write_csv(out / "time_to_solution_field.csv", {c: [r[c] for r in trows] for c in cols},
+                  comments=[cmd, f"reference DOP853 rtol 1e-9 ({info['ref_wall_s']:.0f} s); rtol 1e-8 differs by "
+                            f"{info['ref_err_mean']:.2e} (mean) {info['ref_err_l2']:.2e} (L2)",
+                            "speedup_vs_euler: wall time of fixed-step py-pde Euler at 0.9 x 2/bound(t=0) over this one"])
+        plot_target(out / "time_to_solution_field.png", trows, info)
+    print(f"wrote results under {out}")
+    return rows
+
+
+def _write_work_precision(out, rows, sizes, cmd):
+    cols = list(rows[0])
+    write_csv(out / "work_precision_field.csv", {c: [r[c] for r in rows] for c in cols},
+              comments=[cmd, f"hot spot, errors at t = {T_100} s against DOP853 rtol 1e-10 (ref_err_*: rtol 1e-9 "
+                        "vs 1e-10); wall time excludes compilation (warm-up)"])
+    plot(out / "work_precision_field.png", rows, sizes)
+    print("\nfastest per grid (both errors <= tol):")
+    for n in sizes:
+        for tol in (1e-3, 1e-6):
+            b = fastest_at(rows, n, tol)
+            print(f"  {n:4d}^2  {tol:g}: " + (f"{b['label']} {b['wall_s']:.3f} s" if b else "none reached it"))
+
+
+if __name__ == "__main__":
+    main()
