@@ -3,19 +3,22 @@
     granular-cooling list
     granular-cooling run SCENE [--output DIR] [--model M] [--restitution constant|velocity]
                                [--cells N] [--t-end S] [--frames N] [--solver NAME]
-                               [--field] [--force] [--resume] [--no-progress]
+                               [--dt S] [--adaptive] [--field] [--force] [--resume] [--no-progress]
+    mpirun -n N granular-cooling run SCENE --solver explicit_mpi --dt S ...   (docs/mpi.md)
 
 A homogeneous scene (uniform, periodic/adiabatic walls) runs the homogeneous solver and
 says so; ``--field`` forces the field solver. Field runs write a ParaView series
 (``field.pvd`` + ``field_*.vtu``), ``statistics.csv``, PNG snapshots and cooling curve,
 ``params.json`` and a ``checkpoint.npz`` after every frame, from which ``--resume``
-continues an interrupted run.
+continues an interrupted run. Under ``mpirun`` (py-pde's ``explicit_mpi`` solver) rank 0
+runs the frames and writes every file; the other ranks only step their part of the grid.
 """
 
 from __future__ import annotations
 
 import argparse
 import inspect
+import math
 import sys
 from pathlib import Path
 
@@ -24,7 +27,7 @@ from cases._common import versions
 from cases.scenes import MODELS, RESTITUTIONS, SCENES
 from continuum import field_plots
 from continuum.field import SolverFailure
-from continuum.fieldrun import RunInterrupted, write_statistics
+from continuum.fieldrun import RunInterrupted, mpi_comm, write_statistics
 from continuum.output import prepare_output_dir, write_csv, write_json
 
 
@@ -40,7 +43,11 @@ def build_parser():
     run.add_argument("--cells", type=int, help="cells per axis")
     run.add_argument("--t-end", type=float, help="end time [s]")
     run.add_argument("--frames", type=int, help="number of output frames")
-    run.add_argument("--solver", help="py-pde solver name (default: scipy)")
+    run.add_argument("--solver", help="py-pde solver name (default: fused)")
+    run.add_argument("--dt", type=float, help="time step [s] of py-pde's explicit solvers (euler, "
+                     "explicit_mpi, ...): fixed, or the first step with --adaptive")
+    run.add_argument("--adaptive", action="store_true", help="adaptive time steps (py-pde's explicit solvers)")
+    run.add_argument("--decomposition", help="explicit_mpi: MPI processes per axis, e.g. 2,4 (default: py-pde's choice)")
     run.add_argument("--field", action="store_true", help="force the field solver on a homogeneous scene")
     run.add_argument("--force", action="store_true", help="write into an existing, non-empty output folder")
     run.add_argument("--resume", action="store_true", help="continue from the output folder's checkpoint")
@@ -64,11 +71,39 @@ def make_scene(args):
         scene.solver = args.solver
         if args.solver != "scipy":
             scene.solver_options = {}
+    if args.dt is not None:
+        if not (math.isfinite(args.dt) and args.dt > 0):
+            raise ValueError(f"--dt must be a time step > 0 [s], got {args.dt!r}")
+        scene.solver_options["dt"] = args.dt
+    if args.adaptive:
+        scene.solver_options["adaptive"] = True
+    if scene.solver == "explicit_mpi" and "dt" not in scene.solver_options and not args.adaptive:
+        raise ValueError("--solver explicit_mpi needs --dt S (fixed steps) or --adaptive")
+    if args.decomposition is not None:
+        if scene.solver != "explicit_mpi":
+            raise ValueError("--decomposition applies to --solver explicit_mpi only")
+        try:
+            parts = [int(v) for v in args.decomposition.split(",")]
+        except ValueError:
+            parts = []
+        if len(parts) != len(scene.cells) or any(v < 1 and v != -1 for v in parts):
+            raise ValueError(f"--decomposition needs one count per axis ({len(scene.cells)}), e.g. "
+                             f"{','.join(['2'] + ['1'] * (len(scene.cells) - 1))}; got {args.decomposition!r}")
+        scene.solver_options["decomposition"] = parts
     return scene
 
 
-def run(args):
+def run(args, comm=None):
+    """Run one scene; under MPI (``comm``) only rank 0 prints and reads or writes files."""
+    main = comm is None or comm.rank == 0
     scene = make_scene(args)
+    reason = scene.homogeneous_reason()
+    if args.field or not reason:
+        _check_mpi_solver(scene, comm)
+    if not main:  # an MPI client rank: steps its subgrid; rank 0 alone runs a homogeneous scene
+        if args.field or not reason:
+            scene.run_field(out_dir=None, resume=args.resume, progress=False)
+        return 0
     out = Path(args.output or Path("output") / scene.name)
     if args.resume:
         out = out.absolute()
@@ -76,7 +111,6 @@ def run(args):
             raise FileNotFoundError(f"--resume: output folder {out} does not exist")
     else:
         out = prepare_output_dir(out, force=args.force)
-    reason = scene.homogeneous_reason()
     params = {"scene": scene.name, "description": scene.description, "model": repr(scene.model),
               "box_m": scene.box, "cells": scene.cells, "walls": repr(scene.walls), "t_end_s": scene.t_end,
               "versions": versions()}
@@ -94,7 +128,8 @@ def run(args):
         print(f"wrote {out}/cooling.csv, cooling.png, params.json")
         return 0
     print(f"{scene.name}: level field solver ({reason or 'the scene is inhomogeneous'}); "
-          f"grid {scene.cells}, model {scene.model.name}")
+          f"grid {scene.cells}, model {scene.model.name}"
+          + (f"; {comm.size} MPI processes" if comm is not None else ""))
     result, eq = scene.run_field(out_dir=out, resume=args.resume, progress=not args.no_progress,
                                  force=True)  # the folder was checked above
     write_statistics(out / "statistics.csv", result, comments=[scene.description])
@@ -110,6 +145,22 @@ def run(args):
     return 0
 
 
+def _check_mpi_solver(scene, comm):
+    if comm is not None and scene.solver != "explicit_mpi":
+        raise ValueError(f"started as {comm.size} MPI processes, but only --solver explicit_mpi runs "
+                         f"in parallel (got {scene.solver!r}); see docs/mpi.md")
+
+
+def _fail(comm, message, code):
+    """Report an error; under MPI abort every rank (a rank left waiting for the others would hang)."""
+    where = f"[rank {comm.rank}] " if comm is not None and comm.rank else ""
+    print(f"{where}granular-cooling: {message}", file=sys.stderr, flush=True)
+    if comm is not None:
+        sys.stdout.flush()
+        comm.Abort(code)
+    return code
+
+
 def main(argv=None):
     args = build_parser().parse_args(argv)
     if args.command == "list":
@@ -118,13 +169,15 @@ def main(argv=None):
             print(f"{name:12s} {doc}")
         return 0
     try:
-        return run(args)
+        comm = mpi_comm()
+    except RuntimeError as err:
+        return _fail(None, f"error: {err}", 2)
+    try:
+        return run(args, comm)
     except (ValueError, FileExistsError, FileNotFoundError) as err:
-        print(f"granular-cooling: error: {err}", file=sys.stderr)
-        return 2
+        return _fail(comm, f"error: {err}", 2)
     except (SolverFailure, RunInterrupted) as err:
-        print(f"granular-cooling: {err}", file=sys.stderr)
-        return 1
+        return _fail(comm, str(err), 1)
 
 
 if __name__ == "__main__":

@@ -10,6 +10,7 @@ py-pde's boundary conditions, see :mod:`continuum.stencils`).
 
 from __future__ import annotations
 
+import numba as nb
 import numpy as np
 import pde
 from pde.trackers.base import TrackerBase
@@ -78,6 +79,49 @@ class GranularEnergyPDE(pde.PDEBase):
         return (mesh.extract_field_data(self.kappa_full, with_ghost_cells=True),
                 mesh.extract_field_data(self.inv_cap), mesh.extract_field_data(self.coef))
 
+    def _boundary_conditions(self, grid, own_halo=False):
+        """py-pde boundary conditions of Theta_T on ``grid``, the full grid or an MPI subgrid.
+
+        On a subgrid, faces shared with another rank get py-pde's halo exchange (``_MPIBC``),
+        or, with ``own_halo``, a placeholder (zero gradient) that :func:`_make_halo_exchange`
+        overwrites; walls are cut to the subgrid. py-pde 0.59 cannot cut a wall whose value
+        varies along it (``to_subgrid`` raises NotImplementedError), e.g. a Johnson-Jackson
+        wall next to a non-uniform phi: such a wall gets the subgrid's slice of its arrays here.
+        """
+        mesh = getattr(grid, "_mesh", None)
+        if mesh is None:
+            return grid.get_boundary_conditions(self.bc)
+        from pde.grids.boundaries.axes import BoundariesBase, BoundariesList
+        from pde.grids.boundaries.axis import BoundaryPair
+        from pde.grids.boundaries.local import NeumannBC, _MPIBC
+
+        base = BoundariesBase.from_data(self.bc, grid=mesh.basegrid)
+        if not isinstance(base, BoundariesList):
+            raise TypeError("MPI runs need boundary conditions given per axis")
+        node = mesh._id2idx(mesh.current_node)
+        cells = mesh._get_data_indices_1d(False)  # per axis, each subgrid's slice of cells
+        pairs = []
+        for axis in range(grid.num_axes):
+            sides = []
+            for upper in (False, True):
+                bc = base[axis][upper]
+                if mesh.get_neighbor(axis, upper=upper) is not None:
+                    bc = (NeumannBC(grid, axis, upper, rank=bc.rank) if own_halo
+                          else _MPIBC(mesh, axis, upper, rank=bc.rank))
+                elif (hasattr(bc, "value") and not getattr(bc, "value_is_linked", False)
+                      and (not bc.homogeneous or np.ndim(getattr(bc, "const", 0.0)) > 0)):
+                    along = tuple(cells[a][node[a]] for a in range(grid.num_axes) if a != axis)
+                    kw = {"value": np.array(bc.value[(..., *along)])}
+                    if hasattr(bc, "const"):
+                        c = np.asarray(bc.const)
+                        kw["const"] = np.array(c[(..., *along)]) if c.ndim else c
+                    bc = bc.__class__(grid=grid, axis=axis, upper=upper, rank=bc.rank, **kw)
+                else:
+                    bc = bc.to_subgrid(grid)
+                sides.append(bc)
+            pairs.append(BoundaryPair(*sides))
+        return BoundariesList(pairs)
+
     @staticmethod
     def _face_conductances(grid, kappa_full):
         """k_f = mean kappa_hat of the two cells / dx^2 on every face, one array per axis."""
@@ -114,7 +158,7 @@ class GranularEnergyPDE(pde.PDEBase):
         """Rate by numpy (reference path; the compiled one is tested equal to it)."""
         grid = state.grid
         th_t = state[0] if self.rotating else state
-        bcs = grid.get_boundary_conditions(self.bc)
+        bcs = self._boundary_conditions(grid)
         full = np.empty(grid._shape_full)
         full[_valid(grid)] = th_t.data
         bcs.set_ghost_cells(full, args={"t": t})
@@ -162,8 +206,9 @@ class GranularEnergyPDE(pde.PDEBase):
             raise NotImplementedError("forcing is supported by the numpy backend only")
         grid = state.grid
         field_t = state[0] if self.rotating else state
-        bcs = grid.get_boundary_conditions(self.bc)
+        bcs = self._boundary_conditions(grid, own_halo=True)
         set_full = backend.make_full_data_setter(bcs)
+        halo = _make_halo_exchange(grid)
         kappa_full, inv_cap, coef = self._local(state)
         faces = self._face_conductances(grid, kappa_full)
         shape, shape_full = grid.shape, grid._shape_full
@@ -192,6 +237,7 @@ class GranularEnergyPDE(pde.PDEBase):
             def pde_rhs(state_data, t=0.0):
                 full = np.empty(shape_full)
                 set_full(full, state_data[0], {"t": t})
+                halo(full)
                 out = np.empty_like(state_data)
                 apply(full, state_data[1], out[0], out[1])
                 return out
@@ -199,11 +245,89 @@ class GranularEnergyPDE(pde.PDEBase):
             def pde_rhs(state_data, t=0.0):
                 full = np.empty(shape_full)
                 set_full(full, state_data, {"t": t})
+                halo(full)
                 out = np.empty(shape)
                 scratch = np.empty(shape)
                 apply(full, zeros_r, out, scratch)
                 return out
         return pde_rhs
+
+
+# -- MPI halo exchange ---------------------------------------------------------------------
+# py-pde 0.59's own exchange (numba_mpi backend) makes every rank first send both faces with a
+# blocking MPI_Send and only then receive: that relies on MPI buffering the message, and hangs
+# (busy-waiting, no error) once a face exceeds the MPI library's eager limit, e.g. Open MPI's
+# shared-memory 4096 bytes: a 2-rank run of a 512^2 grid never finished a step. This one pairs
+# each send with its receive (MPI_Sendrecv, a shift along each axis), which cannot deadlock.
+_HALO_TAG = 32000  # + 2 axis + direction; below MPI's guaranteed tag bound (32767), apart from py-pde's
+
+
+@nb.njit
+def _no_halo(full):
+    pass
+
+
+def _face_view(ndim, axis):
+    """Compiled ``(full, i) -> the cells of layer i along axis`` (ghost layers of other axes excluded)."""
+    if ndim == 1:
+        return nb.njit(lambda f, i: f[i:i + 1])
+    if ndim == 2:
+        return nb.njit(lambda f, i: f[i, 1:-1]) if axis == 0 else nb.njit(lambda f, i: f[1:-1, i])
+    return (nb.njit(lambda f, i: f[i, 1:-1, 1:-1]), nb.njit(lambda f, i: f[1:-1, i, 1:-1]),
+            nb.njit(lambda f, i: f[1:-1, 1:-1, i]))[axis]
+
+
+def _make_shift(face, send_i, recv_i, dest, source, tag):
+    """Send layer send_i to rank dest and receive layer recv_i from rank source (None: no partner)."""
+    import numba_mpi
+
+    if dest is not None and source is not None:
+        def shift(full):
+            status = numba_mpi.sendrecv(face(full, send_i), dest, face(full, recv_i), source, tag, tag)
+            assert status == 0
+    elif dest is not None:
+        def shift(full):
+            status = numba_mpi.send(face(full, send_i), dest, tag)
+            assert status == 0
+    elif source is not None:
+        def shift(full):
+            status = numba_mpi.recv(face(full, recv_i), source, tag)
+            assert status == 0
+    else:
+        return None
+    return nb.njit(shift)
+
+
+def _make_halo_exchange(grid):
+    """Compiled ``halo(full)``: ghost cells on faces shared with other MPI ranks; a no-op without MPI.
+
+    Along each axis in turn, every rank sends its last valid layer up and fills its lower
+    ghost layer from below, then the reverse; walls are left to the boundary conditions.
+    """
+    mesh = getattr(grid, "_mesh", None)
+    if mesh is None or len(mesh) == 1:
+        return _no_halo
+    n = grid.num_axes
+    shifts = []
+    for axis in range(n):
+        lo, hi = mesh.get_neighbor(axis, upper=False), mesh.get_neighbor(axis, upper=True)
+        m = grid._shape_full[axis]
+        face = _face_view(n, axis)
+        shifts.append(_make_shift(face, m - 2, 0, hi, lo, _HALO_TAG + 2 * axis))  # upwards
+        shifts.append(_make_shift(face, 1, m - 1, lo, hi, _HALO_TAG + 2 * axis + 1))  # downwards
+    halo = _no_halo
+    for shift in shifts:
+        if shift is not None:
+            halo = _chain(halo, shift)
+    return halo
+
+
+def _chain(first, then):
+    @nb.njit
+    def both(full):
+        first(full)
+        then(full)
+    return both
 
 
 class PositivityGuard(TrackerBase):

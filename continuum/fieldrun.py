@@ -10,7 +10,9 @@ adaptive steppers restart their step size at a resume, so they agree to their to
 from __future__ import annotations
 
 import hashlib
+import inspect
 import io
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -120,7 +122,8 @@ class FieldRun:
             raise KeyboardInterrupt(f"stopped after {self.next_frame} frames (stop_after)")
 
     #: Largest dt * (spectral radius) on the negative real axis for the fixed-step steppers.
-    STABILITY = {"fused": 2.0, "euler": 2.0, "explicit": 2.0, "runge-kutta": 2.785, "adams-bashforth": 1.0}
+    STABILITY = {"fused": 2.0, "euler": 2.0, "explicit": 2.0, "explicit_mpi": 2.0, "runge-kutta": 2.785,
+                 "adams-bashforth": 1.0}
 
     def _check_fixed_step(self, state, dt, opts):
         """Refuse a fixed explicit step that is unstable from the start (a clear error, not NaNs)."""
@@ -128,8 +131,12 @@ class FieldRun:
         if name not in self.STABILITY or opts.get("adaptive", False) or dt is None:
             return
         th = state[0].data if self.eq.rotating else state.data
+        # a thermal wall hotter than the gas heats it: its temperature bounds the conduction too
+        walls = [float(np.max(side["value"])) for side in (self.eq.bc.values() if isinstance(self.eq.bc, dict) else [])
+                 if isinstance(side, dict) and "value" in side and side.get("type", "value") == "value"]
+        theta_max = max([float(th.max())] + walls)
         # the fused step integrates the sink exactly: only conduction limits it
-        bound = self.eq.explicit_rate_bound(float(th.max()), sink=(name != "fused"))
+        bound = self.eq.explicit_rate_bound(theta_max, sink=(name != "fused"))
         dt_max = self.STABILITY[name] / bound
         if dt > dt_max:
             raise ValueError(f"dt = {dt:g} s cannot be stable for the fixed-step '{name}' solver: "
@@ -162,9 +169,21 @@ class FieldRun:
     # -- running --------------------------------------------------------------------
     def run(self, resume=False):
         """Integrate to the last frame; return a :class:`FieldResult`. Raises SolverFailure on garbage."""
-        if self.out_dir is not None:
-            self.vtk = VTKSeries(self.out_dir, self.eq.grid)
-        state, t0 = (self._load_checkpoint() if resume else (self.state0.copy(), 0.0))
+        solver_cls = pde.solvers.registered_solvers()[self.solver] if isinstance(self.solver, str) else self.solver
+        # MPI (py-pde's explicit_mpi): the main rank runs the trackers, reads and writes all
+        # files and returns the gathered final field; the other ranks only step their subgrid.
+        comm = mpi_comm() if getattr(solver_cls, "mpi_run", False) else None
+        main = comm is None or comm.rank == 0
+
+        def prepare():
+            if self.out_dir is not None:
+                self.vtk = VTKSeries(self.out_dir, self.eq.grid)
+            return self._load_checkpoint() if resume else (self.state0.copy(), 0.0)
+
+        prepared = _on_main(comm, prepare)
+        state, t0 = prepared if main else (self.state0.copy(), None)
+        if comm is not None:
+            t0 = comm.bcast(t0, root=0)  # a resumed run starts every rank at the checkpoint time
         t_end = float(self.frame_times[-1])
         start = time.perf_counter()
         info = {}
@@ -175,18 +194,26 @@ class FieldRun:
                 trackers.append(pde.trackers.ProgressTracker(interrupts=FixedInterrupts(remaining)))
             opts = dict(self.solver_options)
             dt = opts.pop("dt", None)
-            self._check_fixed_step(state, dt, opts)
+            _on_main(comm, lambda: self._check_fixed_step(state, dt, opts))
             if self.solver == "scipy" and "atol" not in opts:
                 # scipy's default atol = 1e-6 m^2/s^2 exceeds cooled temperatures; this one keeps
                 # the relative error control meaningful over six decades of cooling.
                 # From the initial state, not the resume point: the same run must see the same atol.
                 th0 = self.state0[0].data if self.eq.rotating else self.state0.data
                 opts["atol"] = 1e-6 * opts.setdefault("rtol", 1e-6) * float(np.max(th0))
-            backend = opts.pop("backend", "numba")
-            solver_cls = pde.solvers.registered_solvers()[self.solver] if isinstance(self.solver, str) else self.solver
+            if (opts.get("adaptive") and "tolerance" not in opts
+                    and "tolerance" in inspect.signature(solver_cls).parameters):
+                # py-pde's adaptive tolerance is an absolute error per step in m^2/s^2; its
+                # default (1e-4) exceeds the temperatures themselves. Relative to the initial state.
+                th0 = self.state0[0].data if self.eq.rotating else self.state0.data
+                opts["tolerance"] = ADAPTIVE_RTOL * float(np.max(th0))
+            backend = opts.pop("backend", "numba_mpi" if getattr(solver_cls, "mpi_run", False) else "numba")
             solver = solver_cls(self.eq, backend=backend, **opts)
             controller = pde.Controller(solver, t_range=(t0, t_end), tracker=trackers)
             final = controller.run(state, dt=dt)
+            if not main:  # an MPI client rank: the main rank holds the frames and the final field
+                return FieldResult(t=np.array([]), stats={name: np.array([]) for name in STATS_COLUMNS},
+                                   final=None, info={"mpi_rank": comm.rank, "mpi_size": comm.size})
             info = {"solver": str(self.solver), **_plain(controller.info),
                     "solver_info": _plain(solver.info)}
             if "interrupted" in str(controller.info.get("stop_reason", "")):
@@ -203,13 +230,62 @@ class FieldRun:
         return FieldResult(t=stats["t_s"], stats=stats, final=state, info=info, snapshots=self.snapshots)
 
 
+#: Default tolerance of py-pde's adaptive steppers, relative to the initial maximum of Theta_T.
+ADAPTIVE_RTOL = 1e-6
+
+# Set by mpirun/mpiexec/srun (Open MPI, MPICH/Intel MPI, PMIx): only then is MPI initialised.
+_MPI_LAUNCH_ENV = ("OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMI_RANK", "PMIX_RANK", "MPI_LOCALNRANKS")
+
+
+def mpi_comm():
+    """``MPI.COMM_WORLD`` if this process is one of several started by an MPI launcher, else None.
+
+    A serial run never imports mpi4py. A launch with several processes but no working
+    mpi4py raises, instead of letting every process run (and write) the whole problem.
+    """
+    if not any(v in os.environ for v in _MPI_LAUNCH_ENV):
+        return None
+    from pde.tools import mpi
+
+    launched = int(os.environ.get("OMPI_COMM_WORLD_SIZE") or os.environ.get("PMI_SIZE") or 0)
+    if mpi.size == 1 and launched > 1:
+        raise RuntimeError(f"started by an MPI launcher with {launched} processes, but mpi4py is not "
+                           "installed or not built for this MPI: pip install mpi4py numba-mpi")
+    if mpi.size == 1:
+        return None
+    from mpi4py import MPI
+
+    return MPI.COMM_WORLD
+
+
+def _on_main(comm, fn):
+    """``fn()`` on the main rank only; an exception there is raised on every rank (none waits forever).
+
+    Returns fn's value on the main rank, None on the others.
+    """
+    if comm is None:
+        return fn()
+    value, err = None, None
+    if comm.rank == 0:
+        try:
+            value = fn()
+        except Exception as exc:  # noqa: BLE001  re-raised below on every rank
+            err = exc
+    err = comm.bcast(err, root=0)
+    if err is not None:
+        raise err
+    return value
+
+
 def _plain(d):
     out = {}
     for k, v in dict(d).items():
-        if isinstance(v, (int, float, str, bool)) or v is None:
+        if isinstance(v, np.generic):
+            v = v.item()
+        if isinstance(v, float) and not np.isfinite(v):
+            out[k] = str(v)  # e.g. the dt statistics of explicit_mpi's fixed steps (min = inf); JSON has no inf
+        elif isinstance(v, (int, float, str, bool)) or v is None:
             out[k] = v
-        elif isinstance(v, np.generic):
-            out[k] = v.item()
         elif isinstance(v, dict):
             out[k] = _plain(v)
         else:

@@ -24,7 +24,6 @@ py-pde path (GranularEnergyPDE.make_evolution_rate) stays the reference and the 
 from __future__ import annotations
 
 import math
-import time
 
 import numba as nb
 import numpy as np

@@ -1,0 +1,169 @@
+"""The field solver under MPI (py-pde's ``explicit_mpi``) equals the serial run (docs/mpi.md).
+
+Each test starts ``mpirun -n 2`` in a subprocess. This file is also the worker those
+processes run (``python tests/test_mpi.py OUT.npz``): every rank builds the same scenes,
+py-pde splits the grid, rank 0 runs the trackers and saves the gathered result. The
+serial reference is computed in the test process with py-pde's fixed-step ``euler``,
+the same dt and the same number of steps; explicit_mpi is forward Euler too, so the two
+must agree to round-off.
+
+Skipped (with the reason) where mpirun, mpi4py or numba-mpi is missing; ``.ci/install_mpi.sh``
+installs them.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+CASES = ("hot_spot", "steel_cell")
+STEPS = (0, 7, 40, 100)  # frame times as multiples of dt: every segment is a whole number of steps
+
+
+def _scene(case):
+    """(scene, decomposition) of a small test case; built identically on every rank."""
+    from cases.scenes import SCENES
+
+    if case == "hot_spot":  # periodic, Model I, py-pde's automatic decomposition
+        return SCENES["hot_spot"](cells=32), "auto"
+    if case == "steel_cell":
+        # Model II (a FieldCollection), Johnson-Jackson walls at x = 0 and lx, periodic in y;
+        # phi varies along the walls, so each wall has a Robin coefficient per cell, and the
+        # grid is cut along y, so each wall is split between the two ranks.
+        lx, ly = 0.1, 0.025
+        phi = lambda x, y: 0.3 + 0.1 * np.sin(2 * np.pi * y / ly) + 0.05 * np.cos(2 * np.pi * x / lx)  # noqa: E731
+        return SCENES["steel_cell"](cells=32, phi=phi), [1, 2]
+    raise ValueError(case)
+
+
+def _run(case, solver):
+    """Run ``case`` with ``solver`` through FieldRun (trackers, frames, gathered final field)."""
+    from continuum.fieldrun import FieldRun
+
+    scene, decomposition = _scene(case)
+    _, eq, state = scene.build()
+    th = state[0].data if eq.rotating else state.data
+    dt = 0.8 / eq.explicit_rate_bound(float(th.max()))  # 0.4 of forward Euler's limit
+    opts = {"dt": dt}
+    if solver == "explicit_mpi":
+        opts["decomposition"] = decomposition
+    run = FieldRun(eq, state, dt * np.array(STEPS, float), solver=solver, solver_options=opts)
+    return eq, state, run.run()
+
+
+def _pack(res):
+    out = {"final": None if res.final is None else res.final.data,
+           "info": np.array(json.dumps(res.info))}
+    out.update({f"stat_{k}": v for k, v in res.stats.items()})
+    out.update({f"snap_{i}": v for i, v in enumerate(res.snapshots.values())})
+    return out
+
+
+def _worker(path):
+    from mpi4py import MPI
+
+    data = {}
+    for case in CASES:
+        _, _, res = _run(case, "explicit_mpi")
+        if MPI.COMM_WORLD.rank == 0:
+            data.update({f"{case}/{k}": v for k, v in _pack(res).items()})
+        else:
+            assert res.final is None  # only rank 0 holds the gathered field
+    if MPI.COMM_WORLD.rank == 0:
+        np.savez(path, **data)
+
+
+if __name__ == "__main__":  # a rank of the mpirun started by the tests
+    sys.path.insert(0, str(REPO))
+    _worker(sys.argv[1])
+    sys.exit(0)
+
+
+import pytest  # noqa: E402  (not needed by the worker)
+
+
+def _mpi_command(n):
+    """The launcher command for ``n`` local processes, or skip with the reason."""
+    missing = [m for m in ("mpi4py", "numba_mpi") if importlib.util.find_spec(m) is None]
+    launcher = shutil.which("mpirun") or shutil.which("mpiexec")
+    if launcher is None:
+        pytest.skip("MPI is not installed (no mpirun/mpiexec); see .ci/install_mpi.sh")
+    if missing:
+        pytest.skip(f"MPI runs need the Python packages {missing} (pip install mpi4py numba-mpi)")
+    version = subprocess.run([launcher, "--version"], capture_output=True, text=True).stdout
+    cmd = [launcher, "-n", str(n)]
+    if "Open MPI" in version or "OpenRTE" in version:
+        cmd += ["--oversubscribe"] + (["--allow-run-as-root"] if os.geteuid() == 0 else [])
+    return cmd
+
+
+def _env():
+    env = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""),
+               OMP_WAIT_POLICY="passive")
+    return env
+
+
+def _check(proc, timeout=600):
+    out, err = proc.communicate(timeout=timeout)
+    assert proc.returncode == 0, f"mpirun failed ({proc.returncode}):\n{out}\n{err[-4000:]}"
+    return out, err
+
+
+def _rel(a, b):
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(a)))
+
+
+def test_two_ranks_equal_serial(tmp_path):
+    """explicit_mpi on 2 ranks == serial euler to round-off (periodic; split Robin walls)."""
+    out = tmp_path / "mpi.npz"
+    proc = subprocess.Popen(_mpi_command(2) + [sys.executable, str(Path(__file__).resolve()), str(out)],
+                            cwd=REPO, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _check(proc)  # (serial runs alongside were slower on 2 cores: 3 processes compiling at once)
+    serial = {case: _run(case, "euler") for case in CASES}
+    with np.load(out) as mpi:
+        for case, (eq, state0, ref) in serial.items():
+            info = json.loads(str(mpi[f"{case}/info"]))
+            assert info["mpi_count"] == 2 and info["solver_info"]["steps"] == STEPS[-1]
+            if case == "steel_cell":
+                assert info["solver_info"]["grid_decomposition"] == "(1, 2)"
+                robin = np.asarray(eq.bc["x-"]["value"])
+                assert robin.shape == (eq.grid.shape[1],) and np.ptp(robin) > 0.05 * robin.mean()
+            final = mpi[f"{case}/final"]
+            assert final.shape == ref.final.data.shape  # the gathered full field
+            # the runs did something: the field moved well beyond round-off
+            assert _rel(state0.data, ref.final.data) > 1e-3
+            assert _rel(ref.final.data, final) < 1e-12, case
+            for i, snap in enumerate(ref.snapshots.values()):
+                assert _rel(snap, mpi[f"{case}/snap_{i}"]) < 1e-12
+            for k, v in ref.stats.items():
+                np.testing.assert_allclose(mpi[f"{case}/stat_{k}"], v, rtol=1e-12, atol=0)
+
+
+def test_cli_under_mpirun(tmp_path):
+    """`mpirun -n 2 granular-cooling run ... --solver explicit_mpi` writes its files once, from rank 0."""
+    out = tmp_path / "run"
+    cmd = _mpi_command(2) + [sys.executable, "-m", "cases.cli", "run", "hot_spot", "--solver", "explicit_mpi",
+                             "--dt", "5e-6", "--cells", "32", "--t-end", "0.002", "--frames", "4",
+                             "--output", str(out), "--no-progress"]
+    proc = subprocess.Popen(cmd, cwd=REPO, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    stdout, _ = _check(proc)
+    assert stdout.count("wrote ") == 1 and stdout.count("level field solver") == 1  # rank 0 only
+    assert "2 MPI processes" in stdout
+    files = sorted(p.name for p in out.iterdir())
+    assert files == sorted(["checkpoint.npz", "cooling.png", "field.pvd", "params.json", "snapshots.png",
+                            "statistics.csv"] + [f"field_{i:05d}.vtu" for i in range(4)])
+    assert (out / "field.pvd").read_text().count("<DataSet") == 4
+    rows = [r for r in (out / "statistics.csv").read_text().splitlines() if r and not r.startswith("#")]
+    assert len(rows) == 1 + 4  # header + one row per frame, not one per rank
+    run = json.loads((out / "params.json").read_text())["run"]
+    assert run["mpi_count"] == 2 and run["successful"] and run["solver_info"]["steps"] == 400
+    with np.load(out / "checkpoint.npz") as ck:
+        assert ck["data"].shape == (32, 32) and int(ck["frame"]) == 3  # the gathered full field
