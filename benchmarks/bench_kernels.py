@@ -150,12 +150,19 @@ def main(argv=None):
         target = 0.15 if not args.quick else 0.05  # seconds per timed call of the short run
         steps = {}
         for name, make in cands.items():
+            # per-step cost from a 4-step and a 12-step call: the difference removes per-call
+            # costs (the fused stepper's setup is O(cells) per call), then n steps ~ target s
+            make(4)()
             t0 = time.perf_counter()
-            make(2)()
-            t1 = time.perf_counter() - t0
-            steps[name] = max(2, int(target / max(t1 / 2, 1e-7)))
+            make(4)()
+            t1 = time.perf_counter()
+            make(12)()
+            t2 = time.perf_counter()
+            # floor: a quarter of the 12-step call's average, in case noise makes the difference <= 0
+            per_step = max(((t2 - t1) - (t1 - t0)) / 8, (t2 - t1) / 48)
+            steps[name] = max(10, int(target / per_step))
             if name == "numpy":
-                steps[name] = max(2, min(steps[name], 50))
+                steps[name] = max(10, min(steps[name], 50))
         funcs = {}
         for name, make in cands.items():
             funcs[name + "_n"] = make(steps[name])

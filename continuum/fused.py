@@ -194,8 +194,28 @@ def _step_2d(F, G, R, Rn, kx, ky, icap, coef, p, b_const, dt, uni, rot):
     S1, S2 = np.empty(ny + 2), np.empty(ny + 2)
     _fill_row(F[0], P0, S2)
     _fill_row(F[1], P1, S1)
+    fast = uni and b_const >= 0.0
+    b0 = b_const * co0
     for i in range(nx):
         _fill_row(F[i + 2], P2, S2)
+        if fast:
+            # uniform coefficients and constant X: no per-cell branch; the rate maximum follows
+            # from max sqrt(Theta) after the row loop (b is the same in every cell)
+            Fi, Gi = F[i + 1], G[i + 1]
+            smax = 0.0
+            for j in range(ny):
+                pc = P1[j + 1]
+                s = S1[j + 1]
+                ts = Fi[j + 1] + dt * ic0 * (kx0 * (P2[j + 1] + P0[j + 1] - 2.0 * pc)
+                                             + ky0 * (P1[j + 2] + P1[j] - 2.0 * pc))
+                d = 1.0 + 0.5 * b0 * s * dt
+                new = ts / (d * d)
+                Gi[j + 1] = new
+                tmax, tmin, smax = max(tmax, new), min(tmin, new), max(smax, s)
+            rmax = max(rmax, b0 * smax)
+            P0, P1, P2 = P1, P2, P0
+            S1, S2 = S2, S1
+            continue
         for j in range(ny):
             pc = P1[j + 1]
             if uni:
