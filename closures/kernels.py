@@ -79,6 +79,17 @@ def rates_on_arrays(theta_t, theta_r, coef, p, out_t, out_r):
         out_t[i], out_r[i] = homogeneous_rates(theta_t[i], theta_r[i], coef[i], p)
 
 
+def constant_sink_coefficient(p):
+    """b / coef when X is constant (constant e, no rotational state), else -1.
+
+    Then dTheta_T/dt = -(b/coef) coef Theta^{3/2} with b/coef = (2/N) c_n X, and a solver can
+    skip :func:`sink_coefficients` per cell. Same X as :func:`sink_coefficients`.
+    """
+    if p[P_A] != 0.0 or p[P_DYNAMIC] != 0.0:
+        return -1.0
+    return (2.0 / p[P_DIM]) * p[P_CN] * (normal_factor(1.0, p[P_E0], 0.0, 1.0) + p[P_XADD])
+
+
 def collision_coefficient(phi, g0, d):
     """coef = phi g0 / (d sqrt(pi)) [1/m], so that K/(rho phi) = coef Theta^{3/2} (Eq. 21)."""
     return phi * g0 / (d * math.sqrt(math.pi))

@@ -29,7 +29,7 @@ import numba as nb
 import numpy as np
 from pde.solvers.base import SolverBase
 
-from closures.kernels import sink_coefficients
+from closures.kernels import constant_sink_coefficient, sink_coefficients
 
 from .field import SolverFailure
 
@@ -381,11 +381,8 @@ class FusedSolver(SolverBase):
         # uniform coefficients: the kernel reads scalars instead of streaming four arrays
         uni = _is_uniform(icap, coef, *faces)
         p = eq.params
-        from closures.kernels import P_A, P_DYNAMIC, P_XADD, normal_factor
         # constant X (constant e, no rotational state): b = b_const * coef, no per-cell closure call
-        b_const = -1.0
-        if p[P_A] == 0.0 and p[P_DYNAMIC] == 0.0:
-            b_const = (2.0 / p[0]) * p[9] * (normal_factor(1.0, p[1], 0.0, 1.0) + p[P_XADD])
+        b_const = constant_sink_coefficient(p)
         ghosts = []
         per = np.zeros(n, dtype=np.bool_)
         for ax, (periodic, alpha, beta) in enumerate(linear_ghost_forms(eq)):

@@ -35,3 +35,20 @@ def test_kernel_equals_numpy(p, M, r, f):
     rates_on_arrays(tt, tr, coef, m.kernel_params(), out_t, out_r)
     np.testing.assert_allclose(out_t, ref_t, rtol=1e-12, atol=0)
     np.testing.assert_allclose(out_r, ref_r, rtol=1e-12, atol=1e-300)
+
+
+@pytest.mark.parametrize("p", PARTICLES, ids=["3D", "2D", "mono"])
+@pytest.mark.parametrize("M", [ClassicalKT, ModelI, ChialvoSundaresan, ModelII])
+def test_constant_sink_coefficient_matches_the_per_cell_kernel(p, M):
+    from closures.kernels import constant_sink_coefficient, sink_coefficients
+
+    m = M(p, ConstantRestitution(0.85), CoulombFriction(0.4, 0.2))
+    params = m.kernel_params()
+    b = constant_sink_coefficient(params)
+    if M is ModelII:  # X depends on lam: no constant form
+        assert b == -1.0
+        return
+    for theta in (1e-7, 1e-3, 1.0):
+        assert b * 0.7 == pytest.approx(sink_coefficients(theta, 0.0, 0.7, params)[0], rel=1e-14)
+    r = VelocityDependentRestitution()
+    assert constant_sink_coefficient(ModelI(p, r, CoulombFriction(0.4, 0.2)).kernel_params()) == -1.0
