@@ -7,8 +7,8 @@ serial reference is computed in the test process with py-pde's fixed-step ``eule
 the same dt and the same number of steps; explicit_mpi is forward Euler too, so the two
 must agree to round-off.
 
-Skipped (with the reason) where mpirun, mpi4py or numba-mpi is missing; ``.ci/install_mpi.sh``
-installs them.
+Skipped (with the reason) where mpirun, mpi4py or numba-mpi is missing; the ``mpi`` extra
+(``pip install ".[mpi]"``, part of ``.[test]``) installs all three from wheels (MPICH).
 """
 
 from __future__ import annotations
@@ -114,11 +114,14 @@ import pytest  # noqa: E402  (not needed by the worker)
 def _mpi_command(n):
     """The launcher command for ``n`` local processes, or skip with the reason."""
     missing = [m for m in ("mpi4py", "numba_mpi") if importlib.util.find_spec(m) is None]
-    launcher = shutil.which("mpirun") or shutil.which("mpiexec")
+    # the launcher of the MPI that mpi4py loads: the mpich wheel puts it beside the interpreter,
+    # and a system Open MPI launcher on PATH would start ranks that cannot talk to each other
+    beside = Path(sys.executable).parent / "mpirun"
+    launcher = str(beside) if beside.exists() else (shutil.which("mpirun") or shutil.which("mpiexec"))
     if launcher is None:
-        pytest.skip("MPI is not installed (no mpirun/mpiexec); see .ci/install_mpi.sh")
+        pytest.skip('MPI is not installed (no mpirun/mpiexec): pip install ".[mpi]"')
     if missing:
-        pytest.skip(f"MPI runs need the Python packages {missing} (pip install mpi4py numba-mpi)")
+        pytest.skip(f'MPI runs need the Python packages {missing}: pip install ".[mpi]"')
     version = subprocess.run([launcher, "--version"], capture_output=True, text=True).stdout
     cmd = [launcher, "-n", str(n)]
     if "Open MPI" in version or "OpenRTE" in version:
