@@ -1,8 +1,8 @@
 """``granular-cooling``: run the scenes of :mod:`cases.scenes` from the command line.
 
     granular-cooling list
-    granular-cooling run SCENE [--output DIR] [--frames N] [--solver NAME] [--dt S] [--adaptive]
-                               [--accuracy A] [--field] [--force | --resume] [--no-progress]
+    granular-cooling run SCENE [--output DIR] [--frames N] [--backend {py-pde,fenicsx}] [--solver NAME]
+                               [--dt S] [--adaptive] [--accuracy A] [--field] [--force | --resume] [--no-progress]
                                [scene parameters: --model M --cells N --t-end S --level L ...]
     granular-cooling run SCENE --help          (the scene's parameters with their units and ranges)
     granular-cooling fit DATA.csv --model M --free e0,mu,beta0 --output DIR ...   (cases/fit.py)
@@ -35,7 +35,7 @@ from pathlib import Path
 #: the argparse dest prefix of the scene-function parameters
 _SCENE_PARAM = "scene_param__"
 #: flags of the Scene fields and options that are not scene-function parameters
-_FLAGS = {"n_frames": "--frames", "dt": "--dt", "solver": "--solver", "accuracy": "--accuracy",
+_FLAGS = {"n_frames": "--frames", "dt": "--dt", "solver": "--solver", "accuracy": "--accuracy", "backend": "--backend",
           "adaptive": "--adaptive", "decomposition": "--decomposition", "field": "--field",
           "resume": "--resume", "force": "--force", "output": "--output"}
 
@@ -88,7 +88,7 @@ def build_parser():
 def _add_run_options(p):
     from cases._scene_params import Quantity
     from continuum.fieldrun import solver_names
-    from continuum.scene import MAX_FRAMES
+    from continuum.scene import BACKENDS, MAX_FRAMES
 
     frames = Quantity("output frames", lo=2, hi=MAX_FRAMES, kind=int)
     dt = Quantity("time step", unit="s", lo=0.0, lo_open=True)
@@ -97,6 +97,10 @@ def _add_run_options(p):
     g.add_argument("--output", type=_output_path, help="output folder (default output/SCENE)")
     g.add_argument("--frames", type=frames.parse, metavar="N",
                    help=f"number of output frames, whole, in {frames.interval()} (default: the scene's, 40)")
+    g.add_argument("--backend", choices=BACKENDS,
+                   help="py-pde (grids, every level; the default of the box scenes) or fenicsx (DOLFINx: the conduction "
+                        "level on unstructured meshes, the default of round_cell and cylinder_3d; a box scene without "
+                        "periodic axes runs on it with --level conduction; pip install \".[fenicsx]\", Python >= 3.12)")
     g.add_argument("--solver", choices=solver_names(), metavar="NAME",
                    help="field solver: fused (conduction level) or hydro (hydrodynamic level), the defaults; rkl2 "
                         "(conduction level, second order, long steps); or a py-pde solver ("
@@ -154,6 +158,12 @@ def make_scene(args):
                                     "give one of them")
     if args.frames is not None:
         scene.n_frames = args.frames
+    if args.backend is not None:
+        scene.backend = args.backend
+    if scene.backend_name() == "fenicsx":
+        _fenicsx_options(scene, args)
+        scene.validate()
+        return scene
     if args.solver is not None:
         scene.solver = args.solver
         if args.solver != "scipy":
@@ -200,6 +210,30 @@ def make_scene(args):
         scene.solver_options["decomposition"] = parts
     scene.validate()
     return scene
+
+
+def _fenicsx_options(scene, args):
+    """The run options of the FEniCSx backend: --dt is its largest step, --accuracy where its solver
+    takes one; py-pde's solver options do not apply."""
+    import inspect as _inspect
+
+    from continuum import fenicsx
+
+    for flag, given in (("--solver", args.solver is not None), ("--adaptive", args.adaptive),
+                        ("--decomposition", args.decomposition is not None)):
+        if given:
+            raise UsageError(flag, f"{flag} applies to the py-pde backend; --backend fenicsx has its own solver "
+                                   "(P1, BDF2, Newton; --dt sets its largest step)")
+    if args.dt is not None:
+        scene.solver_options["dt"] = args.dt
+    if args.accuracy is not None:
+        if "accuracy" not in _inspect.signature(fenicsx.FenicsxConduction).parameters:
+            raise UsageError("--accuracy", "--accuracy: the FEniCSx solver takes fixed steps here; choose its largest "
+                                           "step with --dt S")
+        if args.dt is not None:
+            raise UsageError("--accuracy", "--accuracy sets the FEniCSx solver's adaptive step, --dt a fixed largest "
+                                           "step: give one of them")
+        scene.solver_options["accuracy"] = args.accuracy
 
 
 def run(args, comm=None):

@@ -230,6 +230,75 @@ def hot_slab(model: Model = "classical", restitution: Restitution = "constant", 
         t_end=t_end, frame_spacing="linear", level=level)
 
 
+@scene
+def round_cell(model: Model = "model-i", restitution: Restitution = "velocity", closure: Closure = "paper",
+               radial: Radial = "torquato", conductivity: Conductivity = None,
+               radius: length("radius of the round cell") = 0.02,
+               h: length("mesh size (the triangles' edge, gmsh)") = 0.002,
+               t_end: TEnd = 0.2, theta0: temperature("initial Theta_T0 (uniform)", field=True) = DEFAULT_THETA_T0,
+               e_w: number("restitution of the bead-rim collisions (Johnson-Jackson rim)", lo=0.0, hi=1.0,
+                           lo_open=True) = 0.9,
+               phi: Phi2Field = DEFAULT_PHI):
+    """The steel monolayer of the main case (Figs. 8-9) cooling in a round cell with a dissipative rim.
+
+    The particles and model of cases/steel_monolayer.py's Fig. 9 run (2 mm steel beads, phi = 0.2,
+    Theta_T0 = 2.5e-3 m^2/s^2, e(v) of Eq. (1), Model I) in a disk of ``radius`` R, starting
+    uniform. The rim is a Johnson-Jackson wall (``e_w``): in the experiment the cell stops being
+    vibrated when the free cooling starts, so its rim is a passive wall that the beads hit
+    inelastically and that takes energy out of the gas (a sink proportional to (1 - e_w^2)
+    Theta^{3/2}); a thermal wall would hold the rim at a fixed temperature and feed a gas colder
+    than it, which is a still-vibrated cell, not free cooling. So the gas cools everywhere (Haff)
+    and faster next to the rim, and heat flows outwards from the centre.
+
+    Conduction level on the FEniCSx backend (P1 triangles of size ``h`` from gmsh): phi is frozen.
+    That holds while sound has not crossed the cell (DESIGN.md section 2): the default R = 2 cm
+    (10 mean free paths) and t_end = 0.2 s (about one Haff time) keep the distance sound travels
+    by t_end to 0.7 R (the command line prints it); in a square box of the same size with the same
+    walls the hydrodynamic level differs from the conduction level by 1.3 % in the mean Theta_T
+    and 3.4 % pointwise at 0.2 s (phi itself then varies by 25 %), and by more at longer times.
+    """
+    from continuum.fenicsx_meshes import DiskMesh
+
+    return Scene(
+        conductivity=conductivity, name="round_cell", description=__doc_line(round_cell),
+        model=make_model(monolayer(), model, restitution, closure, radial=radial), box=None, cells=None,
+        walls={"rim": JohnsonJacksonWall(e_w)}, phi=phi, theta_t0=theta0, t_end=t_end, n_frames=21,
+        frame_spacing="linear", level="conduction", mesh=DiskMesh(radius, h))
+
+
+@scene
+def cylinder_3d(model: Model = "model-i", restitution: Restitution = "constant", closure: Closure = "paper",
+                radial: Radial = "torquato", conductivity: Conductivity = None,
+                radius: length("radius of the cylinder") = 0.02, height: length("height of the cylinder") = 0.04,
+                h: length("mesh size (the tetrahedra's edge, gmsh)") = 0.005,
+                t_end: TEnd = 0.2, theta0: temperature("initial Theta_T0 (uniform)", field=True) = DEFAULT_THETA_T0,
+                theta_bottom: temperature("temperature of the vibrated bottom (a thermal wall)") = DEFAULT_THETA_T0,
+                e_w: number("restitution of the side and top walls (Johnson-Jackson)", lo=0.0, hi=1.0,
+                            lo_open=True) = 0.9,
+                phi: Phi3Field = 0.1):
+    """3D steel spheres in a cylinder with a vibrated bottom and dissipative side and top walls.
+
+    2 mm steel spheres (phi = 0.1, e = 0.9, Model I) in a cylinder of ``radius`` and ``height``
+    (axis z), starting uniform at theta0. The bottom is vibrated: a thermal wall at theta_bottom
+    (a vibrating wall feeds the gas next to it at about the temperature its motion sets, here
+    that of the start); the side and top walls are passive Johnson-Jackson walls (``e_w``). The
+    bulk cools, the bottom keeps its layer warm and heat flows up from it.
+
+    Conduction level on the FEniCSx backend (P1 tetrahedra of size ``h``): phi frozen, right
+    while sound has not crossed the cylinder. With R = 2 cm, H = 4 cm (11 mean free paths) and
+    t_end = 0.2 s (about one Haff time) sound travels about 0.7 of half the height by t_end (the
+    command line prints it).
+    """
+    from continuum.fenicsx_meshes import CylinderMesh
+
+    return Scene(
+        conductivity=conductivity, name="cylinder_3d", description=__doc_line(cylinder_3d),
+        model=make_model(steel_spheres(), model, restitution, closure, radial=radial), box=None, cells=None,
+        walls={"side": JohnsonJacksonWall(e_w), "bottom": ThermalWall(theta_bottom), "top": JohnsonJacksonWall(e_w)},
+        phi=phi, theta_t0=theta0, t_end=t_end, n_frames=21, frame_spacing="linear", level="conduction",
+        mesh=CylinderMesh(radius, height, h))
+
+
 def _random_velocity(shape_axes, length, amplitude, seed, k_max=6):
     """A smooth random velocity field [m/s]: Fourier modes up to |k| = k_max 2 pi/L with random
     phases and amplitudes, scaled to an rms of ``amplitude`` per component."""
@@ -322,4 +391,4 @@ def __doc_line(f):
 
 SCENES = {"hot_spot": hot_spot, "steel_cell": steel_cell, "column": column, "box_3d": box_3d,
           "uniform_box": uniform_box, "hot_slab": hot_slab, "clustering_2d": clustering_2d,
-          "clustering_3d": clustering_3d}
+          "clustering_3d": clustering_3d, "round_cell": round_cell, "cylinder_3d": cylinder_3d}

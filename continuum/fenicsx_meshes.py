@@ -122,9 +122,8 @@ def disk_domain(radius, h, wall, comm=None) -> Domain:
     Johnson-Jackson). h must be in (0, R]; the mesh has about 7.5 (R/h)^2 triangles (pi/(sqrt(3)/4) = 7.3
     for equilateral ones; 9 at h = R/4).
     """
-    radius = _positive("radius", radius, "m")
-    h = _positive("h", h, "m")
-    _check_size(h, radius, 7.5 * (radius / h) ** 2, "the radius")
+    radius, h = _positive("radius", radius, "m"), _positive("h", h, "m")
+    DiskMesh(radius, h)  # checks them against each other
     _check_wall("wall", wall)
     comm = _comm(comm)
     _import_dolfinx()
@@ -148,10 +147,8 @@ def cylinder_domain(radius, height, h, walls, comm=None) -> Domain:
     (0, min(R, H)]; the mesh has about 5-7 pi R^2 H / h^3 tetrahedra (measured for h in
     [R/8, R/3]).
     """
-    radius = _positive("radius", radius, "m")
-    height = _positive("height", height, "m")
-    h = _positive("h", h, "m")
-    _check_size(h, min(radius, height), 6.0 * math.pi * radius ** 2 * height / h ** 3, "min(radius, height)")
+    spec = CylinderMesh(radius, height, h)  # checks radius, height and h
+    radius, height, h = spec.radius, spec.height, spec.h
     if isinstance(walls, dict):
         if set(walls) != set(CYLINDER_TAGS):
             raise ParameterError("walls", "walls must be one wall or a dict with the walls of "
@@ -191,3 +188,109 @@ def _check_wall(name, wall):
     if wall.periodic:
         raise ParameterError(name, f"{name}: a curved boundary cannot be periodic; use a thermal, adiabatic or "
                              "Johnson-Jackson wall")
+
+
+# -- mesh declarations of a scene (continuum.scene.Scene(mesh=...)) -------------------------------
+class MeshSpec:
+    """A body a scene runs on with the FEniCSx backend: its named boundaries, bounding box,
+    sample points (for the level choice and mean values, without building the mesh) and the
+    gmsh mesh itself (:meth:`domain`). Subclasses: :class:`DiskMesh`, :class:`CylinderMesh`."""
+
+    dim = 0
+    boundaries: tuple = ()
+
+    def bounding_box(self):
+        """(lo, hi) per axis [m]."""
+        raise NotImplementedError
+
+    def inside(self, *x):
+        """True where the points (one coordinate array per axis) are inside the body."""
+        raise NotImplementedError
+
+    def sample_points(self, per_axis=24):
+        """Coordinates (one 1D array per axis) of the points of a regular ``per_axis``^dim grid
+        over the bounding box that lie inside the body: equal weights, so their mean of a field is
+        its volume (area) mean to O(1/per_axis)."""
+        import numpy as np
+
+        axes = [lo + (np.arange(per_axis) + 0.5) * (hi - lo) / per_axis for lo, hi in self.bounding_box()]
+        grid = np.meshgrid(*axes, indexing="ij")
+        keep = self.inside(*grid)
+        return tuple(g[keep] for g in grid)
+
+    def walls_by_tag(self, walls, tags):
+        """{tag: wall} of ``walls`` (one wall, or {boundary name: wall} naming every boundary)."""
+        if isinstance(walls, dict):
+            if set(walls) != set(self.boundaries):
+                raise ParameterError("walls", f"walls must be one wall or a dict with the walls of "
+                                     f"{', '.join(self.boundaries)}, got keys {sorted(walls)}")
+            return {tags[name]: w for name, w in walls.items()}
+        return {tags[name]: walls for name in self.boundaries}
+
+
+class DiskMesh(MeshSpec):
+    """The disk of ``radius`` [m] centred at the origin, triangles of size ``h`` [m]; boundary "rim"."""
+
+    dim = 2
+    boundaries = tuple(DISK_TAGS)
+
+    def __init__(self, radius, h):
+        self.radius = _positive("radius", radius, "m")
+        self.h = _positive("h", h, "m")
+        _check_size(self.h, self.radius, self.estimated_cells(), "the radius")
+
+    def estimated_cells(self):
+        return 7.5 * (self.radius / self.h) ** 2
+
+    def bounding_box(self):
+        return [(-self.radius, self.radius)] * 2
+
+    def inside(self, x, y):
+        return x * x + y * y <= self.radius ** 2
+
+    def domain(self, walls, comm=None):
+        """The :class:`continuum.fenicsx.Domain` (disk_domain) with ``walls`` ({"rim": wall} or a wall)."""
+        by_tag = self.walls_by_tag(walls, DISK_TAGS)
+        return disk_domain(self.radius, self.h, by_tag[DISK_TAGS["rim"]], comm)
+
+    def describe(self):
+        return f"disk R = {self.radius:g} m, triangles h = {self.h:g} m (about {self.estimated_cells():.0f})"
+
+    def __repr__(self):
+        return f"DiskMesh(radius={self.radius!r}, h={self.h!r})"
+
+
+class CylinderMesh(MeshSpec):
+    """The cylinder x^2 + y^2 <= R^2, 0 <= z <= ``height`` (``radius`` R [m]), tetrahedra of size
+    ``h`` [m]; boundaries "side", "bottom" (z = 0) and "top" (z = height)."""
+
+    dim = 3
+    boundaries = tuple(CYLINDER_TAGS)
+
+    def __init__(self, radius, height, h):
+        self.radius = _positive("radius", radius, "m")
+        self.height = _positive("height", height, "m")
+        self.h = _positive("h", h, "m")
+        _check_size(self.h, min(self.radius, self.height), self.estimated_cells(), "min(radius, height)")
+
+    def estimated_cells(self):
+        return 6.0 * math.pi * self.radius ** 2 * self.height / self.h ** 3
+
+    def bounding_box(self):
+        return [(-self.radius, self.radius)] * 2 + [(0.0, self.height)]
+
+    def inside(self, x, y, z):
+        return (x * x + y * y <= self.radius ** 2) & (z >= 0) & (z <= self.height)
+
+    def domain(self, walls, comm=None):
+        """The :class:`continuum.fenicsx.Domain` (cylinder_domain) with ``walls`` (a wall or a dict by boundary)."""
+        by_tag = self.walls_by_tag(walls, CYLINDER_TAGS)
+        return cylinder_domain(self.radius, self.height, self.h,
+                               {name: by_tag[tag] for name, tag in CYLINDER_TAGS.items()}, comm)
+
+    def describe(self):
+        return (f"cylinder R = {self.radius:g} m, H = {self.height:g} m, tetrahedra h = {self.h:g} m "
+                f"(about {self.estimated_cells():.0f})")
+
+    def __repr__(self):
+        return f"CylinderMesh(radius={self.radius!r}, height={self.height!r}, h={self.h!r})"

@@ -10,6 +10,7 @@ over decades of cooling.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import matplotlib
 import numpy as np
@@ -111,13 +112,7 @@ def _maps(grid, picks, frames):
         if q == "phi":
             norms[q] = Normalize(min(d.min() for d in data[q]), max(d.max() for d in data[q]))
         else:
-            rel = [d / m if m > 0 else np.ones_like(d) for d, m in zip(data[q], means[q])]
-            data[q] = rel
-            lo, hi = min(float(r.min()) for r in rel), max(float(r.max()) for r in rel)
-            lo = max(lo, 1e-12 * hi)
-            # log colours where the temperature varies over more than a decade, else linear
-            norms[q] = (LogNorm(lo, hi) if hi > 10.0 * lo
-                        else Normalize(lo, hi) if hi > lo * (1 + 1e-9) else Normalize(lo * 0.99, hi * 1.01))
+            data[q], norms[q] = _relative(data[q], means[q])
     # arrows scaled per frame (the fastest arrow 1/12 of the box): the flow of a cooling gas slows
     # as sqrt(Theta), so one scale for all frames would hide the late vortices; each title gives its max
     u_max = None
@@ -153,6 +148,100 @@ def _maps(grid, picks, frames):
         fig.colorbar(images[name], ax=line, label=label, shrink=0.9,
                      orientation="horizontal" if wide else "vertical", location="bottom" if wide else "right")
     return fig
+
+
+def _relative(data, means):
+    """The arrays over their means and one colour norm for all of them: log colours where they
+    vary over more than a decade, else linear."""
+    rel = [d / m if m > 0 else np.ones_like(d) for d, m in zip(data, means)]
+    lo, hi = min(float(r.min()) for r in rel), max(float(r.max()) for r in rel)
+    lo = max(lo, 1e-12 * hi)
+    norm = (LogNorm(lo, hi) if hi > 10.0 * lo
+            else Normalize(lo, hi) if hi > lo * (1 + 1e-9) else Normalize(lo * 0.99, hi * 1.01))
+    return rel, norm
+
+
+@dataclass
+class MeshGeometry:
+    """An unstructured mesh for the figures: ``points`` (n, 3) [m], ``cells`` (m, k) vertex
+    indices of one cell type (triangles, quads, tetrahedra, hexahedra or lines), its
+    topological dimension ``dim``; the fields are arrays over the points (P1 nodal values)."""
+
+    points: np.ndarray
+    cells: np.ndarray
+    dim: int
+
+
+def mesh_snapshots_png(path, mesh: MeshGeometry, snapshots, title="", n=5):
+    """The nodal fields of an unstructured mesh at up to ``n`` frames (dicts of arrays over the
+    points, as snapshots_png): 2D maps with matplotlib's tripcolor on the mesh's triangles
+    (quadrilaterals split in two); 3D the nodes within half a cell size of the mid-plane normal to
+    y, triangulated in (x, z) (a slice); 1D profiles. Theta_T (and Theta_R) over its node mean at
+    each frame, one colour scale per quantity."""
+    from matplotlib.tri import Triangulation
+
+    times = sorted(snapshots)
+    picks = _picks(times, n)
+    frames = [_as_fields(snapshots[t]) for t in picks]
+    names = [k for k in ("theta_t", "theta_r") if k in frames[0]]
+    pts = np.asarray(mesh.points, float)
+    if mesh.dim == 1:
+        order = np.argsort(pts[:, 0])
+        fig = Figure(figsize=(3.6 * len(names) + 0.6, 3.6), layout="constrained")
+        axes = fig.subplots(1, len(names), squeeze=False)[0]
+        cmap = matplotlib.colormaps["viridis"]
+        for ax, name in zip(axes, names):
+            for i, (t, f) in enumerate(zip(picks, frames)):
+                ax.semilogy(pts[order, 0], np.asarray(f[name])[order], color=cmap(i / max(len(picks) - 1, 1)),
+                            label=f"t = {t:.3g} s")
+            ax.set_xlabel("x [m]")
+            ax.set_ylabel(f"{_LABEL[name]} [m$^2$/s$^2$]")
+            ax.grid(True, which="both", alpha=0.3)
+        axes[0].legend(fontsize=7)
+        if title:
+            fig.suptitle(title, fontsize=10)
+        save_figure(fig, path)
+        return
+    cells = np.asarray(mesh.cells)
+    if mesh.dim == 2:
+        tris = cells if cells.shape[1] == 3 else np.concatenate([cells[:, [0, 1, 2]], cells[:, [0, 2, 3]]])
+        sel = np.arange(pts.shape[0])
+        tri = Triangulation(pts[:, 0], pts[:, 1], tris)
+        axis_names = ("x", "y")
+        extent = pts[:, :2]
+    else:
+        # half the mean edge of a cell: the nodes of a band as thick as one cell around y = centre
+        edge = float(np.mean(np.linalg.norm(pts[cells[:, 1]] - pts[cells[:, 0]], axis=1)))
+        y0 = 0.5 * (pts[:, 1].min() + pts[:, 1].max())
+        sel = np.flatnonzero(np.abs(pts[:, 1] - y0) <= 0.5 * edge)
+        tri = Triangulation(pts[sel, 0], pts[sel, 2])
+        axis_names = ("x", "z")
+        extent = pts[sel][:, [0, 2]]
+    width, height = np.ptp(extent, axis=0)
+    pw = 2.8
+    ph = max(0.8, min(pw * height / width, 4.2))
+    fig = Figure(figsize=((pw + 0.8) * len(picks) + 1.2, (ph + 0.75) * len(names) + 0.5), layout="constrained")
+    axes = fig.subplots(len(names), len(picks), squeeze=False)
+    cmaps = {"theta_t": "inferno", "theta_r": "magma"}
+    for q, name in enumerate(names):
+        vals = [np.asarray(f[name], float) for f in frames]
+        means = [float(np.mean(v)) for v in vals]
+        rel, norm = _relative([v[sel] for v in vals], means)
+        for c, t in enumerate(picks):
+            ax = axes[q, c]
+            im = ax.tripcolor(tri, rel[c], shading="gouraud", cmap=cmaps[name], norm=norm)
+            ax.set_aspect("equal")
+            ax.set_title(f"t = {t:.3g} s\nnode mean {_LABEL[name]} = {means[c]:.3g} m$^2$/s$^2$", fontsize=8)
+            ax.set_xlabel(f"{axis_names[0]} [m]", fontsize=8)
+            ax.set_ylabel(f"{axis_names[1]} [m]", fontsize=8)
+            ax.tick_params(labelsize=7)
+            ax.xaxis.set_major_locator(MaxNLocator(4))
+            ax.yaxis.set_major_locator(MaxNLocator(4))
+        fig.colorbar(im, ax=list(axes[q]), label=f"{_LABEL[name]} / its node mean at t", shrink=0.9)
+    if title or mesh.dim == 3:
+        fig.suptitle(title + ("; the nodes within half a cell of the mid-plane y = const" if mesh.dim == 3 else ""),
+                     fontsize=10)
+    save_figure(fig, path)
 
 
 def _arrows(ax, u, sl, ai, aj, extent, shape, qscale):

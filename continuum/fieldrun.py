@@ -232,10 +232,21 @@ class FieldRun:
                                  f"its limit at the initial temperature is {dt_max:.3g} s (diffusion and "
                                  "cooling); use a smaller dt, adaptive steps or the scipy solver")
 
+    #: the arrays a subclass adds to the checkpoint (:meth:`_checkpoint_extra`; float arrays, checked
+    #: finite on resume and handed to :meth:`_restore_extra`)
+    CHECKPOINT_EXTRA = ()
+
+    def _checkpoint_extra(self):
+        """{name: float array} of CHECKPOINT_EXTRA saved with the state (a subclass's solver state)."""
+        return {}
+
+    def _restore_extra(self, extra):
+        """Take the CHECKPOINT_EXTRA arrays of a resumed checkpoint back."""
+
     def _write_checkpoint(self, state, k, t):
         buf = io.BytesIO()
         np.savez(buf, data=state.data, t=t, frame=k, rows=np.array(self.rows),
-                 fingerprint=self.fingerprint, frame_times=self.frame_times)
+                 fingerprint=self.fingerprint, frame_times=self.frame_times, **self._checkpoint_extra())
         atomic_write(self.out_dir / CHECKPOINT, lambda fh: fh.write(buf.getvalue()), binary=True)
 
     def _write_snapshots(self):
@@ -292,9 +303,11 @@ class FieldRun:
             raise damaged("not an npz archive: truncated, or not written by this package")
         try:  # never with pickle: a checkpoint holds plain arrays only
             with np.load(path, allow_pickle=False) as ck:
-                missing = {"data", "t", "frame", "rows", "fingerprint", "frame_times"} - set(ck.files)
+                missing = {"data", "t", "frame", "rows", "fingerprint", "frame_times",
+                           *self.CHECKPOINT_EXTRA} - set(ck.files)
                 if missing:
                     raise damaged(f"no {', '.join(sorted(missing))}")
+                extra = {name: np.array(ck[name]) for name in self.CHECKPOINT_EXTRA}
                 fingerprint, frame_times = str(ck["fingerprint"]), np.array(ck["frame_times"])
                 data, rows = np.array(ck["data"]), np.array(ck["rows"])
                 frame, t0 = int(ck["frame"]), float(ck["t"])
@@ -315,8 +328,12 @@ class FieldRun:
             raise damaged(f"frame {frame} with statistics of shape {rows.shape}")
         if abs(t0 - self.frame_times[frame]) > TIME_RTOL * self.frame_times[-1] + 0.5 * self._dt_fixed():
             raise damaged(f"its time {t0!r} s is not frame {frame}'s {self.frame_times[frame]!r} s")
+        for name, value in extra.items():
+            if value.dtype.kind != "f" or not np.all(np.isfinite(value)):
+                raise damaged(f"its {name} is not a finite float array")
         state = self.state0.copy()
         state.data[...] = data
+        self._restore_extra(extra)
         self.rows = [list(r) for r in rows]
         self.next_frame = frame + 1
         self.eq.restore(self.rows[-1][1:])

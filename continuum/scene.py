@@ -49,6 +49,11 @@ SceneParameterError = ParameterError
 LEVELS = ("homogeneous", "conduction", "hydrodynamic")
 #: The default solver of each field level.
 DEFAULT_SOLVER = {"conduction": "fused", "hydrodynamic": "hydro"}
+#: The field backends: py-pde grids (every level) and FEniCSx meshes (the conduction level,
+#: continuum.fenicsx; gmsh bodies through ``mesh``, continuum.fenicsx_meshes).
+BACKENDS = ("py-pde", "fenicsx")
+#: Bytes per cell of a FEniCSx run, about (P1 mesh, forms, the LU factors of MUMPS).
+FENICSX_BYTES_PER_CELL = 4000.0
 
 FieldSpec = float | Callable[..., np.ndarray]
 
@@ -71,6 +76,13 @@ class Scene:
     (components first). ``solver``: None (the level's default: "fused" for conduction, "hydro"
     for the hydrodynamic level) or a py-pde solver name. ``transport``: None (the model's
     closures.transport set) or such a set.
+
+    ``backend``: None (py-pde, or fenicsx where ``mesh`` is given), "py-pde" or "fenicsx"
+    (BACKENDS; the FEniCSx backend runs the conduction level only, on no periodic axis).
+    ``mesh``: a body of continuum.fenicsx_meshes (DiskMesh, CylinderMesh) instead of a box: then
+    ``box`` and ``cells`` are None (box becomes the body's bounding box), ``walls`` is one wall or
+    {boundary name: wall} (e.g. {"rim": JohnsonJacksonWall(0.9)}), and the fields are functions of
+    the mesh's node coordinates (evaluated at sample points inside the body for the level choice).
     """
 
     model: Any
@@ -94,6 +106,8 @@ class Scene:
     description: str = field(default="", kw_only=True)
     #: the arguments of the scene function that made the scene (cases.scenes), for params.json
     parameters: dict = field(default_factory=dict, kw_only=True)
+    backend: str | None = field(default=None, kw_only=True)
+    mesh: Any = field(default=None, kw_only=True)
 
     def __post_init__(self):
         self.validate()
@@ -115,6 +129,36 @@ class Scene:
             if self.conductivity not in fits:
                 raise SceneParameterError("conductivity", f"conductivity must be one of {', '.join(fits)} for "
                                           f"{dim}D particles, got {self.conductivity!r}")
+        _one_of("backend", self.backend, BACKENDS, "py-pde, or fenicsx with a mesh")
+        if self.mesh is not None:
+            self._validate_mesh()
+        else:
+            self._validate_grid()
+        if not (_real(self.t_end) and math.isfinite(self.t_end) and self.t_end > 0):
+            raise SceneParameterError("t_end", f"t_end must be finite and > 0 (s), got {self.t_end!r}")
+        if self.frame_spacing not in ("log", "linear"):
+            raise SceneParameterError("frame_spacing", f"frame_spacing must be 'log' or 'linear', got "
+                                      f"{self.frame_spacing!r}")
+        if (isinstance(self.n_frames, bool) or not isinstance(self.n_frames, numbers.Integral)
+                or not 2 <= self.n_frames <= MAX_FRAMES):
+            raise SceneParameterError("n_frames", f"n_frames (output frames) must be a whole number in "
+                                      f"[2, {MAX_FRAMES}], got {self.n_frames!r}")
+        _one_of("level", self.level, LEVELS, "the lowest that represents the scene")
+        if self.solver is not None:
+            try:
+                solver_class(self.solver)
+            except ValueError as err:
+                raise SceneParameterError("solver", str(err)) from None
+        if not isinstance(self.solver_options, dict):
+            raise SceneParameterError("solver_options", f"solver_options must be a dict, got {self.solver_options!r}")
+        dt = self.solver_options.get("dt")
+        if dt is not None and not (_real(dt) and math.isfinite(dt) and dt > 0):
+            raise SceneParameterError("dt", f"dt (time step) must be finite and > 0 [s], got {dt!r}")
+        self.check_memory()
+        if self.backend_name() == "fenicsx":
+            self._validate_fenicsx()
+
+    def _validate_grid(self):
         box, cells = self.box, self.cells
         if (not isinstance(box, (list, tuple)) or not isinstance(cells, (list, tuple))
                 or len(box) not in (1, 2, 3) or len(cells) != len(box)):
@@ -142,35 +186,70 @@ class Scene:
         if self.walls is None:
             raise SceneParameterError("walls", "walls must be given (one wall or a (lower, upper) pair per axis)")
         self.walls = boundaries.normalise(self.walls, n)
-        if not (_real(self.t_end) and math.isfinite(self.t_end) and self.t_end > 0):
-            raise SceneParameterError("t_end", f"t_end must be finite and > 0 (s), got {self.t_end!r}")
-        if self.frame_spacing not in ("log", "linear"):
-            raise SceneParameterError("frame_spacing", f"frame_spacing must be 'log' or 'linear', got "
-                                      f"{self.frame_spacing!r}")
-        if (isinstance(self.n_frames, bool) or not isinstance(self.n_frames, numbers.Integral)
-                or not 2 <= self.n_frames <= MAX_FRAMES):
-            raise SceneParameterError("n_frames", f"n_frames (output frames) must be a whole number in "
-                                      f"[2, {MAX_FRAMES}], got {self.n_frames!r}")
-        if self.level is not None and self.level not in LEVELS:
-            raise SceneParameterError("level", f"level must be one of {', '.join(LEVELS)} or None (the lowest "
-                                      f"that represents the scene), got {self.level!r}")
-        if self.solver is not None:
-            try:
-                solver_class(self.solver)
-            except ValueError as err:
-                raise SceneParameterError("solver", str(err)) from None
-        if not isinstance(self.solver_options, dict):
-            raise SceneParameterError("solver_options", f"solver_options must be a dict, got {self.solver_options!r}")
-        dt = self.solver_options.get("dt")
-        if dt is not None and not (_real(dt) and math.isfinite(dt) and dt > 0):
-            raise SceneParameterError("dt", f"dt (time step) must be finite and > 0 [s], got {dt!r}")
-        self.check_memory()
+
+    def _validate_mesh(self):
+        """A gmsh body (continuum.fenicsx_meshes.MeshSpec): FEniCSx only, walls by boundary name."""
+        from .fenicsx_meshes import MeshSpec
+
+        if not isinstance(self.mesh, MeshSpec):
+            raise SceneParameterError("mesh", f"mesh must be a continuum.fenicsx_meshes body (DiskMesh, CylinderMesh), "
+                                      f"got {self.mesh!r}")
+        if self.backend == "py-pde":
+            raise SceneParameterError("backend", f"{self.name} is a {type(self.mesh).__name__} (an unstructured "
+                                      "mesh): it runs on --backend fenicsx only, not on py-pde's grids")
+        if self.cells is not None and self.cells != []:
+            raise SceneParameterError("cells", "a scene with a mesh has no cells (its mesh size is the mesh's h)")
+        self.box = [tuple(b) for b in self.mesh.bounding_box()]
+        if self.model.particles.dim != self.mesh.dim:
+            raise SceneParameterError("mesh", f"the {type(self.mesh).__name__} is {self.mesh.dim}D, the particles "
+                                      f"are {self.model.particles.dim}D")
+        if self.walls is None:
+            raise SceneParameterError("walls", f"walls must be given: one wall or {{name: wall}} for "
+                                      f"{', '.join(self.mesh.boundaries)}")
+        from closures.walls.base import Wall
+
+        walls = self.walls if isinstance(self.walls, dict) else {n: self.walls for n in self.mesh.boundaries}
+        self.mesh.walls_by_tag(walls, {n: n for n in self.mesh.boundaries})  # names checked
+        for name, w in walls.items():
+            if not isinstance(w, Wall) or w.periodic:
+                raise SceneParameterError("walls", f"walls[{name!r}] must be a thermal, adiabatic or Johnson-Jackson "
+                                          f"wall (closures.walls) on a curved boundary, got {w!r}")
+        self.walls = dict(walls)
+        if self.min_feature is not None and self.min_feature < 2 * self.mesh.h:
+            raise SceneParameterError("h", f"mesh too coarse: h = {self.mesh.h:g} m, but the initial field varies on "
+                                      f"{self.min_feature:g} m and a feature needs at least 2 cells "
+                                      f"(h <= {self.min_feature / 2:g} m)")
+
+    def _validate_fenicsx(self):
+        """What the FEniCSx backend cannot run: periodic axes, the hydrodynamic level, a mean flow;
+        and DOLFINx must be importable (a one-line error saying how to install it)."""
+        from . import fenicsx
+
+        if self.mesh is None and any(lo.periodic for lo, _ in self.walls):
+            raise SceneParameterError("backend", f"--backend fenicsx: {self.name} has a periodic axis, which the FEniCSx "
+                                      "backend does not support (it would need dolfinx_mpc); run it with --backend py-pde")
+        if self.level == "hydrodynamic":
+            raise SceneParameterError("backend", "--backend fenicsx runs the conduction level only (phi frozen, no "
+                                      "flow): use --backend py-pde for the hydrodynamic level")
+        if callable(self.velocity0) or np.any(np.asarray(self.velocity0, float) != 0):
+            raise SceneParameterError("backend", "--backend fenicsx runs the conduction level only (no mean flow), but "
+                                      "velocity0 is not 0: use --backend py-pde")
+        if not fenicsx.available():
+            raise SceneParameterError("backend", "--backend fenicsx needs DOLFINx, which is not installed here: "
+                                      'pip install ".[fenicsx]" (Python >= 3.12)')
+
+    def backend_name(self):
+        """The backend this scene runs on: ``backend``, else fenicsx with a mesh, py-pde without."""
+        return self.backend or ("fenicsx" if self.mesh is not None else "py-pde")
 
     # -- size -----------------------------------------------------------------------
     def memory_estimate(self, kept_snapshots=None):
         """Bytes a field run of this scene needs, about (measured per cell: the hydrodynamic
         level about 120 per conserved variable, the conduction level about 300, plus the kept
-        snapshots); ``kept_snapshots`` defaults to the frames snapshots.png shows."""
+        snapshots); ``kept_snapshots`` defaults to the frames snapshots.png shows. The FEniCSx
+        backend: FENICSX_BYTES_PER_CELL per cell (a box's cells count as the simplices they make)."""
+        if self.backend_name() == "fenicsx":
+            return FENICSX_BYTES_PER_CELL * self.mesh_cells()
         cells = math.prod(int(c) for c in self.cells)
         nd = len(self.cells)
         rotating = bool(getattr(self.model, "carries_rotation", False))
@@ -194,6 +273,10 @@ class Scene:
         need = self.memory_estimate()
         if available is None or need <= available:
             return
+        if self.mesh is not None:
+            raise SceneParameterError("h", f"h = {self.mesh.h:g} m: about {self.mesh_cells():.3g} cells need about "
+                                      f"{_bytes(need)} of memory, more than the {_bytes(available)} available; use a "
+                                      "larger h")
         cells = math.prod(int(c) for c in self.cells)
         fit = cells * available / need
         per_axis = int(fit ** (1.0 / len(self.cells)))
@@ -201,28 +284,48 @@ class Scene:
             "cells", f"cells = {list(self.cells)}: {cells:.3g} cells need about {_bytes(need)} of memory, more "
             f"than the {_bytes(available)} available (at most about {fit:.2g} cells here, about {per_axis} per axis)")
 
+    def mesh_cells(self):
+        """Cells of the FEniCSx mesh, about: the body's estimate, or a box's simplices (2 per
+        square, 6 per cube)."""
+        if self.mesh is not None:
+            return float(self.mesh.estimated_cells())
+        return float(math.prod(int(c) for c in self.cells)) * {1: 1, 2: 2, 3: 6}[len(self.cells)]
+
     def snapshot_frames(self, n=5):
         """The frame indices snapshots.png shows (``n`` spread over the run, first and last included)."""
         return snapshot_frames(int(self.n_frames), n)
 
     # -- geometry and fields ----------------------------------------------------------
     def grid(self):
+        """The py-pde grid of a box scene (a mesh scene has none: TypeError)."""
+        if self.mesh is not None:
+            raise TypeError(f"{self.name} runs on a {type(self.mesh).__name__}, not on a py-pde grid")
         return pde.CartesianGrid([list(b) for b in self.box], [int(c) for c in self.cells],
                                  periodic=boundaries.periodic_flags(self.walls))
 
+    def _points(self, grid):
+        """(coordinate arrays, shape) where the fields are evaluated: the grid's cell centres, or
+        (grid None, a mesh scene) the mesh body's sample points."""
+        if grid is None and self.mesh is not None:
+            coords = list(self.mesh.sample_points())
+            return coords, coords[0].shape
+        grid = self.grid() if grid is None else grid
+        return [grid.cell_coords[..., i] for i in range(grid.num_axes)], grid.shape
+
     def _evaluate(self, spec, grid, name):
+        coords, shape = self._points(grid)
         if callable(spec):
-            coords = [grid.cell_coords[..., i] for i in range(grid.num_axes)]
             arr = np.asarray(spec(*coords), float)
         else:
-            arr = np.full(grid.shape, float(spec))
-        arr = np.broadcast_to(arr, grid.shape).copy()
+            arr = np.full(shape, float(spec))
+        arr = np.broadcast_to(arr, shape).copy()
         if not np.all(np.isfinite(arr)):
             raise ValueError(f"{name}: the initial field has non-finite values")
         return arr
 
-    def fields(self, grid):
-        """(phi, Theta_T0, Theta_R0) cell arrays, validated."""
+    def fields(self, grid=None):
+        """(phi, Theta_T0, Theta_R0) cell arrays, validated (``grid`` None: the scene's grid, or
+        a mesh scene's sample points)."""
         phi = self._evaluate(self.phi, grid, "phi")
         th = self._evaluate(self.theta_t0, grid, "theta_t0")
         if np.any(th <= 0):
@@ -253,7 +356,8 @@ class Scene:
             times = (np.array([0.0, self.t_end]) if n == 2
                      else np.concatenate(([0.0], np.geomspace(self.t_end * 1e-3, self.t_end, n - 1))))
         dt = self.solver_options.get("dt")
-        if dt is None or self.solver_options.get("adaptive", False) or self.field_solver() in FieldRun.LANDS_ON_FRAMES:
+        if (dt is None or self.solver_options.get("adaptive", False) or self.field_solver() in FieldRun.LANDS_ON_FRAMES
+                or self.backend_name() == "fenicsx"):
             return times
         if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
             raise ValueError(f"solver_options['dt'] must be a time step > 0 [s], got {dt!r}")
@@ -263,11 +367,11 @@ class Scene:
     # -- level ----------------------------------------------------------------------
     def homogeneous_reason(self):
         """Why the scene is homogeneous (a string), or None if it needs a field level."""
-        grid = self.grid()
-        phi, th, tr = self.fields(grid)
-        closed = all(isinstance(w, (PeriodicBoundary, AdiabaticWall)) for pair in self.walls for w in pair)
+        phi, th, tr = self.fields()
+        walls = self.walls.values() if isinstance(self.walls, dict) else [w for pair in self.walls for w in pair]
+        closed = all(isinstance(w, (PeriodicBoundary, AdiabaticWall)) for w in walls)
         uniform = all(np.ptp(a) <= 1e-14 * max(abs(a).max(), 1e-300) for a in (phi, th, tr))
-        at_rest = not np.any(self.velocity(grid))
+        at_rest = self.mesh is not None or not np.any(self.velocity(self.grid()))
         if closed and uniform and at_rest:
             return "uniform phi and temperatures, at rest, with periodic/adiabatic walls: nothing flows"
         return None
@@ -280,8 +384,12 @@ class Scene:
                 raise SceneParameterError("level", "level='homogeneous' needs a uniform scene at rest with periodic "
                                           "or adiabatic walls; this one is not (use 'hydrodynamic' or 'conduction')")
             return "homogeneous", reason
+        if self.backend_name() == "fenicsx" and reason is None and self.level is None:
+            raise SceneParameterError("backend", f"--backend fenicsx runs the conduction level only, and {self.name} "
+                                      "would run the hydrodynamic one: add --level conduction (level='conduction'), or "
+                                      "use --backend py-pde")
         if self.level == "conduction":
-            if np.any(self.velocity(self.grid())):
+            if self.mesh is None and np.any(self.velocity(self.grid())):
                 raise SceneParameterError("level", "level='conduction' has no mean flow, but this scene starts "
                                           "moving (velocity0 is not 0): use the hydrodynamic level")
             return "conduction", ("asked for: phi frozen, no mean flow (right while the box is smaller than a "
@@ -299,19 +407,32 @@ class Scene:
             from closures.stability import scale_report
         except ImportError:
             return []
-        grid = self.grid()
-        phi, th, _ = self.fields(grid)
+        phi, th, _ = self.fields()
         with self._closure_errors(f"the {self.field_level()} level"):
-            return scale_report(self.model, float(np.mean(phi)), float(np.mean(th)),
-                                [hi - lo for lo, hi in self.box], transport=self.transport)
+            lines = scale_report(self.model, float(np.mean(phi)), float(np.mean(th)),
+                                 [hi - lo for lo, hi in self.box], transport=self.transport)
+            if self.backend_name() == "fenicsx":
+                from .fenicsx_scene import acoustic_report
+
+                lines.append(acoustic_report(self, float(np.mean(phi)), float(np.mean(th))))
+        return lines
 
     def field_level(self):
         """The level of the field solver: 'conduction' or 'hydrodynamic' (a homogeneous scene
         forced onto a field solver runs the hydrodynamic level unless level='conduction')."""
-        return "conduction" if self.level == "conduction" else "hydrodynamic"
+        return "conduction" if self.level == "conduction" or self.backend_name() == "fenicsx" else "hydrodynamic"
 
     def field_solver(self):
+        """The field solver's name: "fenicsx" on the FEniCSx backend, else the py-pde solver."""
+        if self.backend_name() == "fenicsx":
+            return "fenicsx"
         return self.solver or DEFAULT_SOLVER[self.field_level()]
+
+    def discretisation(self):
+        """The grid or mesh in words (the command line's first line)."""
+        if self.mesh is not None:
+            return f"mesh {self.mesh.describe()}, P1"
+        return f"grid {list(self.cells)}" + (", P1 on DOLFINx's box mesh" if self.backend_name() == "fenicsx" else "")
 
     def velocity(self, grid):
         """Initial velocity [m/s], shape (axes, *grid.shape)."""
@@ -332,7 +453,8 @@ class Scene:
         return arr
 
     def fingerprint(self):
-        return json.dumps({"name": self.name, "box": self.box, "cells": self.cells,
+        return json.dumps({"name": self.name, "box": self.box, "cells": self.cells, "backend": self.backend_name(),
+                           "mesh": repr(self.mesh),
                            "model": repr(self.model), "walls": repr(self.walls), "t_end": self.t_end,
                            "conductivity": repr(self.conductivity), "level": self.field_level(),
                            "n_frames": self.n_frames, "solver": self.field_solver(),
@@ -343,12 +465,19 @@ class Scene:
         """The scene's :class:`~continuum.problem.FieldProblem` (grid, coefficients, walls, sink)."""
         grid = self.grid()
         phi, th, tr = self.fields(grid)
+        return build_problem(self.model, grid, self.walls, phi, th, tr, conductivity=self.conductivity_closure(th))
+
+    def conductivity_closure(self, theta_t0=None):
+        """The conductivity closure of the conduction level: ``conductivity`` as given, or by name
+        / the model's default at the transport temperature of ``theta_t0`` (default: the scene's)."""
         cond = self.conductivity
         if cond is None or isinstance(cond, str):
             from closures.conductivity import conductivity_for_model
+
+            th = self.fields()[1] if theta_t0 is None else theta_t0
             with self._closure_errors("the conduction level"):
                 cond = conductivity_for_model(self.model, cond, theta_t=self._transport_temperature(th))
-        return build_problem(self.model, grid, self.walls, phi, th, tr, conductivity=cond)
+        return cond
 
     @contextlib.contextmanager
     def _closure_errors(self, where):
@@ -434,6 +563,10 @@ class Scene:
                 raise type(err)(f"{err}; the frames before it are kept in {out}") from None
 
     def _field_run(self, out, resume, progress, stop_after, keep, log):
+        if self.backend_name() == "fenicsx":
+            from .fenicsx_scene import run_fenicsx
+
+            return run_fenicsx(self, out, resume=resume, progress=progress, stop_after=stop_after, keep=keep, log=log)
         eq, state = self.field_pde()
         runner = FieldRun(eq, state, self.frame_times(), solver=self.field_solver(),
                           solver_options=self.solver_options, out_dir=out,
@@ -458,8 +591,7 @@ class Scene:
                          log=log, stop_after=stop_after)
 
     def run_homogeneous(self):
-        grid = self.grid()
-        phi, th, tr = self.fields(grid)
+        phi, th, tr = self.fields()
         theta_r0 = "equilibrium" if isinstance(self.theta_r0, str) else float(tr.flat[0])
         self.model.check_phi(float(phi.flat[0]))  # a bad phi is phi's error, not the model's
         with self._closure_errors("the homogeneous level"):
@@ -470,6 +602,13 @@ class Scene:
 def snapshot_frames(n_frames, n=5):
     """``n`` frame indices of ``n_frames`` spread evenly, the first and the last included."""
     return sorted({int(round(v)) for v in np.linspace(0, n_frames - 1, min(n, n_frames))})
+
+
+def _one_of(name, value, choices, none_means):
+    """SceneParameterError unless ``value`` is None or one of ``choices``."""
+    if value is not None and value not in choices:
+        raise SceneParameterError(name, f"{name} must be one of {', '.join(choices)} or None ({none_means}), got "
+                                  f"{value!r}")
 
 
 def _real(v):

@@ -37,7 +37,7 @@ def run_scene(scene, out_dir, *, force=False, resume=False, progress=False, fiel
     with scene._output(out_dir, force, resume, log) as out:
         if homogeneous:
             return _run_homogeneous(scene, out, why, say, SceneRun)
-        say(f"{scene.name}: level {level} ({why}); solver {scene.field_solver()}, grid {list(scene.cells)}, "
+        say(f"{scene.name}: level {level} ({why}); solver {scene.field_solver()}, {scene.discretisation()}, "
             f"model {scene.model.name}")
         for line in scene.scale_report():
             say("  " + line)
@@ -54,7 +54,9 @@ def run_scene(scene, out_dir, *, force=False, resume=False, progress=False, fiel
 def scene_parameters(scene):
     """The scene's declaration for params.json (SI units)."""
     return {"scene": scene.name, "description": scene.description, "parameters": dict(scene.parameters),
-            "model": repr(scene.model), "box_m": [list(b) for b in scene.box], "cells": list(scene.cells),
+            "model": repr(scene.model), "box_m": [list(b) for b in scene.box],
+            "cells": None if scene.cells is None else list(scene.cells), "backend": scene.backend_name(),
+            "mesh": None if scene.mesh is None else repr(scene.mesh),
             "walls": repr(scene.walls), "t_end_s": scene.t_end, "n_frames": scene.n_frames,
             "frame_spacing": scene.frame_spacing}
 
@@ -83,7 +85,7 @@ def homogeneous_reference(scene, result):
     """The homogeneous cooling of the run's mean initial state (mean phi, mass-weighted Theta_T
     and Theta_R of frame 0) at the frame times, or None where the model cannot cool it."""
     stats = result.stats
-    phi_mean = float(np.mean(scene.fields(scene.grid())[0]))
+    phi_mean = float(np.mean(scene.fields()[0]))
     theta_t0 = float(stats["theta_t_mean_m2_s2"][0])
     theta_r0 = float(stats["theta_r_mean_m2_s2"][0]) if scene.model.carries_rotation else "equilibrium"
     times = np.clip(np.asarray(result.t, float), 0.0, None)
@@ -113,9 +115,12 @@ def write_field_outputs(scene, out, result, eq, level, why, resumed=False):
         theta_r=theta_r if np.any(theta_r > 0) else None, log_time=scene.frame_spacing == "log")
     files = ["field.pvd", "checkpoint.npz", "statistics.csv", "cooling.png"]
     if result.snapshots:
-        field_plots.snapshots_png(out / "snapshots.png", eq.grid,
-                                  {t: eq.snapshot_fields(s) for t, s in result.snapshots.items()},
-                                  title=f"{scene.name}: {scene.model.name}, {level} level")
+        snaps = {t: eq.snapshot_fields(s) for t, s in result.snapshots.items()}
+        title = f"{scene.name}: {scene.model.name}, {level} level"
+        if getattr(eq, "mesh_plot", None) is not None:  # the FEniCSx backend: its mesh
+            field_plots.mesh_snapshots_png(out / "snapshots.png", eq.mesh_plot, snaps, title=title)
+        else:
+            field_plots.snapshots_png(out / "snapshots.png", eq.grid, snaps, title=title)
         files.append("snapshots.png")
     info = {k: v for k, v in result.info.items() if isinstance(v, (int, float, str, dict, type(None)))}
     if resumed:

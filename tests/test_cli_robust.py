@@ -133,6 +133,27 @@ BAD = [
     (["hot_spot", "--solver", "explicit_mpi", "--dt", "1e-5", "--decomposition", "x"], "--decomposition"),
     (["uniform_box", "--level", "homogeneous", "--field"], "--field"),
     (["uniform_box", "--output", "earlier", "--resume"], "--resume"),  # homogeneous: nothing to resume
+    (["hot_spot", "--backend", "nonsense"], "--backend"),
+    (["steel_cell", "--backend", "fenicsx"], "--backend"),  # periodic in y
+    (["column", "--backend", "fenicsx"], "--backend"),  # would run the hydrodynamic level
+    (["column", "--backend", "fenicsx", "--level", "hydrodynamic"], "--backend"),
+    (["clustering_2d", "--backend", "fenicsx", "--level", "conduction"], "--backend"),
+    (["round_cell", "--backend", "py-pde"], "--backend"),  # a disk: no py-pde grid
+    (["round_cell", "--h", "0"], "--h"),
+    (["round_cell", "--h", "0.03"], "--h"),  # h > radius
+    (["round_cell", "--h", "1e-6"], "--h"),  # too many cells
+    (["round_cell", "--radius", "-1"], "--radius"),
+    (["round_cell", "--e-w", "0"], "--e-w"),
+    (["round_cell", "--theta0", "0"], "--theta0"),
+    (["round_cell", "--solver", "euler"], "--solver"),
+    (["round_cell", "--adaptive"], "--adaptive"),
+    (["round_cell", "--decomposition", "2,2"], "--decomposition"),
+    (["round_cell", "--dt", "0"], "--dt"),
+    (["round_cell", "--accuracy", "0.1", "--dt", "1e-3"], "--accuracy"),
+    (["round_cell", "--cells", "8"], "--cells"),  # a mesh scene has h, not cells
+    (["cylinder_3d", "--height", "0.001"], "--h"),  # h > height
+    (["cylinder_3d", "--theta-bottom", "-1"], "--theta-bottom"),
+    (["round_cell", "--output", "earlier"], "--force"),
     (["hot_spot", "--bogus-flag", "1"], "--bogus-flag"),
     (["nowhere"], "no such scene 'nowhere'"),
     ([], "SCENE"),
