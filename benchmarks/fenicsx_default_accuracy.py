@@ -1,7 +1,7 @@
 """Accuracy of a FEniCSx scene (round_cell, cylinder_3d) at its default settings.
 
-The scene runs as a user runs it (its mesh size h, the default largest step) and again with h /
-FACTOR and the step / DT_FACTOR (the reference). Printed: the relative error of the mean, minimum
+The scene runs as a user runs it (its mesh size h, the default step: DT_HAFF_FRACTION of the Haff
+time) and again with h / FACTOR and the step / DT_FACTOR (the reference). Printed: the relative error of the mean, minimum
 (the rim) and maximum Theta_T at t_end and the largest over the frames, and the largest pointwise
 relative error of Theta_T at t_end over the default mesh's nodes inside the reference mesh (the
 rim nodes of the coarse polygon lie on the circle, outside the finer polygon).
@@ -15,19 +15,21 @@ import time
 import numpy as np
 
 from cases.scenes import SCENES
-from continuum.fenicsx_scene import default_dt
+from continuum import fenicsx_scene
+
+DEFAULT_FRACTION = fenicsx_scene.DT_HAFF_FRACTION
 
 
 def run(name, h_factor=1, dt_factor=1):
     s = SCENES[name]()
     if h_factor != 1 or dt_factor != 1:
         s = SCENES[name](h=s.mesh.h / h_factor)
-        from continuum.fenicsx_scene import build_solver
-
-        solver, _ = build_solver(s)
-        s.solver_options = dict(s.solver_options, dt=default_dt(s, solver) / dt_factor)
-    start = time.perf_counter()
-    res, eq = s.run_field()
+        fenicsx_scene.DT_HAFF_FRACTION /= dt_factor
+    try:
+        start = time.perf_counter()
+        res, eq = s.run_field()
+    finally:
+        fenicsx_scene.DT_HAFF_FRACTION = DEFAULT_FRACTION
     return s, res, eq, time.perf_counter() - start
 
 

@@ -20,9 +20,12 @@ Controller):
   ``snapshots.png`` (continuum.field_plots.mesh_snapshots_png: tripcolor on the triangles, a
   mid-plane slice in 3D) and ``params.json``.
 
-Time step: at most ``solver_options["dt"]`` [s] (default DT_HAFF_FRACTION of the Haff time of the
-initial state, closures.scales.haff_time, at its hottest node), landing on every frame; the
-solver halves a step whose Newton iteration fails or goes negative. ``solver_options["scheme"]``:
+Time step: at most ``solver_options["dt"]`` [s] if given; by default DT_HAFF_FRACTION of the Haff
+time (closures.scales.haff_time) at the hottest node, taken again every STEPS_PER_CHUNK steps, so
+that the step grows with the Haff time as the gas cools (about 40 steps per e-fold of time late in
+the run, t0 ~ t) and a long t_end costs steps logarithmically. Frames are landed on; the solver
+halves a step whose Newton iteration fails or goes negative. The schedule restarts at every frame
+from the state there, so a resumed run takes the same steps. ``solver_options["scheme"]``:
 "bdf2" (default) or "bdf1"; ``solver_options["accuracy"]`` is passed on where the solver takes one.
 Serial only (the VTK writer is).
 """
@@ -41,6 +44,8 @@ from .fieldrun import STATS_COLUMNS, FieldResult, FieldRun, RunInterrupted, _Pro
 
 #: the default largest step, as a fraction of the Haff time of the initial state at its hottest node
 DT_HAFF_FRACTION = 0.025
+#: steps between two evaluations of the default step
+STEPS_PER_CHUNK = 10
 DEFAULT_SCHEME = "bdf2"
 
 
@@ -167,10 +172,25 @@ class FenicsxFieldRun(FieldRun):
 
     CHECKPOINT_EXTRA = ("fenicsx_scalars",)
 
-    def __init__(self, eq, frame_times, *, dt, **kw):
+    def __init__(self, eq, frame_times, *, dt, step_of_state, **kw):
         super().__init__(eq, eq.state(), frame_times, solver="fenicsx", **kw)
-        self.dt = float(dt)
+        self.dt = None if dt is None else float(dt)
+        if self.dt is not None and self.frame_times[-1] / self.dt > self.MAX_FIXED_STEPS:
+            raise ParameterError("dt", f"dt = {self.dt:g} s needs {self.frame_times[-1] / self.dt:.3g} steps to reach "
+                                 f"t_end = {self.frame_times[-1]:g} s (at most {self.MAX_FIXED_STEPS:.0e}); use a larger "
+                                 "dt or the default step")
+        self.step_of_state = step_of_state
         self._scalars = None
+        self.dt_range = [np.inf, 0.0]
+
+    def _advance(self, t_frame):
+        """Steps up to ``t_frame`` [s]: the fixed largest step, or the default one taken again every
+        STEPS_PER_CHUNK steps from the state (see the module)."""
+        solver = self.eq.solver
+        while solver.t < t_frame:
+            dt = self.dt if self.dt is not None else self.step_of_state(solver)
+            self.dt_range = [min(self.dt_range[0], dt), max(self.dt_range[1], dt)]
+            solver.advance(min(t_frame, solver.t + STEPS_PER_CHUNK * dt), dt)
 
     def _field_data(self, state):
         return None  # the VTK frame takes the solver's point data (continuum.fenicsx.VTKFrames)
@@ -204,8 +224,7 @@ class FenicsxFieldRun(FieldRun):
             solver = self.eq.solver
             try:
                 for t in remaining:
-                    if t > solver.t:
-                        solver.advance(float(t), self.dt)
+                    self._advance(float(t))
                     self._on_frame(self.eq.state(), float(t))
                     if progress is not None:
                         progress.handle(None, float(t))
@@ -218,7 +237,8 @@ class FenicsxFieldRun(FieldRun):
                 if progress is not None:
                     progress.finalize()
             s = self.eq.solver
-            info.update({"scheme": s.scheme, "dt_max_s": self.dt, "steps": s.steps, "rejected": s.rejected,
+            info.update({"scheme": s.scheme, "dt_fixed_s": self.dt, "dt_largest_s": self.dt_range[1],
+                         "dt_smallest_s": self.dt_range[0], "steps": s.steps, "rejected": s.rejected,
                          "newton_iterations": s.newton_iterations, "dofs": s.V.dofmap.index_map.size_global,
                          "cells": s.mesh.topology.index_map(s.mesh.topology.dim).size_global, "t_final": t_end})
         info["wall_time_s"] = time.perf_counter() - start
@@ -255,11 +275,8 @@ def build_solver(scene):
 
 
 def default_dt(scene, solver):
-    """The largest step [s]: solver_options["dt"], else DT_HAFF_FRACTION of the Haff time at the
-    initial state's hottest node (closures.scales.haff_time at the mean phi)."""
-    dt = scene.solver_options.get("dt")
-    if dt is not None:
-        return float(dt)
+    """The default step of the solver's state [s]: DT_HAFF_FRACTION of the Haff time at its hottest
+    node (closures.scales.haff_time at the mean phi)."""
     from closures.scales import haff_time
 
     phi = float(np.mean(solver.phi_nodes))
@@ -273,7 +290,8 @@ def run_fenicsx(scene, out, *, resume=False, progress=False, stop_after=None, ke
     if solver.comm.size > 1 and out is not None:
         raise ParameterError("backend", "--backend fenicsx writes its output from serial runs only (no mpirun)")
     eq = FenicsxEquation(solver, scene.model)
-    runner = FenicsxFieldRun(eq, scene.frame_times(), dt=default_dt(scene, solver), out_dir=out,
+    runner = FenicsxFieldRun(eq, scene.frame_times(), dt=scene.solver_options.get("dt"),
+                             step_of_state=lambda s: default_dt(scene, s), out_dir=out,
                              fingerprint=scene.fingerprint(), progress=progress, stop_after=stop_after,
                              keep_snapshots=scene.snapshot_frames() if keep is None else keep, log=log)
     return runner.run(resume=resume), eq

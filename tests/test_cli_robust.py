@@ -149,6 +149,7 @@ BAD = [
     (["round_cell", "--adaptive"], "--adaptive"),
     (["round_cell", "--decomposition", "2,2"], "--decomposition"),
     (["round_cell", "--dt", "0"], "--dt"),
+    (["round_cell", "--dt", "1e-9", "--t-end", "1e5"], "--dt"),  # 1e14 steps
     (["round_cell", "--accuracy", "0.1", "--dt", "1e-3"], "--accuracy"),
     (["round_cell", "--cells", "8"], "--cells"),  # a mesh scene has h, not cells
     (["cylinder_3d", "--height", "0.001"], "--h"),  # h > height
