@@ -50,9 +50,13 @@ DEFAULT_SCHEME = "bdf2"
 
 
 def acoustic_report(scene, phi, theta_t0):
-    """A line saying how far sound travels by t_end, along the homogeneous cooling of the mean
-    state (phi, theta_t0) [m^2/s^2], against half the body's largest extent: the frozen-phi
-    conduction level holds while the ratio is well below 1 (DESIGN.md section 2)."""
+    """A line saying how far sound travels by t_end along the homogeneous cooling of the mean
+    state (phi, theta_t0 [m^2/s^2]),
+        s = int_0^t_end c(phi, Theta_hom(t)) dt   [m]   (trapezoid rule on 401 times),
+    with c the pressure closure's sound speed (closures.pressure, through closures.transport) and
+    Theta_hom the homogeneous solution (continuum.homogeneous.cool), against L = half the body's
+    largest extent: the frozen-phi conduction level holds while s/L is well below 1 (DESIGN.md
+    section 2)."""
     from closures.transport import transport_for_model
 
     from .homogeneous import cool
