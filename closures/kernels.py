@@ -255,6 +255,15 @@ def sink_b_on_arrays(theta_t, theta_r, coef, a, out):
 
 
 @kernel
+def spin_coefficients_on_arrays(theta_t, theta_r, coef, a, out_p, out_d):
+    """(P [m^2/s^3], D [1/s]) >= 0 of dTheta_R/dt = P - D Theta_R at frozen Theta_T per point
+    (the spin gain and loss of :func:`_spin_coefficients`, closures.dissipation.rotational_split);
+    zero for models without an evolved Theta_R. The FEniCSx backend's Model II step takes them."""
+    for i in range(theta_t.size):
+        out_p[i], out_d[i] = _spin_coefficients(theta_t[i], theta_r[i], coef[i], a)
+
+
+@kernel
 def rotational_step_on_arrays(theta_t, theta_r, coef, a, dt, out):
     """:func:`rotational_step` over flat arrays (tests)."""
     for i in range(theta_t.size):

@@ -57,6 +57,7 @@ from .homogeneous import rotational_temperature
 
 #: Array names of the output, as continuum.field.GranularEnergyPDE.frame_fields (here point data).
 THETA_T_NAME = "Theta_T_m2_s2"
+THETA_R_NAME = "Theta_R_m2_s2"
 PHI_NAME = "phi"
 SCHEMES = ("bdf1", "bdf2")
 _PREFIX = itertools.count()
@@ -153,84 +154,110 @@ def box_domain(box, cells, walls, cell_type="triangle", comm=None) -> Domain:
 @dataclass
 class FenicsxResult:
     """Frames of a run: times [s], per-frame statistics (the py-pde side's column names), the nodal
-    Theta_T of every frame (``frames``, copies of the P1 dof arrays) and run information."""
+    Theta_T of every frame (``frames``, copies of the dof arrays), Theta_R at the sink points of
+    every frame for Model II (``frames_r``, else empty) and run information."""
 
     t: np.ndarray
     stats: dict
     frames: list
     info: dict = field(default_factory=dict)
+    frames_r: list = field(default_factory=list)
+
+
+#: relative local error per step of the adaptive stepper when neither ``accuracy`` nor a fixed
+#: ``dt`` is given (docs/fenicsx.md: the error this gives on the hot spot)
+DEFAULT_ACCURACY = 1e-4
+_SAFETY, _GROW, _SHRINK = 0.9, 2.0, 0.2  # step controller; growth 2 < 1 + sqrt(2) keeps BDF2 zero-stable
 
 
 class FenicsxConduction:
-    """The conduction level of ``model`` on a :class:`Domain` (P1, backward Euler or BDF2, Newton/SNES).
+    """The conduction level of ``model`` on a :class:`Domain` (Lagrange P1/P2, backward Euler or
+    BDF2, Newton/SNES), with Theta_R for Model II (kappa_R = 0, DESIGN.md section 4).
 
     ``phi`` and ``theta_t0`` [m^2/s^2]: numbers or functions of the coordinates (one array per
-    axis, as continuum.scene.Scene's fields). ``conductivity``: None (the model's default), a
-    registry name or a closure (continuum.problem.as_conductivity). ``lumped``: vertex-rule mass and
-    sink terms (see the module docstring). ``petsc_options`` are added to the SNES defaults.
+    axis, as continuum.scene.Scene's fields); ``theta_r0`` (Model II only) [m^2/s^2]: a number, a
+    function of the coordinates or ``"equilibrium"`` (Gamma_R = 0 at theta_t0, as
+    continuum.homogeneous.cool). ``conductivity``: None (the model's default), a registry name or a
+    closure (continuum.problem.as_conductivity). ``degree``: 1 or 2 (Lagrange). ``lumped``:
+    vertex-rule mass and sink terms (P1 only); else consistent mass and the sink at the points of
+    a degree-``quadrature_degree`` rule (default 2 degree + 1), see the module docstring.
+    ``accuracy``: relative local error per step of the adaptive stepper (see :meth:`advance`).
+    ``forcing(x, t)``: an added dTheta_T/dt [m^2/s^3] as a UFL expression of the coordinates x
+    (ufl.SpatialCoordinate) and the time t (a UFL constant [s]), e.g. a manufactured solution's
+    source; ``wall_flux``: {tag: f(x, t)} an added heat flux INTO the gas through that wall [W/m^2
+    in 3D, W/m in 2D]. ``petsc_options`` are added to the SNES defaults.
     """
 
     def __init__(self, model, domain: Domain, phi, theta_t0, *, conductivity=None, scheme="bdf1",
-                 lumped=True, petsc_options=None):
-        dolfinx = _import_dolfinx()
+                 lumped=True, petsc_options=None, theta_r0="equilibrium", degree=1, quadrature_degree=None,
+                 accuracy=None, forcing=None, wall_flux=None):
+        dolfinx = _import_dolfinx()  # noqa: F841
         import ufl
         from dolfinx import fem
         from dolfinx.fem.petsc import NonlinearProblem
 
         from .problem import as_conductivity
 
-        if model.carries_rotation:
-            raise NotImplementedError("Model II (an evolved Theta_R) is not in the FEniCSx prototype yet: "
-                                      "Theta_R needs its own local step at the nodes (closures.kernels.rotational_step)")
         if scheme not in SCHEMES:
             raise ValueError(f"scheme must be one of {', '.join(SCHEMES)}, got {scheme!r}")
+        if degree not in (1, 2):
+            raise ValueError(f"degree must be 1 or 2 (Lagrange), got {degree!r}")
+        if lumped and degree != 1:
+            raise ValueError("lumped=True needs degree=1 (the vertex rule of P2 is singular); use lumped=False")
+        qdeg = 2 * degree + 1 if quadrature_degree is None else int(quadrature_degree)
+        if not lumped and not 1 <= qdeg <= 20:
+            raise ValueError(f"quadrature_degree must be in 1..20, got {quadrature_degree!r}")
+        self.accuracy = None if accuracy is None else _check_accuracy(accuracy)
         p = model.particles
         mesh = domain.mesh
-        gdim = mesh.geometry.dim
         tdim = mesh.topology.dim
         if tdim != p.dim and tdim != 1:
             raise ValueError(f"mesh dimension {tdim} does not match particles.dim = {p.dim} (a 1D mesh is "
                              "allowed for either)")
         self.model, self.domain, self.mesh, self.scheme = model, domain, mesh, scheme
+        self.degree, self.lumped, self.rotating = degree, bool(lumped), bool(model.carries_rotation)
         self.conductivity = as_conductivity(conductivity, model)
         if self.conductivity.theta_power != 0.5:
             raise NotImplementedError("the sink and wall terms assume kappa proportional to sqrt(Theta)")
         self.comm = mesh.comm
-        V = fem.functionspace(mesh, ("Lagrange", 1))
+        V = fem.functionspace(mesh, ("Lagrange", degree))
         self.V = V
         coords = V.tabulate_dof_coordinates()[:, :tdim]
         self._coords = coords
+        # the sink points: the P1 nodes (lumped) or the points of a quadrature element
+        self.S = V if self.lumped else fem.functionspace(
+            mesh, _basix_ufl().quadrature_element(mesh.basix_cell(), value_shape=(), degree=qdeg))
+        self._probe = None if self.lumped else fem.Function(V)
+        self._to_points = None if self.lumped else fem.Expression(self._probe, self.S.element.interpolation_points)
+        pcoords = coords if self.lumped else self._point_coordinates(tdim)
 
-        def nodal(spec, name):
-            arr = (np.asarray(spec(*coords.T), float) if callable(spec)
-                   else np.full(coords.shape[0], float(spec)))
-            arr = np.broadcast_to(arr, (coords.shape[0],)).copy()
-            if not np.all(np.isfinite(arr)):
-                raise ValueError(f"{name}: the field has non-finite values")
-            return arr
-
-        phi_n = np.asarray(model.check_phi(nodal(phi, "phi")), float)
-        th0 = nodal(theta_t0, "theta_t0")
+        phi_n = np.asarray(model.check_phi(_field_values(phi, coords, "phi")), float)
+        th0 = _field_values(theta_t0, coords, "theta_t0")
         if np.any(th0 <= 0):
             raise ValueError(f"theta_t0 must be > 0 everywhere (m^2/s^2); minimum is {th0.min():g}")
         kh_n = np.asarray(self.conductivity.kappa_hat(phi_n), float)
         self.phi_nodes = phi_n
-        self.coef_nodes = np.ascontiguousarray(np.asarray(model.collision_coefficient(phi_n), float))
+        phi_s = phi_n if self.lumped else np.asarray(model.check_phi(_field_values(phi, pcoords, "phi")), float)
+        self.phi_points = phi_s
+        self.coef_nodes = np.ascontiguousarray(np.asarray(model.collision_coefficient(phi_s), float))
         self.sink_args = model.kernel_args()
 
-        def p1(values, name):
-            f = fem.Function(V, name=name)
+        def function(space, values, name):
+            f = fem.Function(space, name=name)
             f.x.array[:] = values
             return f
 
-        self.phi = p1(phi_n, PHI_NAME)
-        self.kappa_hat = p1(kh_n, "kappa_hat")
-        self.cap = p1(0.5 * p.dim * p.density * phi_n, "cap")
-        self.b = fem.Function(V, name="b")
-        self.u = p1(th0, THETA_T_NAME)
-        self.u_n = p1(th0, "Theta_T_n")
-        self.u_nm1 = p1(th0, "Theta_T_nm1")
+        self.phi = function(V, phi_n, PHI_NAME)
+        self.kappa_hat = function(V, kh_n, "kappa_hat")
+        # heat capacities (N/2) rho phi and (N_r/2) rho phi [J/(m^3 K-equivalent)] from the particles
+        self.cap = function(self.S, np.asarray(p.energy_density(phi_s, 1.0, 0.0), float), "cap")
+        self._cap_r = np.asarray(p.energy_density(phi_s, 0.0, 1.0), float)
+        self.b = fem.Function(self.S, name="b")
+        self.u = function(V, th0, THETA_T_NAME)
+        self.u_n = function(V, th0, "Theta_T_n")
+        self.u_nm1 = function(V, th0, "Theta_T_nm1")
         self.dt = fem.Constant(mesh, 1.0)
+        self.t_new = fem.Constant(mesh, 0.0)  # the time the implicit step lands on [s] (forcing)
         # BDF weights: D_t u = (a0 u + a1 u_n + a2 u_nm1) / dt (BE: 1, -1, 0)
         self.a = [fem.Constant(mesh, c) for c in (1.0, -1.0, 0.0)]
 
@@ -238,13 +265,23 @@ class FenicsxConduction:
         power = self.conductivity.theta_power
         root = ufl.sqrt(abs(u))  # |Theta|^p, p = 1/2 (odd extension: finite for a negative trial value)
         psi = u * root / (1.0 + power)
-        dx = ufl.Measure("dx", domain=mesh)
-        dxm = (ufl.Measure("dx", domain=mesh, metadata={"quadrature_rule": "vertex", "quadrature_degree": 1})
-               if lumped else dx)
+        if self.lumped:
+            dx = ufl.Measure("dx", domain=mesh)
+            dxm = ufl.Measure("dx", domain=mesh, metadata={"quadrature_rule": "vertex", "quadrature_degree": 1})
+        else:
+            dx = dxm = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": qdeg})
+        self._dxm = dxm
         ds = ufl.Measure("ds", domain=mesh, subdomain_data=domain.facet_tags)
         rate = (self.a[0] * u + self.a[1] * self.u_n + self.a[2] * self.u_nm1) / self.dt
         F = (self.cap * rate * v * dxm + self.kappa_hat * ufl.inner(ufl.grad(psi), ufl.grad(v)) * dx
              + self.cap * self.b * u * root * v * dxm)
+        x = ufl.SpatialCoordinate(mesh)
+        if forcing is not None:
+            F = F - self.cap * forcing(x, self.t_new) * v * dxm
+        for tag, flux in (wall_flux or {}).items():
+            if tag not in domain.walls:
+                raise ValueError(f"wall_flux: tag {tag!r} is not a wall of the domain (tags {sorted(domain.walls)})")
+            F = F - flux(x, self.t_new) * v * ds(tag)
         self.bcs = []
         self._wall_functions = []
         fdim = tdim - 1
@@ -275,14 +312,59 @@ class FenicsxConduction:
         opts.update(petsc_options or {})
         self.problem = NonlinearProblem(F, self.u, bcs=self.bcs, petsc_options_prefix=f"gc_fenicsx_{next(_PREFIX)}_",
                                         petsc_options=opts)
-        self._weights = self._nodal_weights()
+        self._weights = self._point_weights()
+        # Theta_T at the sink points (history of accepted states) and Model II's Theta_R there
+        tp = self._at_points(self.u)
+        self._tp = [tp, tp]
+        self.theta_r_function = fem.Function(self.S, name=THETA_R_NAME)
+        if self.rotating:
+            r0 = self._initial_theta_r(theta_r0, tp, pcoords)
+            self.theta_r_function.x.array[:] = r0
+            self._r = [r0.copy(), r0.copy()]
+        self._hist = [(0.0, th0.copy(), self._r[0].copy() if self.rotating else None)]
         self.t = 0.0
         self._dt_prev = None
+        self._h = None
         self.newton_iterations = 0
         self.steps = 0
         self.rejected = 0
+        self.rejected_error = 0
 
     # -- helpers ---------------------------------------------------------------------------------
+    def _initial_theta_r(self, theta_r0, tp, pcoords):
+        if isinstance(theta_r0, str):
+            if theta_r0 != "equilibrium":
+                raise ValueError(f"theta_r0 must be a temperature (m^2/s^2), a function of the coordinates or "
+                                 f"'equilibrium', got {theta_r0!r}")
+            return np.asarray(self.model.equilibrium_theta_r(tp), float) * np.ones_like(tp)
+        r0 = _field_values(theta_r0, pcoords, "theta_r0")
+        if np.any(r0 < 0):
+            raise ValueError(f"theta_r0 must be >= 0 everywhere (m^2/s^2); minimum is {r0.min():g}")
+        return r0
+
+    def _point_coordinates(self, tdim):
+        """Physical coordinates of the quadrature points (one row per dof of the sink space)."""
+        import ufl
+        from dolfinx import fem
+
+        mesh = self.mesh
+        cmap = mesh.topology.index_map(tdim)
+        cells = np.arange(cmap.size_local + cmap.num_ghosts, dtype=np.int32)
+        xq = fem.Expression(ufl.SpatialCoordinate(mesh), self.S.element.interpolation_points).eval(mesh, cells)
+        dofs = self.S.dofmap.list[cells]
+        out = np.empty((self.S.dofmap.index_map.size_local + self.S.dofmap.index_map.num_ghosts, xq.shape[-1]))
+        out[dofs.ravel()] = xq.reshape(-1, xq.shape[-1])
+        return out[:, :tdim]
+
+    def _at_points(self, f):
+        """The values of the P1/P2 function ``f`` at the sink points (a new array)."""
+        if self.lumped:
+            return f.x.array.copy()
+        self._probe.x.array[:] = f.x.array
+        g = self.b.copy()
+        g.interpolate(self._to_points)
+        return g.x.array.copy()
+
     def _boundary_function(self, value, dofs, name):
         """A P1 function equal to ``value`` (number or array over ``dofs``) on ``dofs``, or None for 0."""
         from dolfinx import fem
@@ -296,14 +378,15 @@ class FenicsxConduction:
         self._wall_functions.append(f)
         return f
 
-    def _nodal_weights(self):
-        """int v_i dx (the lumped mass of each node, owned dofs) [m^N]."""
+    def _point_weights(self):
+        """The weight of each sink point, owned points: int v_i dx by the mass rule (the lumped mass
+        of each node, or the quadrature weight times |det J|) [m^N]."""
         import ufl
         from dolfinx import fem
         from dolfinx.fem.petsc import assemble_vector
 
-        v = ufl.TestFunction(self.V)
-        vec = assemble_vector(fem.form(v * ufl.dx))
+        v = ufl.TestFunction(self.S)
+        vec = assemble_vector(fem.form(v * self._dxm))
         vec.ghostUpdate(addv=_petsc().InsertMode.ADD, mode=_petsc().ScatterMode.REVERSE)
         w = vec.array.copy()
         vec.destroy()
@@ -312,56 +395,226 @@ class FenicsxConduction:
     def _owned(self, arr):
         return arr[: self.V.dofmap.index_map.size_local]
 
-    def _update_sink(self, theta):
-        """b [1/m] at the nodes from the compiled sink kernel at ``theta`` (Theta_R implied: 0 here)."""
-        th = np.ascontiguousarray(np.abs(theta))
-        out = np.empty_like(th)
-        sink_b_on_arrays(th, np.zeros_like(th), self.coef_nodes, self.sink_args, out)
-        self.b.x.array[:] = out
+    def _owned_points(self, arr):
+        return arr[: self.S.dofmap.index_map.size_local]
 
     @property
     def theta(self):
-        """The nodal Theta_T [m^2/s^2] (a view of the P1 dof array)."""
+        """The nodal Theta_T [m^2/s^2] (a view of the dof array)."""
         return self.u.x.array
 
+    @property
+    def theta_r(self):
+        """Theta_R [m^2/s^2] at the sink points (the P1 nodes when lumped): the evolved one (Model II,
+        a view) or the one the model implies (Model I: q lam Theta_T; zero without rotation)."""
+        if self.rotating:
+            return self.theta_r_function.x.array
+        return np.asarray(rotational_temperature(self.model, self._tp[0]), float)
+
+    @property
+    def theta_points(self):
+        """Theta_T [m^2/s^2] at the sink points (a copy)."""
+        return self._tp[0].copy()
+
     # -- stepping --------------------------------------------------------------------------------
-    def step(self, dt):
-        """One step of length dt [s]; returns False (state unchanged) if Newton failed or the new
-        state is negative or non-finite somewhere."""
+    def _solve(self, dt):
+        """The candidate state after a step dt [s] from the last accepted one: (ok, Theta_T at the
+        dofs, Theta_T and Theta_R at the sink points). Nothing is committed.
+
+        Theta_T: one Newton solve of the BDF form with b from the compiled kernel at the start
+        state (BE) or at the linear extrapolation (BDF2, limited below by half the last state).
+        Theta_R (Model II): the same BDF formula for (N_r/2) rho phi dTheta_R/dt = Gamma_R written
+        as dTheta_R/dt = P - D Theta_R (closures.kernels.spin_coefficients_on_arrays, P, D >= 0),
+        D Theta_R implicit and P, D at (the new Theta_T, the extrapolated Theta_R):
+            Theta_R' = (dt P - a1 Theta_R^n - a2 Theta_R^{n-1}) / (a0 + dt D),
+        which for BE (a = 1, -1, 0) is positive for any dt; BDF2's a2 > 0 can make it negative,
+        and then the step is rejected like a negative Theta_T."""
+        from closures.kernels import spin_coefficients_on_arrays
+
         bdf2 = self.scheme == "bdf2" and self._dt_prev is not None
+        tp_n, tp_nm1 = self._tp
         if bdf2:
             w = dt / self._dt_prev
             a = ((1 + 2 * w) / (1 + w), -(1 + w), w * w / (1 + w))
-            guess = self.u_n.x.array + w * (self.u_n.x.array - self.u_nm1.x.array)
-            self._update_sink(np.maximum(guess, 0.5 * self.u_n.x.array))
+            th_star = np.maximum(tp_n + w * (tp_n - tp_nm1), 0.5 * tp_n)
+            r_star = (np.maximum(self._r[0] + w * (self._r[0] - self._r[1]), 0.5 * self._r[0])
+                      if self.rotating else np.zeros_like(tp_n))
         else:
             a = (1.0, -1.0, 0.0)
-            self._update_sink(self.u_n.x.array)
+            th_star = tp_n
+            r_star = self._r[0] if self.rotating else np.zeros_like(tp_n)
+        th_star = np.ascontiguousarray(np.abs(th_star))
+        r_star = np.ascontiguousarray(r_star)
+        out = np.empty_like(th_star)
+        sink_b_on_arrays(th_star, r_star, self.coef_nodes, self.sink_args, out)
+        self.b.x.array[:] = out
         for c, value in zip(self.a, a):
             c.value = value
         self.dt.value = dt
+        self.t_new.value = self.t + dt
         self.u.x.array[:] = self.u_n.x.array
         self.problem.solve()
         snes = self.problem.solver
         ok = snes.getConvergedReason() > 0
-        th = self.u.x.array
+        th = self.u.x.array.copy()
+        self._last_iterations = snes.getIterationNumber()
+        self.u.x.array[:] = self.u_n.x.array
         ok = ok and bool(np.all(np.isfinite(th))) and bool(np.all(th > 0))
-        ok = bool(self.comm.allreduce(ok, op=_mpi_min()))
-        if not ok:
+        tp = r = None
+        if ok:
+            self.u.x.array[:] = th
+            tp = self._at_points(self.u)
             self.u.x.array[:] = self.u_n.x.array
-            self.rejected += 1
-            return False
-        self.newton_iterations += snes.getIterationNumber()
+            if self.rotating:
+                pg, dg = np.empty_like(tp), np.empty_like(tp)
+                spin_coefficients_on_arrays(np.ascontiguousarray(np.abs(tp)), r_star, self.coef_nodes,
+                                            self.sink_args, pg, dg)
+                r = (dt * pg - a[1] * self._r[0] - a[2] * self._r[1]) / (a[0] + dt * dg)
+                ok = bool(np.all(np.isfinite(r))) and bool(np.all(r >= 0))
+        ok = bool(self.comm.allreduce(ok, op=_mpi_min()))
+        return ok, th, tp, r
+
+    def _commit(self, dt, th, tp, r):
+        self.newton_iterations += self._last_iterations
         self.steps += 1
         self.u_nm1.x.array[:] = self.u_n.x.array
         self.u_n.x.array[:] = th
+        self.u.x.array[:] = th
+        self._tp = [tp, self._tp[0]]
+        if self.rotating:
+            self._r = [r, self._r[0]]
+            self.theta_r_function.x.array[:] = r
         self._dt_prev = dt
         self.t += dt
+        self._hist = [(self.t, th.copy(), None if r is None else r.copy())] + self._hist[:2]
+
+    def step(self, dt):
+        """One step of length dt [s]; returns False (state unchanged) if Newton failed or the new
+        state is negative or non-finite somewhere."""
+        ok, th, tp, r = self._solve(dt)
+        if not ok:
+            self.rejected += 1
+            return False
+        self._commit(dt, th, tp, r)
         return True
 
-    def advance(self, t_end, dt, max_halvings=30):
-        """Steps of at most ``dt`` up to ``t_end`` [s] (the last one lands on it); a rejected step
-        is retried with half the step, and the step grows back by 2x after a success."""
+    def error_estimate(self, dt, th, r):
+        """The local error of a candidate step (``th`` at the dofs, ``r`` Theta_R at the sink points)
+        by Milne's device, per unit step, scaled by the accuracy; or None without enough history.
+
+        The scheme of order k (BE: 1, BDF2: 2) and the extrapolation p of degree k through the last
+        k + 1 accepted states both err by a multiple of the (k+1)-th derivative y^(k+1):
+            y_scheme - y = C_s y^(k+1),   C_s = -dt r / a0, r = sum_i a_i s(t_i)/dt for s = (t - t')^(k+1)/(k+1)!
+            p - y        = C_p y^(k+1),   C_p = -prod_j (t' - t_j) / (k+1)!
+        (t' = t + dt; constant steps: BE C_s = dt^2/2, C_p = -dt^2; BDF2 C_s = 2 dt^3/9, C_p = -dt^3), so
+        the local error of the step is est = C_s/(C_s - C_p) (y_scheme - p). It is measured relative
+        to Theta (|y'| + atol, atol = 1e-9 max Theta_T) and per unit step: against the relative change
+        the step makes, u = max(dt r_max, max |y' - y|/|y'|) with r_max the fastest local relaxation
+        rate at the start (closures.kernels.relaxation_on_arrays). Returned:
+            err = max_nodes |est| / |y'| / (accuracy u),
+        the max over the dofs (Theta_T) and the sink points (Model II's Theta_R). A step is accepted
+        when err <= 1: every step adds a relative error of at most accuracy per unit of relative
+        change (per e-fold of cooling), so the global error is proportional to the accuracy (error
+        per unit step), and the number of steps grows like accuracy^(-1/k)."""
+        k = 2 if (self.scheme == "bdf2" and self._dt_prev is not None) else 1
+        if self.scheme == "bdf2" and k == 1:
+            return None  # the BE start of BDF2: no estimate of its own order (see advance)
+        if len(self._hist) < k + 1:
+            return None
+        t1 = self.t + dt
+        ts = np.array([h[0] for h in self._hist[: k + 1]])
+        if k == 2:
+            w = dt / self._dt_prev
+            a = ((1 + 2 * w) / (1 + w), -(1 + w), w * w / (1 + w))
+        else:
+            a = (1.0, -1.0)
+        fact = math.factorial(k + 1)
+        res = sum(ai * (ti - t1) ** (k + 1) / fact for ai, ti in zip(a[1:], ts[:k])) / dt
+        c_s = -dt * res / a[0]
+        c_p = -np.prod(t1 - ts) / fact
+        ratio = c_s / (c_s - c_p)
+        lag = [np.prod([(t1 - ts[m]) / (ts[j] - ts[m]) for m in range(k + 1) if m != j]) for j in range(k + 1)]
+        th_own = self._owned(th)
+        red_max = lambda x: self.comm.allreduce(float(x), op=_mpi_max())  # noqa: E731
+        atol = 1e-9 * red_max(np.max(th_own) if th_own.size else 0.0)
+
+        def scaled(new, olds, own):
+            """(max relative error, max relative change) of one field."""
+            pred = sum(lj * o for lj, o in zip(lag, olds))
+            scale = np.abs(own(new)) + atol
+            if not scale.size:
+                return 0.0, 0.0
+            return (float(np.max(np.abs(own(ratio * (new - pred))) / scale)),
+                    float(np.max(np.abs(own(new - olds[0])) / scale)))
+
+        err, change = scaled(th, [h[1] for h in self._hist[: k + 1]], self._owned)
+        if self.rotating:
+            e_r, c_r = scaled(r, [h[2] for h in self._hist[: k + 1]], self._owned_points)
+            err, change = max(err, e_r), max(change, c_r)
+        unit = max(dt * self._relaxation_rate(), red_max(change))
+        return red_max(err) / (self.accuracy * unit) if unit > 0 else 0.0
+
+    def _relaxation_rate(self):
+        """The fastest local relaxation rate at the last accepted state [1/s] (closures.kernels
+        relaxation_on_arrays: cooling b sqrt(Theta_T), Model II's spin relaxation), max over ranks."""
+        from closures.kernels import relaxation_on_arrays
+
+        tp = np.ascontiguousarray(self._tp[0])
+        rr = np.ascontiguousarray(self._r[0] if self.rotating else np.zeros_like(tp))
+        out = np.empty_like(tp)
+        relaxation_on_arrays(np.abs(tp), rr, self.coef_nodes, self.sink_args, out)
+        return self.comm.allreduce(float(np.max(out)) if out.size else 0.0, op=_mpi_max())
+
+    def _initial_step(self, dt_max):
+        """First step of the adaptive stepper: accuracy / r_max [s] (then the first backward Euler
+        step's relative error (dt r)^2/2 is below accuracy dt r), at most dt_max."""
+        rate = self._relaxation_rate()
+        return min(self.accuracy / rate if rate > 0 else math.inf, dt_max)
+
+    def advance(self, t_end, dt=None, max_halvings=30):
+        """Steps up to ``t_end`` [s] (the last one lands on it).
+
+        Fixed steps (``dt`` given and no ``accuracy``): steps of at most ``dt``; a rejected step
+        (Newton failed, Theta negative or non-finite) is retried with half the step, and the step
+        grows back by 2x after a success. Adaptive (``accuracy`` set, or neither given: then
+        :data:`DEFAULT_ACCURACY`; ``dt`` is then the largest step): the local error of every step
+        (:meth:`error_estimate`) is held below ``accuracy`` relative to Theta; a step above it is
+        rejected and retried with dt (0.9/err)^(1/(k+1)) (at least 0.2 dt), an accepted one
+        grows the next step by the same factor (at most 2x). A failed Newton solve or a negative
+        state halves the step (no clipping). Until the scheme has the history of its estimate
+        (BE: 1 step, BDF2: 2 steps) the step stays at its start value."""
+        if self.accuracy is None and dt is not None:
+            return self._advance_fixed(t_end, dt, max_halvings)
+        if self.accuracy is None:
+            self.accuracy = DEFAULT_ACCURACY
+        dt_max = math.inf if dt is None else float(dt)
+        k = 2 if self.scheme == "bdf2" else 1
+        h = self._h if self._h is not None else self._initial_step(dt_max)
+        halvings = 0
+        while self.t < t_end * (1 - 1e-12):
+            step = min(h, dt_max, t_end - self.t)
+            ok, th, tp, r = self._solve(step)
+            if not ok:
+                self.rejected += 1
+                halvings += 1
+                if halvings > max_halvings:
+                    raise FenicsxFailure(f"no step could be taken at t = {self.t:g} s after {max_halvings} "
+                                         f"halvings (last dt {step:g} s): Newton failed or Theta became negative")
+                h = 0.5 * step
+                continue
+            err = self.error_estimate(step, th, r)
+            if err is not None and err > 1.0:
+                self.rejected_error += 1
+                h = step * max(_SHRINK, _SAFETY * err ** (-1.0 / k))
+                continue
+            halvings = 0
+            self._commit(step, th, tp, r)
+            if err is not None:
+                h = step * min(_GROW, _SAFETY * err ** (-1.0 / k)) if err > 0 else _GROW * step
+        self._h = h
+        self.t = float(t_end)
+
+    def _advance_fixed(self, t_end, dt, max_halvings):
         h = float(dt)
         halvings = 0
         while self.t < t_end * (1 - 1e-12):
@@ -378,47 +631,53 @@ class FenicsxConduction:
             self._dt_prev = None if self.scheme == "bdf2" else self._dt_prev  # restart BDF2 with BE
         self.t = float(t_end)
 
-    def run(self, times, dt, out_dir=None):
-        """Frames at ``times`` [s] (the first is the current state) with steps of at most ``dt``;
-        with ``out_dir`` the ParaView series field.pvd + field_*.vtu (continuum.vtk_output)."""
+    def run(self, times, dt=None, out_dir=None):
+        """Frames at ``times`` [s] (the first is the current state) with steps of at most ``dt`` (fixed
+        steps without ``accuracy``, else the adaptive stepper, see :meth:`advance`); with
+        ``out_dir`` the ParaView series field.pvd + field_*.vtu (continuum.vtk_output)."""
         times = [float(t) for t in times]
         series = VTKFrames(out_dir, self) if out_dir is not None else None
-        rows, frames = [], []
+        rows, frames, frames_r = [], [], []
         for k, t in enumerate(times):
             if t > self.t:
                 self.advance(t, dt)
             rows.append([self.t] + self.statistics())
             frames.append(self.theta.copy())
+            if self.rotating:
+                frames_r.append(self.theta_r.copy())
             if series is not None:
                 series.write(k, self.t)
         cols = ["t_s", "theta_t_mean_m2_s2", "theta_t_min_m2_s2", "theta_t_max_m2_s2", "theta_r_mean_m2_s2",
                 "energy_J"]
         stats = {c: np.array([r[i] for r in rows]) for i, c in enumerate(cols)}
-        info = {"steps": self.steps, "rejected": self.rejected, "newton_iterations": self.newton_iterations,
-                "scheme": self.scheme, "dofs": self.V.dofmap.index_map.size_global}
-        return FenicsxResult(np.array([r[0] for r in rows]), stats, frames, info)
+        info = {"steps": self.steps, "rejected": self.rejected, "rejected_error": self.rejected_error,
+                "newton_iterations": self.newton_iterations, "scheme": self.scheme, "degree": self.degree,
+                "lumped": self.lumped, "accuracy": self.accuracy, "dofs": self.V.dofmap.index_map.size_global}
+        return FenicsxResult(np.array([r[0] for r in rows]), stats, frames, info, frames_r)
 
     # -- statistics and evaluation ---------------------------------------------------------------
     def statistics(self):
-        """Mass-weighted mean, min and max Theta_T, mean Theta_R (Model I: implied q lam Theta_T)
-        [m^2/s^2] and the fluctuation energy [J, or J/m^(3-N) as continuum.field] over the nodes
-        with the lumped weights (the same columns as continuum.field.GranularEnergyPDE)."""
+        """Mass-weighted mean, min and max Theta_T, mean Theta_R (Model II: evolved; Model I: implied
+        q lam Theta_T) [m^2/s^2] and the fluctuation energy [J, or J/m^(3-N) as continuum.field],
+        integrated over the sink points with their weights (the lumped P1 nodes, or the quadrature
+        points; min and max over the dofs). The same columns as continuum.field.GranularEnergyPDE."""
+        from mpi4py import MPI
+
         p = self.model.particles
-        w = self._weights
-        th = self._owned(self.theta)
-        phi = self._owned(self.phi_nodes)
-        th_r = np.asarray(rotational_temperature(self.model, th), float)
+        w = self._owned_points(self._weights)
+        th = self._owned_points(self._tp[0])
+        phi = self._owned_points(self.phi_points)
+        th_r = self._owned_points(self.theta_r)
         mass = p.density * phi * w
         red = lambda x: self.comm.allreduce(float(x))  # noqa: E731
         m = red(np.sum(mass))
         energy = red(np.sum(np.asarray(p.energy_density(phi, th, th_r)) * w))
-        from mpi4py import MPI
-
-        return [red(np.sum(mass * th)) / m, self.comm.allreduce(float(th.min()), op=MPI.MIN),
-                self.comm.allreduce(float(th.max()), op=MPI.MAX), red(np.sum(mass * th_r)) / m, energy]
+        dofs = self._owned(self.theta)
+        return [red(np.sum(mass * th)) / m, self.comm.allreduce(float(dofs.min()), op=MPI.MIN),
+                self.comm.allreduce(float(dofs.max()), op=MPI.MAX), red(np.sum(mass * th_r)) / m, energy]
 
     def evaluate(self, points):
-        """Theta_T [m^2/s^2] of the P1 solution at ``points`` (shape (n, dim)), serial."""
+        """Theta_T [m^2/s^2] of the finite-element solution at ``points`` (shape (n, dim)), serial."""
         from dolfinx import geometry
 
         pts = np.zeros((len(points), 3))
@@ -428,6 +687,28 @@ class FenicsxConduction:
         hit = geometry.compute_colliding_cells(self.mesh, cand, pts)
         cells = np.array([hit.links(i)[0] for i in range(len(pts))], dtype=np.int32)
         return self.u.eval(pts, cells).ravel()
+
+
+def _field_values(spec, coords, name):
+    """A number or a function of the coordinates (one array per axis) at ``coords`` (a new array)."""
+    arr = (np.asarray(spec(*coords.T), float) if callable(spec) else np.full(coords.shape[0], float(spec)))
+    arr = np.broadcast_to(arr, (coords.shape[0],)).copy()
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name}: the field has non-finite values")
+    return arr
+
+
+def _check_accuracy(accuracy):
+    a = float(accuracy)
+    if not (math.isfinite(a) and 0 < a < 1):
+        raise ValueError(f"accuracy must be a relative local error per step in (0, 1), got {accuracy!r}")
+    return a
+
+
+def _basix_ufl():
+    import basix.ufl
+
+    return basix.ufl
 
 
 class VTKFrames:
@@ -448,10 +729,14 @@ class VTKFrames:
 
     def write(self, index, t):
         s = self.solver
-        self.series.write_frame(index, t, {}, point_data={THETA_T_NAME: s.theta, PHI_NAME: s.phi_nodes})
+        data = {THETA_T_NAME: s.theta, PHI_NAME: s.phi_nodes}
+        if s.rotating and s.lumped:
+            data[THETA_R_NAME] = s.theta_r  # at the P1 nodes (with quadrature points it is not nodal)
+        self.series.write_frame(index, t, {}, point_data=data)
 
 
-_VTK_TO_MESHIO = {3: "line", 5: "triangle", 9: "quad", 10: "tetra", 12: "hexahedron"}
+_VTK_TO_MESHIO = {3: "line", 5: "triangle", 9: "quad", 10: "tetra", 12: "hexahedron", 21: "line3",
+                  22: "triangle6", 24: "tetra10", 28: "quad9", 29: "hexahedron27"}
 
 
 def _meshio_cells(topology, cell_types):
@@ -496,6 +781,12 @@ def _mpi_min():
     from mpi4py import MPI
 
     return MPI.MIN
+
+
+def _mpi_max():
+    from mpi4py import MPI
+
+    return MPI.MAX
 
 
 def _mpi_lor():
