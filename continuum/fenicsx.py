@@ -307,7 +307,7 @@ class FenicsxConduction:
                 F = F - kappa * dn * v * ds(tag)
         self.F = F
         opts = {"snes_type": "newtonls", "snes_linesearch_type": "none", "snes_rtol": 1e-10, "snes_atol": 1e-30,
-                "snes_stol": 0.0, "snes_max_it": 25, "ksp_type": "preonly", "pc_type": "lu",
+                "snes_stol": 1e-12, "snes_max_it": 25, "ksp_type": "preonly", "pc_type": "lu",
                 "pc_factor_mat_solver_type": "mumps"}
         opts.update(petsc_options or {})
         self.problem = NonlinearProblem(F, self.u, bcs=self.bcs, petsc_options_prefix=f"gc_fenicsx_{next(_PREFIX)}_",

@@ -130,15 +130,28 @@ problem = scene.build()
 s = fx.FenicsxConduction(problem.model, fx.box_domain(scene.box, scene.cells, scene.walls), scene.phi,
                          scene.theta_t0, conductivity=problem.conductivity, scheme="bdf2")
 res = s.run([0.0, 0.5], 0.02)
+out = {{k: v.tolist() for k, v in res.stats.items()}}
+# Model II with e(v) (Theta_R at the nodes), adaptive BDF2; and on P2 with the sink at quadrature points
+from closures import ModelII, VelocityDependentRestitution
+from field_helpers import FRIC, MONO
+m2 = ModelII(MONO, VelocityDependentRestitution(), FRIC)
+for tag, kw in (("m2", dict(accuracy=1e-4)), ("m2p2", dict(degree=2, lumped=False))):
+    s = fx.FenicsxConduction(m2, fx.box_domain(scene.box, scene.cells, scene.walls), scene.phi, scene.theta_t0,
+                             scheme="bdf2", theta_r0=lambda x, y: 1e-4 + 0 * x, **kw)
+    res = s.run([0.0, 0.1, 0.2], None if "accuracy" in kw else 0.02)
+    out.update({{tag + k: v.tolist() for k, v in res.stats.items()}})
+    out[tag + "steps"] = [res.info["steps"]]
 if MPI.COMM_WORLD.rank == 0:
-    print("STATS", json.dumps({{k: v.tolist() for k, v in res.stats.items()}}))
+    print("STATS", json.dumps(out))
 """
 
 
 @needs_dolfinx
 def test_two_ranks_equal_serial():
     """mpirun -n 2 (the MPICH launcher the dolfinx-solver wheel installs beside python) gives the
-    serial statistics to 1e-10 (measured: 1e-15)."""
+    serial statistics to 1e-10 (measured: 1e-15): Model I with fixed BDF2 steps, Model II with e(v)
+    and the adaptive BDF2 step (the same number of steps), Model II on P2 with the sink and Theta_R
+    at quadrature points."""
     launcher = Path(sys.executable).parent / "mpirun"
     if not launcher.exists():
         pytest.skip("no mpirun beside the Python executable (the dolfinx-solver wheel's MPICH)")
