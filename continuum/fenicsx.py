@@ -1,24 +1,37 @@
-"""A FEniCSx (DOLFINx 0.11) prototype of the conduction level on unstructured meshes (issue 14).
+"""The FEniCSx (DOLFINx 0.11) backend of the conduction level on unstructured meshes (issue 14).
 
-DESIGN.md section 4, level 2 (phi frozen, no mean flow), Model I and the models without rotation:
-    (N/2) rho phi dTheta/dt = div(kappa grad Theta) + Gamma_T,   kappa = kappa_hat(phi) |Theta|^p,
-    Gamma_T = -(N/2) rho phi b Theta^{3/2}
+DESIGN.md section 4, level 2 (phi frozen, no mean flow), every model, SI units:
+    (N/2) rho phi dTheta_T/dt = div(kappa grad Theta_T) + Gamma_T,   kappa = kappa_hat(phi) |Theta_T|^p,
+    Gamma_T = -(N/2) rho phi b Theta_T^{3/2}
+    (N_r/2) rho phi dTheta_R/dt = Gamma_R = (N_r/2) rho phi (P - D Theta_R)        (Model II, kappa_R = 0)
 with p = the conductivity closure's ``theta_power`` (1/2 for every closure here), so that
 kappa grad Theta = kappa_hat grad psi with the flux potential psi = Theta |Theta|^p / (p + 1)
-(closures.conductivity.flux_potential for p = 1/2; here written in UFL from the closure's p).
+(closures.conductivity.flux_potential for p = 1/2; here written in UFL from the closure's p), and
+P, D >= 0 the spin gain and loss at frozen Theta_T (closures.kernels.spin_coefficients_on_arrays).
 
-Weak form on P1 (Lagrange degree 1) with test function v, multiplied through by the heat capacity
-cap = (N/2) rho phi (cap = 1/inv_cap of continuum.problem):
+Weak form on Lagrange P1 or P2 with test function v, multiplied through by the heat capacity
+cap = (N/2) rho phi (cap = 1/inv_cap of continuum.problem; from Particles.energy_density):
     int cap D_t(Theta) v + int kappa_hat grad psi(Theta) . grad v + int cap b Theta|Theta|^{1/2} v
-      - sum_walls int kappa dTheta/dn v ds = 0.
-Every coefficient comes from the package's closures, evaluated at the mesh's nodes (the P1 dofs):
-phi from the scene's function of the coordinates, kappa_hat from the conductivity closure, the
-collision coefficient from the model, and the sink coefficient b from the compiled sink kernel
-(closures.kernels.sink_b_on_arrays, the kernel the py-pde and fused solvers call). b is taken at
-the start of the step (extrapolated for BDF2): exact for a constant X (constant e, Model I's
-paper closure: b does not depend on Theta), first order (BE) in X otherwise. With ``lumped=True``
-(default) the mass and sink terms are integrated by the vertex rule (mass lumping, as the finite
-volumes of the py-pde side), so a P1 coefficient evaluated at the nodes is used exactly.
+      - sum_walls int kappa dTheta/dn v ds [- int cap f v - sum int g v ds] = 0
+(f, g: an optional forcing dTheta_T/dt and wall heat flux, for manufactured solutions).
+The sink lives at the SINK POINTS: with ``lumped=True`` (default, P1 only) the mesh's nodes, where
+the mass and sink terms are integrated by the vertex rule (mass lumping, as the finite volumes of
+the py-pde side); with ``lumped=False`` the points of a quadrature element of degree 2 degree + 1
+(basix), where the mass is consistent and the sink, the heat capacity and phi are quadrature
+functions. At these points the compiled closure kernels (closures.kernels.sink_b_on_arrays, the
+kernel the py-pde and fused solvers call) give b from Theta_T there (for quadrature points,
+interpolated by a dolfinx.fem.Expression) and Model II's Theta_R, which has no conduction
+(kappa_R = 0), is an array over the sink points: no second copy of the physics in UFL. kappa_hat
+and phi at the dofs come from the closures too (phi from the scene's function of the coordinates).
+
+b (and P, D) are lagged: taken at the start of the step (BE) or at the linear extrapolation of the
+last two states (BDF2, limited below by half the last state), so Newton solves a problem whose
+sink coefficient is frozen. The lag is O(dt) (BE) or O(dt^2) (BDF2) in the coefficient, so each
+scheme keeps its order (tests/test_fenicsx_verification.py measures 1 and 2 with e(v) and Model II,
+where b depends on the state); it is exact for a constant X (constant e, Model I's paper closure).
+Theta_R' = (dt P - a1 Theta_R^n - a2 Theta_R^{n-1}) / (a0 + dt D) with P, D at (the new Theta_T,
+the extrapolated Theta_R): backward Euler's is positive for any dt (closures.kernels.rotational_step's
+form), BDF2's is checked like Theta_T.
 
 Walls state their own condition (closures.walls): this module translates each wall's
 ``py_pde_condition`` (the same statement the py-pde solver gets) into a weak term, with the outward
@@ -32,10 +45,15 @@ normal n:
 Periodic walls would need dolfinx_mpc's multi-point constraints and are refused here.
 
 Time stepping: backward Euler or variable-step BDF2 (first step backward Euler), one Newton solve per
-step through PETSc SNES (newtonls, LU by MUMPS). A step whose Newton iteration fails or whose result
-is negative or non-finite anywhere is rejected and retried with half the step (no clipping).
+step through PETSc SNES (newtonls, LU by MUMPS; converged at snes_rtol 1e-10 or an update below
+1e-12 of the state). Fixed steps (``dt`` without ``accuracy``) or adaptive: the local error by
+Milne's device (the step against the extrapolation of the last k + 1 states), per unit step, held
+below ``accuracy`` (:meth:`FenicsxConduction.error_estimate`). A step whose Newton iteration fails
+or whose result is negative or non-finite anywhere is rejected and retried with half the step (no
+clipping); one over the error bound is retried with a smaller one.
 
-Serial only in this prototype (the statistics reduce over MPI, the output does not). Importing this
+Runs under MPI (the statistics and the error estimate reduce over the ranks; 2 ranks equal serial
+to 1e-10, tests/test_fenicsx.py); the VTK series is written from serial runs only. Importing this
 module does not import DOLFINx; :func:`available` says whether it can be imported, and everything
 else imports it on first use.
 """
@@ -265,13 +283,17 @@ class FenicsxConduction:
         power = self.conductivity.theta_power
         root = ufl.sqrt(abs(u))  # |Theta|^p, p = 1/2 (odd extension: finite for a negative trial value)
         psi = u * root / (1.0 + power)
+        # conduction and wall terms by a fixed rule: degree 2 for P1 (its integrand kappa_hat |Theta|^{1/2}
+        # grad Theta . grad v is about quadratic), 2 degree + 1 otherwise. UFL's estimate for the
+        # Jacobian of sqrt(|Theta|) was degree 12 (33 points per triangle), 3-4x the cost of a step.
+        kdeg = 2 if self.lumped else qdeg
+        dx = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": kdeg})
         if self.lumped:
-            dx = ufl.Measure("dx", domain=mesh)
             dxm = ufl.Measure("dx", domain=mesh, metadata={"quadrature_rule": "vertex", "quadrature_degree": 1})
         else:
-            dx = dxm = ufl.Measure("dx", domain=mesh, metadata={"quadrature_degree": qdeg})
+            dxm = dx
         self._dxm = dxm
-        ds = ufl.Measure("ds", domain=mesh, subdomain_data=domain.facet_tags)
+        ds = ufl.Measure("ds", domain=mesh, subdomain_data=domain.facet_tags, metadata={"quadrature_degree": kdeg})
         rate = (self.a[0] * u + self.a[1] * self.u_n + self.a[2] * self.u_nm1) / self.dt
         F = (self.cap * rate * v * dxm + self.kappa_hat * ufl.inner(ufl.grad(psi), ufl.grad(v)) * dx
              + self.cap * self.b * u * root * v * dxm)
@@ -453,9 +475,12 @@ class FenicsxConduction:
         self.dt.value = dt
         self.t_new.value = self.t + dt
         self.u.x.array[:] = self.u_n.x.array
-        self.problem.solve()
         snes = self.problem.solver
-        ok = snes.getConvergedReason() > 0
+        try:
+            self.problem.solve()
+            ok = snes.getConvergedReason() > 0
+        except _petsc().Error:  # e.g. MUMPS on a Jacobian with a NaN (a trial Theta at 0): a failed step
+            ok = False
         th = self.u.x.array.copy()
         self._last_iterations = snes.getIterationNumber()
         self.u.x.array[:] = self.u_n.x.array
@@ -490,7 +515,8 @@ class FenicsxConduction:
 
     def step(self, dt):
         """One step of length dt [s]; returns False (state unchanged) if Newton failed or the new
-        state is negative or non-finite somewhere."""
+        state is negative or non-finite somewhere (P2 with a steep profile can undershoot below zero
+        at any dt: its consistent mass is not an M-matrix; lumped P1 is the positive default)."""
         ok, th, tp, r = self._solve(dt)
         if not ok:
             self.rejected += 1
@@ -597,7 +623,7 @@ class FenicsxConduction:
             if not ok:
                 self.rejected += 1
                 halvings += 1
-                if halvings > max_halvings:
+                if halvings > max_halvings or step < 1e-12 * t_end:
                     raise FenicsxFailure(f"no step could be taken at t = {self.t:g} s after {max_halvings} "
                                          f"halvings (last dt {step:g} s): Newton failed or Theta became negative")
                 h = 0.5 * step
@@ -624,7 +650,7 @@ class FenicsxConduction:
                 halvings = 0
                 continue
             halvings += 1
-            if halvings > max_halvings:
+            if halvings > max_halvings or step < 1e-12 * t_end:
                 raise FenicsxFailure(f"no step could be taken at t = {self.t:g} s after {max_halvings} halvings "
                                      f"(last dt {step:g} s): Newton failed or Theta_T became negative")
             h = 0.5 * step

@@ -245,3 +245,40 @@ def test_model_ii_energy_law_holds_to_the_schemes_order():
             gaps.append((e[-1] - e[0] - np.sum(0.5 * (g[1:] + g[:-1]) * np.diff(t))) / (e[-1] - e[0]))
         orders = _orders(gaps)
         assert np.all(np.abs(orders - order) < 0.2), (scheme, gaps, orders)
+
+
+@needs_dolfinx
+def test_a_negative_step_is_rejected_not_clipped():
+    """A steep profile (1 : 1e-6) on P2 with its consistent mass undershoots below zero (not an
+    M-matrix): the step is refused and the state is left as it was (no clipping), and advance gives
+    up with FenicsxFailure instead of creeping on with vanishing steps; lumped P1 (the default) takes
+    the same step and stays positive."""
+    model = ModelI(MONO, ConstantRestitution(0.9), FRIC)
+
+    def steep(x):
+        return np.where(x < 0.0101, THETA0, 1e-6 * THETA0)
+
+    dom = fx.box_domain([(0.0, L)], [8], AdiabaticWall())
+    s = fx.FenicsxConduction(model, dom, PHI, steep, degree=2, lumped=False)
+    before = s.theta.copy()
+    assert not s.step(1e-5)
+    assert s.rejected == 1 and s.steps == 0 and s.t == 0.0
+    np.testing.assert_array_equal(s.theta, before)
+    with pytest.raises(fx.FenicsxFailure, match="no step could be taken"):
+        s.advance(1e-5, 1e-5)
+    p1 = fx.FenicsxConduction(model, fx.box_domain([(0.0, L)], [8], AdiabaticWall()), PHI, steep)
+    assert p1.step(1e-5) and p1.theta.min() > 0
+
+
+@needs_dolfinx
+def test_bad_input_is_named():
+    model = ModelII(MONO, ConstantRestitution(0.9), FRIC)
+    dom = fx.box_domain([(0.0, L)] * 2, [2, 2], AdiabaticWall())
+    cases = [({"degree": 3}, "degree"), ({"degree": 2}, "lumped"), ({"accuracy": 0.0}, "accuracy"),
+             ({"accuracy": 2.0}, "accuracy"), ({"accuracy": float("nan")}, "accuracy"),
+             ({"theta_r0": -1e-4}, "theta_r0"), ({"theta_r0": "hot"}, "theta_r0"),
+             ({"lumped": False, "quadrature_degree": 0}, "quadrature_degree"),
+             ({"wall_flux": {7: lambda x, t: 0.0}}, "wall_flux"), ({"scheme": "rk4"}, "scheme")]
+    for kw, name in cases:
+        with pytest.raises(ValueError, match=name):
+            fx.FenicsxConduction(model, dom, PHI, THETA0, **kw)
