@@ -385,6 +385,7 @@ class FenicsxConduction:
         self._probe.x.array[:] = f.x.array
         g = self.b.copy()
         g.interpolate(self._to_points)
+        g.x.scatter_forward()  # the points of ghost cells too (unused by the assembly, but checked)
         return g.x.array.copy()
 
     def _boundary_function(self, value, dofs, name):
