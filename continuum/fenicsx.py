@@ -432,12 +432,35 @@ class FenicsxConduction:
         a view) or the one the model implies (Model I: q lam Theta_T; zero without rotation)."""
         if self.rotating:
             return self.theta_r_function.x.array
-        return np.asarray(rotational_temperature(self.model, self._tp[0]), float)
+        return np.asarray(rotational_temperature(self.model, self.theta_points), float)
 
     @property
     def theta_points(self):
-        """Theta_T [m^2/s^2] at the sink points (a copy)."""
-        return self._tp[0].copy()
+        """Theta_T [m^2/s^2] at the sink points (a new array, from the current dofs)."""
+        return self._at_points(self.u)
+
+    def set_state(self, theta_t, theta_r=None, t=None):
+        """Replace the state (e.g. from a checkpoint): ``theta_t`` at the dofs [m^2/s^2] (> 0),
+        ``theta_r`` at the sink points (Model II, >= 0) and the time ``t`` [s]. The scheme restarts
+        (BDF2 with a backward Euler step, the adaptive step from its start value)."""
+        th = np.asarray(theta_t, float)
+        if th.shape != self.u.x.array.shape or not np.all(np.isfinite(th)) or np.any(th <= 0):
+            raise ValueError(f"theta_t must be {self.u.x.array.shape[0]} finite values > 0 (m^2/s^2, the dofs)")
+        for f in (self.u, self.u_n, self.u_nm1):
+            f.x.array[:] = th
+        tp = self._at_points(self.u)
+        self._tp = [tp, tp]
+        if self.rotating:
+            r = np.asarray(theta_r, float) if theta_r is not None else None
+            if r is None or r.shape != tp.shape or not np.all(np.isfinite(r)) or np.any(r < 0):
+                raise ValueError(f"theta_r must be {tp.shape[0]} finite values >= 0 (m^2/s^2, the sink points)")
+            self._r = [r.copy(), r.copy()]
+            self.theta_r_function.x.array[:] = r
+        if t is not None:
+            self.t = float(t)
+        self._hist = [(self.t, th.copy(), self._r[0].copy() if self.rotating else None)]
+        self._dt_prev = None
+        self._h = None
 
     # -- stepping --------------------------------------------------------------------------------
     def _solve(self, dt):
@@ -692,7 +715,7 @@ class FenicsxConduction:
 
         p = self.model.particles
         w = self._owned_points(self._weights)
-        th = self._owned_points(self._tp[0])
+        th = self._owned_points(self.theta_points)
         phi = self._owned_points(self.phi_points)
         th_r = self._owned_points(self.theta_r)
         mass = p.density * phi * w

@@ -282,3 +282,27 @@ def test_bad_input_is_named():
     for kw, name in cases:
         with pytest.raises(ValueError, match=name):
             fx.FenicsxConduction(model, dom, PHI, THETA0, **kw)
+
+
+@needs_dolfinx
+def test_set_state_restarts_where_a_run_stopped():
+    """A run stopped at t1 and continued from set_state(theta, theta_r, t1) in a new solver equals
+    the run restarted the same way in the first solver (BDF2 restarts with backward Euler in both),
+    to round-off; bad states are refused by name."""
+    model = ModelII(MONO, VelocityDependentRestitution(), FRIC)
+    dom = fx.box_domain([(0.0, L)] * 2, [4, 4], AdiabaticWall())
+    a = fx.FenicsxConduction(model, dom, _phi, _theta, scheme="bdf2", theta_r0=THETA_R0)
+    a.advance(0.05, 0.01)
+    th, tr = a.theta.copy(), a.theta_r.copy()
+    b = fx.FenicsxConduction(model, fx.box_domain([(0.0, L)] * 2, [4, 4], AdiabaticWall()), _phi, _theta,
+                             scheme="bdf2", theta_r0=THETA_R0)
+    b.set_state(th, tr, 0.05)
+    a.set_state(th, tr, 0.05)
+    a.advance(0.1, 0.01)
+    b.advance(0.1, 0.01)
+    np.testing.assert_allclose(b.theta, a.theta, rtol=1e-13)
+    np.testing.assert_allclose(b.statistics(), a.statistics(), rtol=1e-13)
+    with pytest.raises(ValueError, match="theta_t"):
+        b.set_state(-th, tr)
+    with pytest.raises(ValueError, match="theta_r"):
+        b.set_state(th, None)
