@@ -306,3 +306,24 @@ def test_set_state_restarts_where_a_run_stopped():
         b.set_state(-th, tr)
     with pytest.raises(ValueError, match="theta_r"):
         b.set_state(th, None)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_spin_coefficients_give_model_ii_rotational_rate(dim):
+    """closures.kernels.spin_coefficients_on_arrays (the FEniCSx Model II step's P, D): P - D Theta_R
+    equals ModelII.rates' dTheta_R/dt (the numpy path of the closures), with P, D >= 0, over a range
+    of lam on both sides of the fixed point, constant e and e(v)."""
+    from closures import Particles
+    from closures.kernels import spin_coefficients_on_arrays
+
+    parts = MONO if dim == 2 else Particles(3, 2e-3, 7800.0)
+    for rest in (ConstantRestitution(0.8), VelocityDependentRestitution()):
+        model = ModelII(parts, rest, FRIC)
+        th_t = np.full(7, 2.5e-3)
+        th_r = parts.q * th_t * np.array([0.0, 0.05, 0.2, 0.5, 1.0, 2.0, 5.0])
+        phi = np.full(7, 0.2)
+        coef = np.ascontiguousarray(model.collision_coefficient(phi))
+        p, d = np.empty(7), np.empty(7)
+        spin_coefficients_on_arrays(th_t, th_r, coef, model.kernel_args(), p, d)
+        assert np.all(p >= 0) and np.all(d >= 0)
+        np.testing.assert_allclose(p - d * th_r, model.rates(phi, th_t, th_r)[1], rtol=1e-12, atol=1e-18)
