@@ -337,7 +337,6 @@ class FenicsxConduction:
         self._weights = self._point_weights()
         # Theta_T at the sink points (history of accepted states) and Model II's Theta_R there
         tp = self._at_points(self.u)
-        self._tp = [tp, tp]
         self.theta_r_function = fem.Function(self.S, name=THETA_R_NAME)
         if self.rotating:
             r0 = self._initial_theta_r(theta_r0, tp, pcoords)
@@ -449,7 +448,6 @@ class FenicsxConduction:
         for f in (self.u, self.u_n, self.u_nm1):
             f.x.array[:] = th
         tp = self._at_points(self.u)
-        self._tp = [tp, tp]
         if self.rotating:
             r = np.asarray(theta_r, float) if theta_r is not None else None
             if r is None or r.shape != tp.shape or not np.all(np.isfinite(r)) or np.any(r < 0):
@@ -477,8 +475,9 @@ class FenicsxConduction:
         and then the step is rejected like a negative Theta_T."""
         from closures.kernels import spin_coefficients_on_arrays
 
+        self._sync()
         bdf2 = self.scheme == "bdf2" and self._dt_prev is not None
-        tp_n, tp_nm1 = self._tp
+        tp_n, tp_nm1 = self._at_points(self.u_n), self._at_points(self.u_nm1)
         if bdf2:
             w = dt / self._dt_prev
             a = ((1 + 2 * w) / (1 + w), -(1 + w), w * w / (1 + w))
@@ -529,13 +528,25 @@ class FenicsxConduction:
         self.u_nm1.x.array[:] = self.u_n.x.array
         self.u_n.x.array[:] = th
         self.u.x.array[:] = th
-        self._tp = [tp, self._tp[0]]
         if self.rotating:
             self._r = [r, self._r[0]]
             self.theta_r_function.x.array[:] = r
         self._dt_prev = dt
         self.t += dt
         self._hist = [(self.t, th.copy(), None if r is None else r.copy())] + self._hist[:2]
+
+    def _sync(self):
+        """Follow a state written from outside (a checkpoint put into u_n, u_nm1, theta_r, t and
+        _dt_prev, as continuum.fenicsx_scene does): Theta_T's history is read from u_n and u_nm1 at
+        every step; Theta_R's previous value and the error estimate's history restart when the
+        arrays are not the ones this solver left (BDF2's Theta_R extrapolation is then constant
+        for one step, the estimate waits for new history)."""
+        if self.rotating and not np.array_equal(self._r[0], self.theta_r_function.x.array):
+            r = self.theta_r_function.x.array.copy()
+            self._r = [r, r.copy()]
+        h = self._hist[0]
+        if h[0] != self.t or not np.array_equal(h[1], self.u_n.x.array):
+            self._hist = [(self.t, self.u_n.x.array.copy(), self._r[0].copy() if self.rotating else None)]
 
     def step(self, dt):
         """One step of length dt [s]; returns False (state unchanged) if Newton failed or the new
@@ -609,8 +620,8 @@ class FenicsxConduction:
         relaxation_on_arrays: cooling b sqrt(Theta_T), Model II's spin relaxation), max over ranks."""
         from closures.kernels import relaxation_on_arrays
 
-        tp = np.ascontiguousarray(self._tp[0])
-        rr = np.ascontiguousarray(self._r[0] if self.rotating else np.zeros_like(tp))
+        tp = np.ascontiguousarray(self._at_points(self.u_n))
+        rr = np.ascontiguousarray(self.theta_r_function.x.array if self.rotating else np.zeros_like(tp))
         out = np.empty_like(tp)
         relaxation_on_arrays(np.abs(tp), rr, self.coef_nodes, self.sink_args, out)
         return self.comm.allreduce(float(np.max(out)) if out.size else 0.0, op=_mpi_max())
@@ -662,7 +673,12 @@ class FenicsxConduction:
             if err is not None:
                 h = step * min(_GROW, _SAFETY * err ** (-1.0 / k)) if err > 0 else _GROW * step
         self._h = h
+        self._land(t_end)
+
+    def _land(self, t_end):
+        """Put the clock on t_end exactly (the steps' sum differs by round-off) and the history with it."""
         self.t = float(t_end)
+        self._hist[0] = (self.t,) + tuple(self._hist[0][1:])
 
     def _advance_fixed(self, t_end, dt, max_halvings):
         h = float(dt)
@@ -679,7 +695,7 @@ class FenicsxConduction:
                                      f"(last dt {step:g} s): Newton failed or Theta_T became negative")
             h = 0.5 * step
             self._dt_prev = None if self.scheme == "bdf2" else self._dt_prev  # restart BDF2 with BE
-        self.t = float(t_end)
+        self._land(t_end)
 
     def run(self, times, dt=None, out_dir=None):
         """Frames at ``times`` [s] (the first is the current state) with steps of at most ``dt`` (fixed
