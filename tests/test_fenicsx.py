@@ -74,8 +74,9 @@ def _hot_spot(cells):
 def test_agrees_with_the_py_pde_conduction_solver():
     """The hot spot (Model I, 2D) in a box with a thermal, a Johnson-Jackson and two adiabatic walls:
     P1 triangles with as many cells per axis as the finite volumes, both converged in time; the
-    difference at the cell centres falls at second order (measured: 3.5 % of max Theta at 16^2,
-    0.88 % at 32^2 for t_end = 1 s)."""
+    difference at the cell centres falls at second order (measured at this t_end = 0.5 s: 3.60 % of
+    max Theta at 16^2, 1.01 % at 32^2, order 1.83, with the prototype's and the present quadrature
+    alike; 3.49 %, 0.88 % at t_end = 1 s)."""
     from continuum.field import GranularEnergyPDE
     from continuum.fieldrun import FieldRun
 
