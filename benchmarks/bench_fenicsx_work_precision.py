@@ -1,7 +1,7 @@
 """Work-precision at the stiff end: the FEniCSx implicit steppers against the explicit field solvers.
 
     OMP_WAIT_POLICY=passive python benchmarks/bench_fenicsx_work_precision.py [--sizes 32,64]
-        [--t-ends 1] [--output docs/performance] [--quick] [--ranks] [--rank-cells 64] [--iterative]
+        [--t-ends 1] [--output docs/performance] [--quick] [--light] [--ranks] [--rank-cells 64] [--iterative]
 
 Problem: the hot spot of benchmarks/bench_work_precision_field.py (``cases.scenes.hot_spot``, Model I,
 constant e, 2D steel monolayer, box 0.1 m) with ADIABATIC walls instead of periodic ones (FEniCSx
@@ -21,6 +21,10 @@ Errors (as bench_work_precision_field.errors): err_mean = |<Theta> - <Theta>_ref
 err_l2 = ||Theta - Theta_ref||_2 / ||Theta_ref||_2 over the cells (FV) or nodes (FEM).
 Wall time excludes compilation: the FV solvers are warmed up by the shared driver; the FEniCSx
 forms are JIT-compiled when the solver is built, before the timed ``advance`` (FFCx caches them).
+
+``--light`` (large meshes): fused acc 0.01, rkl2 acc 1e-3/1e-4, FEniCSx BDF2 adaptive 1e-3 and 40
+fixed steps, against a FEniCSx reference of ``--ref-steps`` (640) fixed BDF2 steps (checked against
+half as many); written to fenicsx_work_precision_light.csv.
 
 ``--ranks``: the same FEniCSx BDF2 run (accuracy 1e-4, ``--rank-cells``) serially and under the
 wheel's ``mpirun -n 2`` (the venv's MPICH), wall time of ``advance`` on rank 0, in the same run of
@@ -104,15 +108,20 @@ def run_size(n, t_end, args, log=print):
         log(f"  {label:34s} {out['wall_s']:9.3f} s  steps {out['steps']:7d}  mean {em:.1e}  L2 {el:.1e}")
     # -- FEniCSx -------------------------------------------------------------------------------------
     t0 = time.perf_counter()
-    fref, fref_mean, _, info = fenicsx_run(sc, problem, t_end, "bdf2", accuracy=args.ref_accuracy)
-    chk, chk_mean, _, _ = fenicsx_run(sc, problem, t_end, "bdf2", accuracy=10 * args.ref_accuracy)
+    if args.ref_steps:  # --light: fixed-step BDF2 references (its error falls 4x per halving)
+        fref, fref_mean, _, info = fenicsx_run(sc, problem, t_end, "bdf2", dt=t_end / args.ref_steps)
+        chk, chk_mean, _, _ = fenicsx_run(sc, problem, t_end, "bdf2", dt=2 * t_end / args.ref_steps)
+    else:
+        fref, fref_mean, _, info = fenicsx_run(sc, problem, t_end, "bdf2", accuracy=args.ref_accuracy)
+        chk, chk_mean, _, _ = fenicsx_run(sc, problem, t_end, "bdf2", accuracy=10 * args.ref_accuracy)
     c_em, c_el = fem_errors(chk, chk_mean, fref, fref_mean)
     # spatial scale: the FEM reference at the cell centres against the FV reference
     centres = problem.grid.cell_coords.reshape(-1, 2)
     at_centres = info["solver"].evaluate(centres).reshape(problem.grid.shape)
     s_em, s_el = errors(at_centres, ref["data"])
-    log(f"  FEniCSx reference BDF2 accuracy {args.ref_accuracy:g}: {info['steps']} steps, "
-        f"{time.perf_counter() - t0:.0f} s (with the 10x looser check); accuracy {10 * args.ref_accuracy:g} differs "
+    log(f"  FEniCSx reference BDF2 " + (f"{args.ref_steps} fixed steps" if args.ref_steps else
+                                        f"accuracy {args.ref_accuracy:g}") + f": {info['steps']} steps, "
+        f"{time.perf_counter() - t0:.0f} s (with the looser check: half the steps or 10x the accuracy), which differs "
         f"by {c_em:.1e} mean, {c_el:.1e} L2; FEM - FV at the cell centres: {s_em:.1e} mean, {s_el:.1e} L2")
     configs = [("fenicsx bdf2 adaptive", f"fenicsx bdf2 acc{a:g}", "bdf2", a, None, False) for a in args.fx_acc]
     if args.iterative:
@@ -192,6 +201,9 @@ def main(argv=None):
     ap.add_argument("--ref-accuracy", type=float, default=1e-6)
     ap.add_argument("--iterative", action="store_true", help="also GMRES + GAMG instead of MUMPS LU")
     ap.add_argument("--ranks", action="store_true", help="2-rank PETSc scaling of one FEniCSx run")
+    ap.add_argument("--light", action="store_true", help="fewer configurations and a fixed-step BDF2 reference "
+                    "(--ref-steps, default 640) for large meshes")
+    ap.add_argument("--ref-steps", type=int, default=0)
     ap.add_argument("--rank-cells", type=int, default=64)
     args = ap.parse_args(argv)
     import pde
@@ -205,6 +217,9 @@ def main(argv=None):
     args.rkl2_acc = [1e-3] if args.quick else [1e-3, 1e-4, 1e-5]
     args.fx_acc = [1e-3] if args.quick else [1e-2, 1e-3, 1e-4]
     args.fx_steps = [10] if args.quick else [10, 40]
+    if args.light:
+        args.ref_steps = args.ref_steps or 640
+        args.fused_acc, args.rkl2_acc, args.fx_acc, args.fx_steps = [0.01], [1e-3, 1e-4], [1e-3], [40]
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     cmd = "OMP_WAIT_POLICY=passive python benchmarks/bench_fenicsx_work_precision.py " + " ".join(argv or sys.argv[1:])
@@ -215,10 +230,11 @@ def main(argv=None):
             rows += run_size(n, t_end, args)
     cols = ["cells", "t_end_s", "family", "label", "wall_s", "steps", "err_mean", "err_l2", "ref_err_mean",
             "ref_err_l2", "space_diff_mean", "space_diff_l2"]
-    write_csv(out / "fenicsx_work_precision.csv", {c: [r[c] for r in rows] for c in cols},
+    write_csv(out / ("fenicsx_work_precision" + ("_light" if args.light else "") + ".csv"), {c: [r[c] for r in rows] for c in cols},
               comments=[cmd, f"load average at the start {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs",
                         "errors against each family's own tight reference (FV: DOP853 rtol 1e-10; FEniCSx: BDF2 "
-                        f"accuracy {args.ref_accuracy:g}); ref_err_*: that reference's distance to a 10x looser one; "
+                        + (f"{args.ref_steps} fixed steps" if args.ref_steps else f"accuracy {args.ref_accuracy:g}")
+                        + "); ref_err_*: that reference's distance to a looser one; "
                         "space_diff_*: FEM reference at the cell centres vs FV reference; wall time excludes compilation"])
     print("\nfastest with both errors <= tol (implicit/explicit wall-time ratio):")
     crossover(rows)
