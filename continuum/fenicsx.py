@@ -332,6 +332,8 @@ class FenicsxConduction:
                 "snes_stol": 1e-12, "snes_max_it": 25, "ksp_type": "preonly", "pc_type": "lu",
                 "pc_factor_mat_solver_type": "mumps"}
         opts.update(petsc_options or {})
+        if opts.get("pc_type") not in ("lu", "cholesky"):
+            opts.pop("pc_factor_mat_solver_type", None)  # else PETSc warns of an unused option
         self.problem = NonlinearProblem(F, self.u, bcs=self.bcs, petsc_options_prefix=f"gc_fenicsx_{next(_PREFIX)}_",
                                         petsc_options=opts)
         self._weights = self._point_weights()
