@@ -126,12 +126,13 @@ class FenicsxEquation:
     def _history(self):
         s = self.solver
         arrays = [s.u_n.x.array, s.u_nm1.x.array]
-        if self.rotating:
-            arrays.append(np.asarray(s.theta_r))
+        if self.rotating:  # Theta_R^n and Theta_R^{n-1}: BDF2's Theta_R extrapolation needs both
+            arrays += [np.asarray(s._r[0]), np.asarray(s._r[1])]
         return arrays
 
     def state(self):
-        """The nodal arrays: Theta_T^n, Theta_T^{n-1} (and Theta_R) [m^2/s^2]."""
+        """The nodal arrays: Theta_T^n, Theta_T^{n-1} (and Theta_R^n, Theta_R^{n-1}: Model II,
+        lumped P1, whose sink points are the nodes) [m^2/s^2]."""
         return _NodalState(np.array(self._history(), float))
 
     def load(self, state, t, scalars):
@@ -142,6 +143,7 @@ class FenicsxEquation:
         s.u_nm1.x.array[:] = state.data[1]
         if self.rotating:
             s.theta_r[:] = state.data[2]
+            s._r = [np.array(state.data[2], float), np.array(state.data[3], float)]
         dt_prev, steps, rejected, newton = (float(v) for v in scalars)
         s._dt_prev = dt_prev if dt_prev > 0 else None
         s.steps, s.rejected, s.newton_iterations = int(steps), int(rejected), int(newton)

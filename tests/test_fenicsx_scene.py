@@ -142,6 +142,30 @@ def test_resume_is_bit_identical(tmp_path):
 
 
 @needs_dolfinx
+def test_model_ii_resume_is_bit_identical(tmp_path):
+    """Model II (Theta_R evolved at the nodes): interrupted and resumed equals the whole run bit for
+    bit, Theta_R frames included (the checkpoint holds Theta_R^n and Theta_R^{n-1}; with only
+    Theta_R^n, BDF2's Theta_R extrapolation restarts and the runs differ in the last digits)."""
+    whole = _small_cell(model="model-ii").run(tmp_path / "whole")
+    with pytest.raises(RunInterrupted):
+        _small_cell(model="model-ii").run(tmp_path / "cut", stop_after=2)
+    with np.load(tmp_path / "cut" / "checkpoint.npz", allow_pickle=False) as ck:
+        assert ck["data"].shape[0] == 4
+    _small_cell(model="model-ii").run(tmp_path / "cut", resume=True)
+    a, b = read_csv(tmp_path / "whole" / "statistics.csv")[0], read_csv(tmp_path / "cut" / "statistics.csv")[0]
+    assert np.all(a["theta_r_mean_m2_s2"] > 0) and a["theta_r_mean_m2_s2"][-1] < a["theta_r_mean_m2_s2"][0]
+    for col in a:
+        np.testing.assert_array_equal(a[col], b[col])
+    for k in range(4):
+        x = meshio.read(tmp_path / "whole" / f"field_{k:05d}.vtu").point_data
+        y = meshio.read(tmp_path / "cut" / f"field_{k:05d}.vtu").point_data
+        assert set(x) == set(y) and len(x) >= 3, sorted(x)  # Theta_T, phi and Theta_R
+        for name in x:
+            np.testing.assert_array_equal(x[name], y[name])
+    assert whole.result.info["steps"] > 0
+
+
+@needs_dolfinx
 @pytest.mark.parametrize("damage", ["truncated", "no_scalars", "bad_scalars", "other_scene"])
 def test_a_damaged_checkpoint_is_refused(tmp_path, damage):
     with pytest.raises(RunInterrupted):
