@@ -64,6 +64,11 @@ from closures.kernels import haff_step, local_sink_step
 from .field import SolverFailure, controller_dt
 from .fused import ERROR_MODEL, FASTMATH, FusedSolver, _is_uniform, conduction_bound_hat, start_rate
 
+#: the history estimate's calibration factor (module docstring)
+HISTORY_FACTOR = 1.0
+#: the error estimators
+ESTIMATORS = {"doubling": 0, "history": 1}
+
 #: default most stages of one RKL2 step (dt rho <= cfl (s^2 + s - 2)/2 ~ 1.25e5 cfl at 500 stages)
 MAX_STAGES = 500
 
@@ -98,6 +103,13 @@ def rkl2_coefficients(j, s):
     nu = -(j - 1.0) / j * bj / b2
     mut = mu * w1
     return mu, nu, mut, -(1.0 - b1) * mut
+
+
+@kernel(inline="always")
+def error_constant(s):
+    """|1/6 - R_3(s)|: the local error of the s-stage RKL2 step on y' = z y is (R_3 - 1/6) z^3 + O(z^4),
+    with 6 R_3 = b_s P_s\'\'\'(1) w1^3 = (2/3)(s - 2)(s + 3)/((s - 1)(s + 2)) (1/6 at s = 2, -> 1/18)."""
+    return (1.0 - (2.0 / 3.0) * (s - 2.0) * (s + 3.0) / ((s - 1.0) * (s + 2.0))) / 6.0
 
 
 # -- passes over the flat, ghost-padded arrays -----------------------------------------------
@@ -217,7 +229,7 @@ def _sink(Fin, Rin, Fout, Rout, vidx, coef, p, b_const, rot, h):
 
 
 @kernel
-def _strang(Fin, Rin, Fout, Rout, dt, Y0, Rh, W, G, S):
+def _strang(Fin, Rin, Fout, Rout, dt, Y0, Rh, W, G, S, D):
     """One step S(dt/2) D(dt) S(dt/2) from (Fin, Rin) to (Fout, Rout).
 
     S = (vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages).
@@ -232,6 +244,8 @@ def _strang(Fin, Rin, Fout, Rout, dt, Y0, Rh, W, G, S):
     if s > max_stages:
         return 2, s, rate, tmax
     Ys = _rkl2(Y0, dt, s, W, G)
+    for c in range(vidx.size):  # the conduction's increment, for the history estimate
+        D[c] = Ys[vidx[c]] - Y0[vidx[c]]
     ok, tmax, _ = _sink(Ys, Rh, Fout, Rout, vidx, coef, p, b_const, rot, 0.5 * dt)
     return (0 if ok else 1), s, rate, tmax
 
@@ -262,20 +276,59 @@ def _difference(Fa, Fb, Ra, Rb, vidx, rot):
 
 
 @kernel
-def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, G, S):
+def _rates(g, Fn, Fo, D, h, vidx, total):
+    """g = the step's mean rate of change over the valid cells: (Fn - Fo)/h (``total``) or D/h
+    (the conduction's increment D alone)."""
+    ih = 1.0 / h
+    if total:
+        for c in range(vidx.size):
+            g[c] = (Fn[vidx[c]] - Fo[vidx[c]]) * ih
+    else:
+        for c in range(vidx.size):
+            g[c] = D[c] * ih
+
+
+@kernel
+def _second_difference_norm(g2, g1, g0, m2, m1, m0, scale, Y, vidx, compact):
+    """max(||e||_2/||Y||_2, |sum e|/sum Y) of e = scale g[m0, m1, m2] (second divided difference of the
+    rates g at the midpoints m0 < m1 < m2) over the valid cells (Y full layout, or compact)."""
+    a, b = 1.0 / (m2 - m1), 1.0 / (m1 - m0)
+    k = scale / (m2 - m0)
+    e2, y2, e1, y1 = 0.0, 0.0, 0.0, 0.0
+    for c in range(g2.size):
+        e = ((g2[c] - g1[c]) * a - (g1[c] - g0[c]) * b) * k
+        y = Y[c] if compact else Y[vidx[c]]
+        e2 += e * e
+        e1 += e
+        y2 += y * y
+        y1 += y
+    if y2 <= 0.0:
+        return 0.0
+    return max(math.sqrt(e2 / y2), abs(e1) / y1)
+
+
+@kernel
+def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, factor, G, S):
     """Steps from t to t_end. Returns (t, steps, rejected, stages, status, F, R) with F, R the
     arrays that hold the final state; status 0 ok, 1 non-positive temperature, 2 too many
-    stages, 3 the step fell below 1e-14 t (a stuck adaptive run)."""
-    n = F.size
+    stages, 3 the step fell below 1e-14 t (a stuck adaptive run). ``estimator``: 0 step
+    doubling, 1 the history estimate (step doubling until two earlier rates are known)."""
+    n, m = F.size, S[0].size
+    vidx, total, rot = S[0], S[3] < 0.0, S[4]
     Y0, F1, F2, F3 = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
     W = (np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n))
     Rh, R1, R2, R3 = np.empty_like(R), np.empty_like(R), np.empty_like(R), np.empty_like(R)
+    D, Da, Db = np.zeros(m), np.zeros(m), np.zeros(m)
+    g, gp1, gp2 = np.zeros(m), np.zeros(m), np.zeros(m)  # rates of this and the two accepted steps before
+    q, qp1, qp2 = np.zeros(R.size), np.zeros(R.size), np.zeros(R.size)  # the same of Theta_R (sink only)
+    ridx = np.arange(R.size)
+    mp1, mp2, nhist = t, t, 0  # midpoints of the two accepted steps before (nhist known)
     steps, rejected, stages, status = 0, 0, 0, 0
     dt = dt_start
     while t < t_end * (1.0 - 1e-14) and steps < max_steps:
         if dt_fixed > 0.0:
             h = min(dt_fixed, t_end - t)
-            status, s, rate, _ = _strang(F, R, F1, R1, h, Y0, Rh, W, G, S)
+            status, s, rate, _ = _strang(F, R, F1, R1, h, Y0, Rh, W, G, S, D)
             stages += s
             if status != 0:
                 break
@@ -287,12 +340,40 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, G, S):
         if h < 1e-14 * max(abs(t), 1e-300):
             status = 3
             break
+        if estimator == 1 and nhist >= 2:
+            st1, s1, rate, _ = _strang(F, R, F1, R1, h, Y0, Rh, W, G, S, D)
+            stages += s1
+            if st1 != 0:
+                dt = 0.5 * h  # beyond max_stages, or a non-positive value: reject, never clip
+                rejected += 1
+                continue
+            mid = t + 0.5 * h
+            _rates(g, F1, F, D, h, vidx, total)
+            est = _second_difference_norm(g, gp1, gp2, mid, mp1, mp2, h * h * h, F1, vidx, False)
+            if rot:
+                _rates(q, R1, R, D, h, ridx, True)
+                est = max(est, _second_difference_norm(q, qp1, qp2, mid, mp1, mp2, h * h * h, R1, ridx, True))
+            est *= factor * error_constant(s1)
+            r = rate if rate > 0.0 else 1.0
+            tol = accuracy * r * h
+            fac = 4.0 if est <= 0.0 else min(4.0, max(0.2, 0.9 * math.sqrt(tol / est)))
+            if est <= tol:
+                F, F1, R, R1 = F1, F, R1, R
+                g, gp1, gp2 = gp2, g, gp1
+                q, qp1, qp2 = qp2, q, qp1
+                mp2, mp1 = mp1, mid
+                t += h
+                steps += 1
+            else:
+                rejected += 1
+            dt = h * fac
+            continue
         # the step once (F1) and as two halves (F2, then F3): the halves are kept
-        st1, s1, rate, _ = _strang(F, R, F1, R1, h, Y0, Rh, W, G, S)
-        st2, s2, _, _ = _strang(F, R, F2, R2, 0.5 * h, Y0, Rh, W, G, S)
+        st1, s1, rate, _ = _strang(F, R, F1, R1, h, Y0, Rh, W, G, S, D)
+        st2, s2, _, _ = _strang(F, R, F2, R2, 0.5 * h, Y0, Rh, W, G, S, Da)
         st3, s3 = 1, 0
         if st2 == 0:
-            st3, s3, _, _ = _strang(F2, R2, F3, R3, 0.5 * h, Y0, Rh, W, G, S)
+            st3, s3, _, _ = _strang(F2, R2, F3, R3, 0.5 * h, Y0, Rh, W, G, S, Db)
         stages += s1 + s2 + s3
         if st1 == 2 or st2 == 2 or st3 == 2:
             dt = 0.5 * h  # beyond max_stages: a shorter step needs fewer
@@ -302,11 +383,18 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, G, S):
             dt = 0.5 * h  # a non-positive stage value: reject, never clip
             rejected += 1
             continue
-        est = _difference(F1, F3, R1, R3, S[0], S[4]) / 3.0
+        est = _difference(F1, F3, R1, R3, vidx, rot) / 3.0
         r = rate if rate > 0.0 else 1.0
         tol = accuracy * r * h
         fac = 4.0 if est <= 0.0 else min(4.0, max(0.2, 0.9 * math.sqrt(tol / est)))
         if est <= tol:
+            # the two halves' rates are the history of the next step
+            _rates(gp2, F2, F, Da, 0.5 * h, vidx, total)
+            _rates(gp1, F3, F2, Db, 0.5 * h, vidx, total)
+            if rot:
+                _rates(qp2, R2, R, Da, 0.5 * h, ridx, True)
+                _rates(qp1, R3, R2, Db, 0.5 * h, ridx, True)
+            mp2, mp1, nhist = t + 0.25 * h, t + 0.75 * h, 2
             F, F3, R, R3 = F3, F, R3, R
             t += h
             steps += 1
@@ -380,8 +468,12 @@ class RKL2Solver(FusedSolver):
     name = "rkl2"
 
     def __init__(self, pde, *, backend="numba", cfl=0.9, accuracy=1e-4, adaptive=True, max_stages=MAX_STAGES,
-                 max_steps=10 ** 9):
+                 max_steps=10 ** 9, estimator="history", history_factor=HISTORY_FACTOR):
         super().__init__(pde, backend=backend, cfl=cfl, accuracy=accuracy, adaptive=adaptive, max_steps=max_steps)
+        if estimator not in ESTIMATORS:
+            raise ValueError(f"estimator must be one of {sorted(ESTIMATORS)}, got {estimator!r}")
+        self.estimator = estimator
+        self.history_factor = float(history_factor)
         if int(max_stages) < 2:
             raise ValueError(f"max_stages must be >= 2, got {max_stages!r}")
         self.max_stages = int(max_stages)
@@ -418,7 +510,8 @@ class RKL2Solver(FusedSolver):
             r0 = start_rate(problem, state.data[0] if rotating else state.data, R)
             dt0 = 0.5 * math.sqrt(solver.accuracy) / r0 if r0 > 0 else float(t_end - t_start)
             t, steps, rejected, stages, status, F_out, R_out = _loop(
-                F.ravel(), R, float(t_start), float(t_end), dt0, dt_fixed, solver.accuracy, solver.max_steps, G, S)
+                F.ravel(), R, float(t_start), float(t_end), dt0, dt_fixed, solver.accuracy, solver.max_steps,
+                ESTIMATORS[solver.estimator], solver.history_factor, G, S)
             solver.info["steps"] += int(steps)
             solver.info["rejected"] += int(rejected)
             solver.info["stages"] += int(stages)
