@@ -40,6 +40,26 @@ accuracy^{1/2}, global error ~ dt^2). The next step is dt 0.9 (accuracy r dt / e
 halved (RKL2 is not positivity-preserving for steep fronts); nothing is clipped. Each stepper
 call starts from a step computed from the state alone, so a resumed run takes the same steps.
 
+``estimator="history"`` (an option, not the default): the step is taken once, and its local
+error estimated from the history of the accepted steps: e = c |1/6 - R_3(s)| h^3 g[m0, m1, m2],
+the second divided difference of the steps' mean rates g = increment/h at their midpoints (the
+conduction's increment alone when the sink is exact, constant X; the whole increment otherwise),
+|1/6 - R_3(s)| the s-stage RKL2 error constant (1/6 at s = 2, -> 1/18; error_constant), and c
+calibrated on line: every CHECK_EVERY = 4 accepted steps one step is taken by step doubling and
+c = the larger of the last two ratios doubling/history. Measured: 64^2 hot spot cooled 100-fold,
+1.3-1.9x faster than step doubling at the same accuracy setting (errors 1.3-3x larger); but it
+does NOT bind by the expected factor (error ratios 3.7-6.7 per decade of accuracy on the 16^2
+hot spot, against 5-20 for doubling), and it cannot see the splitting error of a quasi-steady
+balance of sink and conduction (a thermal wall: constant conduction increments, zero estimate),
+which only the calibration catches (1D/3D wall scene at accuracy 1e-5: L2 error 2.3-3.0e-6
+against 6.9e-7 with doubling, for 8 % more stages). So step doubling stays the default.
+
+With uniform coefficients (G's flag) the stages run row by row over a contiguous last axis
+(_rkl2_rows): each stage writes the new values and their psi in one pass through a row buffer
+(one store array per loop, so that LLVM vectorises), the ghosts and their psi are filled after;
+the flat loop below is 2.5-4x slower per stage (it did not vectorise) and serves the
+non-uniform case.
+
 With ``adaptive=False`` the given dt is taken as one Strang step each (no doubling, no error
 estimate), with the stages chosen from the stiffness as above; a step that would need more than
 ``max_stages`` stages, or one that produced a non-positive temperature, raises SolverFailure.
@@ -66,6 +86,8 @@ from .fused import ERROR_MODEL, FASTMATH, FusedSolver, _is_uniform, conduction_b
 
 #: the history estimate's calibration factor (module docstring)
 HISTORY_FACTOR = 1.0
+#: the history estimate is calibrated by a step-doubling step after every CHECK_EVERY accepted steps
+CHECK_EVERY = 4
 #: the error estimators
 ESTIMATORS = {"doubling": 0, "history": 1}
 
@@ -194,6 +216,101 @@ def _rkl2(Y0, dt, s, W, G):
     return bufs[(s - 1) % 3]
 
 
+# -- the uniform-coefficient path: rows with a contiguous inner loop, psi computed in the stage --
+@kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _ghosts_psi_only(Y, psi, gidx, gsrc, galpha, gbeta):
+    """Ghost cells of Y from the walls' linear forms and their psi (the valid cells' psi is written
+    by the stage that wrote Y)."""
+    for g in range(gidx.size):
+        v = galpha[g] * Y[gsrc[g]] + gbeta[g]
+        Y[gidx[g]] = v
+        psi[gidx[g]] = flux_potential(v)
+
+
+@kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _psi_all(Y, psi):
+    for f in range(Y.size):
+        psi[f] = flux_potential(Y[f])
+
+
+@kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _first_stage_rows(pin, pout, Y0, L0, out, k, ic, rows, mut_dt):
+    """L0 = L(Y0) and Y_1 = Y0 + mu~_1 dt L0 over the valid cells, pout = psi(Y_1)."""
+    sa, sb, a0, a1, b0, b1, c1 = rows
+    ka, kb, kc = k[0], k[1], k[2]
+    for a in range(a0, a1):
+        for b in range(b0, b1):
+            base = a * sa + b * sb
+            for f in range(base + 1, base + c1):
+                p2 = 2.0 * pin[f]
+                v = ic * (ka * (pin[f + sa] + pin[f - sa] - p2) + kb * (pin[f + sb] + pin[f - sb] - p2)
+                          + kc * (pin[f + 1] + pin[f - 1] - p2))
+                L0[f] = v
+                y = Y0[f] + mut_dt * v
+                out[f] = y
+                pout[f] = flux_potential(y)
+
+
+@kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _row_combine(tmp, Pc, Pan, Pap, Pbn, Pbp, Y1, Y2, Y0, L0, ka, kb, kc, mu, nu, c0, gt_dt):
+    """tmp[j] = the stage value of the row's cell j (Pc the row's psi with its two ends, the others
+    the psi rows of the neighbours along a and b): one store array, so that LLVM vectorises."""
+    for j in range(tmp.size):
+        p2 = 2.0 * Pc[j + 1]
+        tmp[j] = (mu * Y1[j] + nu * Y2[j] + c0 * Y0[j] + gt_dt * L0[j]
+                  + ka * (Pan[j] + Pap[j] - p2) + kb * (Pbn[j] + Pbp[j] - p2) + kc * (Pc[j + 2] + Pc[j] - p2))
+
+
+@kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _row_store(tmp, out, pout):
+    for j in range(tmp.size):
+        y = tmp[j]
+        out[j] = y
+        pout[j] = flux_potential(y)
+
+
+@kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _stage_rows(pin, pout, Y1, Y2, Y0, L0, out, k, ic, rows, mu, nu, mut_dt, gt_dt, tmp):
+    """Y_j = mu Y_{j-1} + nu Y_{j-2} + (1 - mu - nu) Y0 + mu~ dt L(Y_{j-1}) + gamma~ dt L0, pout = psi(Y_j)
+    (row by row through a row buffer ``tmp``)."""
+    sa, sb, a0, a1, b0, b1, c1 = rows
+    ka, kb, kc = k[0] * mut_dt * ic, k[1] * mut_dt * ic, k[2] * mut_dt * ic
+    c0 = 1.0 - mu - nu
+    w = c1 - 1
+    t = tmp[:w]
+    for a in range(a0, a1):
+        for b in range(b0, b1):
+            f = a * sa + b * sb + 1
+            _row_combine(t, pin[f - 1:f + w + 1], pin[f + sa:f + sa + w], pin[f - sa:f - sa + w],
+                         pin[f + sb:f + sb + w], pin[f - sb:f - sb + w], Y1[f:f + w], Y2[f:f + w], Y0[f:f + w],
+                         L0[f:f + w], ka, kb, kc, mu, nu, c0, gt_dt)
+            _row_store(t, out[f:f + w], pout[f:f + w])
+
+
+@kernel
+def _rkl2_rows(Y0, dt, s, W, G, rows, k):
+    """D(dt) Y0 as :func:`_rkl2` for uniform coefficients: one pass per stage (psi of the stage's
+    result written with it, the ghosts and their psi filled after)."""
+    L0, pa, pb = W[0], W[1], W[5]
+    tmp = np.empty(rows[6])
+    bufs = (W[2], W[3], W[4])
+    gidx, gsrc, galpha, gbeta = G[0], G[1], G[2], G[3]
+    ic = G[7][0]
+    w1 = 4.0 / (s * s + s - 2.0)
+    for g in range(gidx.size):
+        Y0[gidx[g]] = galpha[g] * Y0[gsrc[g]] + gbeta[g]
+    _psi_all(Y0, pa)
+    _first_stage_rows(pa, pb, Y0, L0, bufs[0], k, ic, rows, w1 / 3.0 * dt)
+    for j in range(2, s + 1):
+        mu, nu, mut, gt = rkl2_coefficients(j, s)
+        y1 = bufs[(j - 2) % 3]
+        y2 = Y0 if j == 2 else bufs[(j - 3) % 3]
+        pin, pout = (pb, pa) if j % 2 == 0 else (pa, pb)
+        _ghosts_psi_only(y1, pin, gidx, gsrc, galpha, gbeta)
+        _stage_rows(pin, pout, y1, y2, Y0, L0, bufs[(j - 1) % 3], k, ic, rows, mu, nu, mut * dt, gt * dt, tmp)
+    return bufs[(s - 1) % 3]
+
+
 @kernel(error_model=ERROR_MODEL)
 def _sink(Fin, Rin, Fout, Rout, vidx, coef, p, b_const, rot, h):
     """Local sink step of length h over the valid cells: Fin -> Fout (flat, full layout), Rin ->
@@ -235,7 +352,7 @@ def _strang(Fin, Rin, Fout, Rout, dt, Y0, Rh, W, G, S, D):
     S = (vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages).
     Returns (status, stages, rate at the start, max Theta' ): status 0 ok, 1 a non-positive or
     non-finite temperature, 2 more stages needed than max_stages."""
-    vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages = S
+    vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages, rows, k = S
     ok, tmax, rate = _sink(Fin, Rin, Y0, Rh, vidx, coef, p, b_const, rot, 0.5 * dt)
     if not ok:
         return 1, 0, rate, tmax
@@ -243,7 +360,7 @@ def _strang(Fin, Rin, Fout, Rout, dt, Y0, Rh, W, G, S, D):
     s = stages_for(dt * rho, cfl, max_stages)
     if s > max_stages:
         return 2, s, rate, tmax
-    Ys = _rkl2(Y0, dt, s, W, G)
+    Ys = _rkl2_rows(Y0, dt, s, W, G, rows, k) if G[10] else _rkl2(Y0, dt, s, W, G)
     for c in range(vidx.size):  # the conduction's increment, for the history estimate
         D[c] = Ys[vidx[c]] - Y0[vidx[c]]
     ok, tmax, _ = _sink(Ys, Rh, Fout, Rout, vidx, coef, p, b_const, rot, 0.5 * dt)
@@ -308,6 +425,18 @@ def _second_difference_norm(g2, g1, g0, m2, m1, m0, scale, Y, vidx, compact):
 
 
 @kernel
+def _history_estimate(F1, F, R1, R, D, h, mid, mp1, mp2, s, g, gp1, gp2, q, qp1, qp2, vidx, ridx, total, rot):
+    """The uncalibrated history estimate of the step F -> F1 of length h (module docstring); writes
+    the step's rates into g (and q, Theta_R)."""
+    _rates(g, F1, F, D, h, vidx, total)
+    est = _second_difference_norm(g, gp1, gp2, mid, mp1, mp2, h * h * h, F1, vidx, False)
+    if rot:
+        _rates(q, R1, R, D, h, ridx, True)
+        est = max(est, _second_difference_norm(q, qp1, qp2, mid, mp1, mp2, h * h * h, R1, ridx, True))
+    return est * error_constant(s)
+
+
+@kernel
 def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, factor, G, S):
     """Steps from t to t_end. Returns (t, steps, rejected, stages, status, F, R) with F, R the
     arrays that hold the final state; status 0 ok, 1 non-positive temperature, 2 too many
@@ -316,13 +445,15 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, fa
     n, m = F.size, S[0].size
     vidx, total, rot = S[0], S[3] < 0.0, S[4]
     Y0, F1, F2, F3 = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
-    W = (np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n))
+    W = (np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n))
     Rh, R1, R2, R3 = np.empty_like(R), np.empty_like(R), np.empty_like(R), np.empty_like(R)
     D, Da, Db = np.zeros(m), np.zeros(m), np.zeros(m)
     g, gp1, gp2 = np.zeros(m), np.zeros(m), np.zeros(m)  # rates of this and the two accepted steps before
     q, qp1, qp2 = np.zeros(R.size), np.zeros(R.size), np.zeros(R.size)  # the same of Theta_R (sink only)
     ridx = np.arange(R.size)
     mp1, mp2, nhist = t, t, 0  # midpoints of the two accepted steps before (nhist known)
+    since_check = 0  # accepted history steps since the last step-doubling check
+    last_ratio = 0.0  # the calibration before the last
     steps, rejected, stages, status = 0, 0, 0, 0
     dt = dt_start
     while t < t_end * (1.0 - 1e-14) and steps < max_steps:
@@ -340,7 +471,7 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, fa
         if h < 1e-14 * max(abs(t), 1e-300):
             status = 3
             break
-        if estimator == 1 and nhist >= 2:
+        if estimator == 1 and nhist >= 2 and since_check < CHECK_EVERY:
             st1, s1, rate, _ = _strang(F, R, F1, R1, h, Y0, Rh, W, G, S, D)
             stages += s1
             if st1 != 0:
@@ -348,16 +479,13 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, fa
                 rejected += 1
                 continue
             mid = t + 0.5 * h
-            _rates(g, F1, F, D, h, vidx, total)
-            est = _second_difference_norm(g, gp1, gp2, mid, mp1, mp2, h * h * h, F1, vidx, False)
-            if rot:
-                _rates(q, R1, R, D, h, ridx, True)
-                est = max(est, _second_difference_norm(q, qp1, qp2, mid, mp1, mp2, h * h * h, R1, ridx, True))
-            est *= factor * error_constant(s1)
+            est = factor * _history_estimate(F1, F, R1, R, D, h, mid, mp1, mp2, s1, g, gp1, gp2, q, qp1, qp2,
+                                             vidx, ridx, total, rot)
             r = rate if rate > 0.0 else 1.0
             tol = accuracy * r * h
             fac = 4.0 if est <= 0.0 else min(4.0, max(0.2, 0.9 * math.sqrt(tol / est)))
             if est <= tol:
+                since_check += 1
                 F, F1, R, R1 = F1, F, R1, R
                 g, gp1, gp2 = gp2, g, gp1
                 q, qp1, qp2 = qp2, q, qp1
@@ -384,6 +512,14 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, fa
             rejected += 1
             continue
         est = _difference(F1, F3, R1, R3, vidx, rot) / 3.0
+        if estimator == 1 and nhist >= 2:
+            # calibrate the history estimate of this step (F1, one step h) on the doubling's
+            mid = t + 0.5 * h
+            raw = _history_estimate(F1, F, R1, R, D, h, mid, mp1, mp2, s1, g, gp1, gp2, q, qp1, qp2,
+                                    vidx, ridx, total, rot)
+            if raw > 0.0 and est > 0.0:
+                # the larger of the last two calibrations (the ratio drifts as the solution changes)
+                factor, last_ratio = max(est / raw, last_ratio), est / raw
         r = rate if rate > 0.0 else 1.0
         tol = accuracy * r * h
         fac = 4.0 if est <= 0.0 else min(4.0, max(0.2, 0.9 * math.sqrt(tol / est)))
@@ -395,6 +531,7 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, fa
                 _rates(qp2, R2, R, Da, 0.5 * h, ridx, True)
                 _rates(qp1, R3, R2, Db, 0.5 * h, ridx, True)
             mp2, mp1, nhist = t + 0.25 * h, t + 0.75 * h, 2
+            since_check = 0
             F, F3, R, R3 = F3, F, R3, R
             t += h
             steps += 1
@@ -454,6 +591,23 @@ def grid_record(problem, grid):
             *Ks, icap_arr, valid.ravel(), st, uni), idx[valid_sl].ravel().astype(np.int64)
 
 
+def row_record(grid, G):
+    """((sa, sb, a0, a1, b0, b1, c1), k): the full layout as rows (a, b) of a contiguous last axis
+    for :func:`_stage_rows` (1D and 2D as 3D with leading axes of one row, no neighbours), and the
+    uniform conductances (k_a, k_b, k_c) of those axes (0 for a missing one)."""
+    full = [m + 2 for m in grid.shape]
+    n = len(full)
+    kax = [float(G[4 + a][0]) if G[10] else 0.0 for a in range(n)]
+    full3 = [1] * (3 - n) + full
+    k3 = np.array([0.0] * (3 - n) + kax)
+    sa = full3[1] * full3[2] if n == 3 else 0
+    sb = full3[2] if n >= 2 else 0
+    a0, a1 = (1, full3[0] - 1) if n == 3 else (0, 1)
+    b0, b1 = (1, full3[1] - 1) if n >= 2 else (0, 1)
+    return (np.int64(sa), np.int64(sb), np.int64(a0), np.int64(a1), np.int64(b0), np.int64(b1),
+            np.int64(full3[2] - 1)), k3
+
+
 class RKL2Solver(FusedSolver):
     """py-pde solver "rkl2": Strang-split RKL2 super-time-stepping with the local sink step,
     second order in time, step-doubling error control (module docstring; serial).
@@ -468,7 +622,7 @@ class RKL2Solver(FusedSolver):
     name = "rkl2"
 
     def __init__(self, pde, *, backend="numba", cfl=0.9, accuracy=1e-4, adaptive=True, max_stages=MAX_STAGES,
-                 max_steps=10 ** 9, estimator="history", history_factor=HISTORY_FACTOR):
+                 max_steps=10 ** 9, estimator="doubling", history_factor=HISTORY_FACTOR):
         super().__init__(pde, backend=backend, cfl=cfl, accuracy=accuracy, adaptive=adaptive, max_steps=max_steps)
         if estimator not in ESTIMATORS:
             raise ValueError(f"estimator must be one of {sorted(ESTIMATORS)}, got {estimator!r}")
@@ -496,7 +650,8 @@ class RKL2Solver(FusedSolver):
         G, vidx = grid_record(problem, grid)
         coef = np.ascontiguousarray(problem.coef, float).ravel()
         S = (vidx, coef, problem.sink, float(problem.b_const), bool(problem.rotating),
-             conduction_bound_hat(problem, grid), float(problem.hottest_wall()), self.cfl, self.max_stages)
+             conduction_bound_hat(problem, grid), float(problem.hottest_wall()), self.cfl, self.max_stages,
+             *row_record(grid, G))
         full_shape = tuple(m + 2 for m in grid.shape)
         valid = tuple(slice(1, -1) for _ in range(n))
         rotating = problem.rotating

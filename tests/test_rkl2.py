@@ -169,3 +169,27 @@ def test_resume_is_bit_identical(tmp_path):
     np.testing.assert_array_equal(resumed.final.data, full.final.data)
     for k in full.stats:
         np.testing.assert_array_equal(resumed.stats[k], full.stats[k])
+
+
+@pytest.mark.parametrize("dims", [1, 2, 3])
+def test_uniform_row_path_equals_the_flat_loop(dims):
+    """The uniform-coefficient row kernels (psi written with each stage) give the flat generic
+    loop's RKL2 step to round-off, with thermal, Johnson-Jackson, periodic and adiabatic walls."""
+    from continuum import rkl2 as K
+    model = ModelI(MONO if dims == 2 else SPHERES, restitution("const"), FRIC)
+    walls = [(ThermalWall(2e-3), JohnsonJacksonWall(0.7)), PeriodicBoundary(), (AdiabaticWall(), AdiabaticWall())][:dims]
+    eq, st = build(model, [12, 7, 5][:dims], 0.02, walls, 0.2,
+                   lambda *x: 1e-3 * np.prod([1 + 0.4 * np.cos(150 * xi + i) for i, xi in enumerate(x)], axis=0))
+    G, vidx = K.grid_record(eq.problem, st.grid)
+    assert G[10]  # uniform coefficients: the row path is the one under test
+    rows, k = K.row_record(st.grid, G)
+    Y0 = np.zeros(int(np.prod([m + 2 for m in st.grid.shape])))
+    Y0[vidx] = st.data.ravel()
+    W = tuple(np.zeros(Y0.size) for _ in range(6))
+    dt = 0.9 * stability_bound(9) / eq.explicit_rate_bound(float(st.data.max()), sink=False)
+    for s in (2, 3, 9):
+        flat = K._rkl2(Y0.copy(), dt, s, W, G)[vidx].copy()
+        row = K._rkl2_rows(Y0.copy(), dt, s, W, G, rows, k)[vidx].copy()
+        assert np.max(np.abs(row - flat)) < 1e-13 * np.max(flat)
+        assert np.max(np.abs(flat - st.data.ravel())) > 1e-3 * np.max(flat)  # the step changed the field
+
