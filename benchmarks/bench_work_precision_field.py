@@ -200,7 +200,7 @@ def short_error(exc):
 
 
 # -- the method list -------------------------------------------------------------------
-def methods(eq, state, quick=False):
+def methods(eq, state, quick=False, t_end=T_100):
     """(family, label, solver name, options, fixed dt or None) of every configuration."""
     lim = {n: step_limit(n, eq, state) for n in ("fused", "euler", "runge-kutta", "adams-bashforth")}
     e_lim = lim["euler"]
@@ -214,14 +214,16 @@ def methods(eq, state, quick=False):
                 ("fused", "fused cfl0.9 acc0.05", "fused", {"cfl": 0.9, "accuracy": 0.05}, None),
                 ("fused", "fused cfl0.9 acc0.005", "fused", {"cfl": 0.9, "accuracy": 0.005}, None),
                 ("fused fixed", "fused fixed 0.9x lim", "fused", {"adaptive": False},
-                 exact_dt(0.9 * lim["fused"], T_100)),
-                ("fused fixed", "fused fixed 5x lim", "fused", {"adaptive": False}, exact_dt(5 * lim["fused"], T_100)),
+                 exact_dt(0.9 * lim["fused"], t_end)),
+                ("fused fixed", "fused fixed 5x lim", "fused", {"adaptive": False}, exact_dt(5 * lim["fused"], t_end)),
                 ("scipy RK45", "RK45 rtol1e-06", "scipy", {"method": "RK45", "rtol": 1e-6}, None),
                 ("scipy DOP853", "DOP853 rtol1e-07", "scipy", {"method": "DOP853", "rtol": 1e-7}, None),
                 ("scipy BDF + sparse J", "BDF rtol0.0001", "scipy",
                  {"method": "BDF", "rtol": 1e-4, "sparse_jac": True}, None)]
-    for a in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8]:
+    for a in [1e-1, 3e-2, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8]:
         out.append(("rkl2", f"rkl2 acc{a:g}", "rkl2", {"accuracy": a}, None))
+    for a in [1e-1, 3e-2, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7]:
+        out.append(("rkl2 history", f"rkl2 history acc{a:g}", "rkl2", {"accuracy": a, "estimator": "history"}, None))
     acc = [0.1, 0.02, 0.005] if quick else [0.1, 0.03, 0.01, 0.003, 0.001]
     for a in acc:
         out.append(("fused", f"fused cfl0.9 acc{a:g}", "fused", {"cfl": 0.9, "accuracy": a}, None))
@@ -229,20 +231,20 @@ def methods(eq, state, quick=False):
         for c, a in [(0.5, 0.003), (0.5, 0.001), (0.25, 0.0003)]:
             out.append(("fused", f"fused cfl{c:g} acc{a:g}", "fused", {"cfl": c, "accuracy": a}, None))
     for f in ([0.9, 0.3] if quick else [0.9, 0.5, 0.25]):
-        out.append(("euler fixed", f"euler {f:g}x lim", "euler", {}, exact_dt(f * e_lim, T_100)))
+        out.append(("euler fixed", f"euler {f:g}x lim", "euler", {}, exact_dt(f * e_lim, t_end)))
     for r in ([1e-6] if quick else [1e-5, 1e-6, 1e-7]):
         out.append(("euler adaptive", f"euler adaptive tol{r:g}", "euler", {"adaptive": True, "rtol": r}, None))
     for f in ([0.9] if quick else [0.9, 0.5]):
-        out.append(("rk4 fixed", f"rk4 {f:g}x lim", "runge-kutta", {}, exact_dt(f * lim["runge-kutta"], T_100)))
+        out.append(("rk4 fixed", f"rk4 {f:g}x lim", "runge-kutta", {}, exact_dt(f * lim["runge-kutta"], t_end)))
     for r in ([1e-7] if quick else [1e-6, 1e-8, 1e-10]):
         out.append(("rk45 adaptive (py-pde)", f"rk adaptive tol{r:g}", "runge-kutta", {"adaptive": True, "rtol": r}, None))
     for f in ([0.9] if quick else [0.9, 0.5]):
         out.append(("adams-bashforth fixed", f"ab2 {f:g}x lim", "adams-bashforth", {},
-                    exact_dt(f * lim["adams-bashforth"], T_100)))
+                    exact_dt(f * lim["adams-bashforth"], t_end)))
     for f in ([0.5, 1.5] if quick else [0.5, 0.9, 1.5, 3.0]):
-        out.append(("implicit (Picard)", f"implicit {f:g}x euler lim", "implicit", {}, exact_dt(f * e_lim, T_100)))
+        out.append(("implicit (Picard)", f"implicit {f:g}x euler lim", "implicit", {}, exact_dt(f * e_lim, t_end)))
         out.append(("crank-nicolson (Picard)", f"cn {f:g}x euler lim", "crank-nicolson", {},
-                    exact_dt(f * e_lim, T_100)))
+                    exact_dt(f * e_lim, t_end)))
     for r in ([1e-6] if quick else [1e-4, 1e-6, 1e-8]):
         out.append(("scipy RK45", f"RK45 rtol{r:g}", "scipy", {"method": "RK45", "rtol": r}, None))
     for r in ([1e-7] if quick else [1e-5, 1e-7, 1e-9]):
@@ -260,7 +262,7 @@ def methods(eq, state, quick=False):
 
 
 FAMILY_STYLE = {
-    "rkl2": ("k", "o"), "fused": ("C3", "o"), "fused fixed": ("C3", "s"), "euler fixed": ("C0", "s"),
+    "rkl2": ("k", "o"), "rkl2 history": ("0.45", "d"), "fused": ("C3", "o"), "fused fixed": ("C3", "s"), "euler fixed": ("C0", "s"),
     "euler adaptive": ("C0", "D"),
     "rk4 fixed": ("C1", "s"), "rk45 adaptive (py-pde)": ("C1", "D"), "adams-bashforth fixed": ("C5", "s"),
     "implicit (Picard)": ("C7", "v"), "crank-nicolson (Picard)": ("C8", "^"), "scipy RK45": ("C2", "P"),
@@ -268,29 +270,43 @@ FAMILY_STYLE = {
 }
 
 
-def work_precision(cells, repeat, quick, log=print, problem=None, families=None):
+#: end times by cooling factor of the mean
+T_COOLED = {100: T_100, 1000: T_1000}
+
+
+def work_precision(cells, repeat, quick, log=print, problem=None, families=None, cooling=100, budget=None):
+    """Rows of every configuration on cells^2 cooled ``cooling``-fold. ``budget`` [s]: once a run of
+    a family took longer, that family's later (tighter) configurations are skipped and kept as
+    rows with status 'skipped: over the budget'."""
+    t_end = T_COOLED[cooling]
     grid, eq, state = problem or build(cells)
     lim_e = euler_limit(eq, state)
     log(f"\n== {cells}^2: Euler limit at t=0 {lim_e:.3g} s, conduction-only limit {euler_limit(eq, state, False):.3g} s")
     t0 = time.perf_counter()
-    ref, (ref_em, ref_el) = reference(eq, state, T_100)
+    ref, (ref_em, ref_el) = reference(eq, state, t_end)
     m0 = state.data.mean()
     log(f"reference DOP853 rtol 1e-10: {ref['steps']} rhs evaluations, {ref['wall_s']:.1f} s; mean fell "
         f"{m0 / ref['data'].mean():.1f}-fold; rtol 1e-9 differs by {ref_em:.2e} (mean), {ref_el:.2e} (L2) "
         f"[{time.perf_counter() - t0:.0f} s incl. compile]")
-    rows = []
-    for family, label, name, opts, dt in methods(eq, state, quick):
+    rows, over = [], set()
+    for family, label, name, opts, dt in methods(eq, state, quick, t_end):
         if families and family not in families:
             continue
-        row = {"cells": cells * cells, "family": family, "label": label, "solver": name,
+        row = {"cells": cells * cells, "cooling": cooling, "t_end_s": t_end, "family": family, "label": label, "solver": name,
                "dt_over_euler_limit": (dt / lim_e) if dt else float("nan"), "wall_s": float("nan"),
                "steps": 0, "err_mean": float("nan"), "err_l2": float("nan"), "status": "ok",
                "ref_err_mean": ref_em, "ref_err_l2": ref_el}
+        if family in over:
+            row["status"] = f"skipped: over the budget of {budget:g} s per run"
+            rows.append(row)
+            continue
         try:
-            out = timed(prepare(eq, state, name, opts, dt), T_100, repeat)
+            out = timed(prepare(eq, state, name, opts, dt), t_end, repeat)
             row["wall_s"], row["steps"] = out["wall_s"], out["steps"]
-            if abs(out["t"] - T_100) > 1e-9 * T_100:
-                raise RuntimeError(f"ended at t = {out['t']} instead of {T_100}")
+            if budget is not None and out["wall_s"] > budget:
+                over.add(family)
+            if abs(out["t"] - t_end) > 1e-9 * t_end:
+                raise RuntimeError(f"ended at t = {out['t']} instead of {t_end}")
             row["err_mean"], row["err_l2"] = errors(out["data"], ref["data"])
         except Exception as exc:  # noqa: BLE001  failures are results here
             row["status"] = short_error(exc)
@@ -302,8 +318,9 @@ def work_precision(cells, repeat, quick, log=print, problem=None, families=None)
     return rows
 
 
-def fastest_at(rows, cells, tol):
+def fastest_at(rows, cells, tol, cooling=None):
     ok = [r for r in rows if r["cells"] == cells * cells and r["status"] == "ok"
+          and (cooling is None or r.get("cooling", 100) == cooling)
           and r["err_mean"] <= tol and r["err_l2"] <= tol]
     return min(ok, key=lambda r: r["wall_s"]) if ok else None
 
@@ -361,14 +378,70 @@ def target(cells, t_end, repeat, quick, log=print, problem=None):
                   "cooled": m0 / ref["data"].mean(), "best": best}
 
 
+# -- time to 1e-3 on a large grid: the default solver against today's fused ------------------
+def time_to(which, out, cmd, tag="", tol=1e-3, log=print):
+    """Wall time to ``tol`` (mean and L2) of rkl2 and of fused on the hot spot at ``which``^2 cells
+    to T_100, or on box_3d at 128^3 (``which`` = '128x3') to t = 1 s. The reference is rkl2 at
+    accuracy 1e-7 (DOP853 at these sizes takes hours); its distance to accuracy 1e-6 is printed and
+    written. Each solver runs its settings from loose to tight and stops at the first that meets tol."""
+    if which.endswith("x3"):
+        from cases.scenes import box_3d
+        n = int(which[:-2])
+        grid, eq, state = build(n, scene=box_3d(cells=n, level="conduction"))
+        t_end, name = 1.0, f"box_3d {n}^3"
+    else:
+        n = int(which)
+        grid, eq, state = build(n)
+        t_end, name = T_100, f"hot spot {n}^2"
+    log(f"== time to {tol:g}: {name}, t = {t_end} s")
+    ref = prepare(eq, state, "rkl2", {"accuracy": 1e-7})(t_end)
+    chk = prepare(eq, state, "rkl2", {"accuracy": 1e-6})(t_end)
+    ref_err = errors(chk["data"], ref["data"])
+    log(f"reference rkl2 accuracy 1e-7: {ref['wall_s']:.1f} s; accuracy 1e-6 differs by {ref_err[0]:.2e} (mean), "
+        f"{ref_err[1]:.2e} (L2)")
+    plans = {"rkl2": [("rkl2", {"accuracy": a}) for a in (1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 1e-4)],
+             "fused": [("fused", {"cfl": 0.9, "accuracy": a}) for a in (0.05, 0.03, 0.01, 0.003, 0.001)]}
+    rows = []
+    for fam, plan in plans.items():
+        for solver, opts in plan:
+            row = {"case": name, "family": fam, "options": " ".join(f"{k}={v}" for k, v in opts.items()),
+                   "t_end_s": t_end, "wall_s": float("nan"), "steps": 0, "err_mean": float("nan"),
+                   "err_l2": float("nan"), "meets": False, "status": "ok"}
+            try:
+                o = prepare(eq, state, solver, opts)(t_end)
+                row["wall_s"], row["steps"] = o["wall_s"], o["steps"]
+                row["err_mean"], row["err_l2"] = errors(o["data"], ref["data"])
+                row["meets"] = row["err_mean"] <= tol and row["err_l2"] <= tol
+            except Exception as exc:  # noqa: BLE001  failures are results here
+                row["status"] = short_error(exc)
+            rows.append(row)
+            log(f"  {fam:6s} {row['options']:24s} {row['wall_s']:9.2f} s  steps {row['steps']:7d}  "
+                f"mean {row['err_mean']:.2e}  L2 {row['err_l2']:.2e}  {'meets' if row['meets'] else ''}")
+            if row["meets"]:
+                break
+    best = {f: min((r["wall_s"] for r in rows if r["family"] == f and r["meets"]), default=float("nan"))
+            for f in plans}
+    log(f"time to {tol:g}: rkl2 {best['rkl2']:.2f} s, fused {best['fused']:.2f} s, fused/rkl2 = "
+        f"{best['fused'] / best['rkl2']:.3g}")
+    cols = list(rows[0])
+    write_csv(out / f"time_to_1e-3{tag}.csv", {c: [r[c] for r in rows] for c in cols},
+              comments=[cmd, f"reference rkl2 accuracy 1e-7 ({ref['wall_s']:.0f} s); accuracy 1e-6 differs by "
+                        f"{ref_err[0]:.2e} (mean) {ref_err[1]:.2e} (L2)",
+                        f"time to {tol:g}: rkl2 {best['rkl2']:.3g} s, fused {best['fused']:.3g} s"])
+    return rows
+
+
 # -- chart -----------------------------------------------------------------------------
 def plot(path, rows, sizes):
+    """One column per grid and cooling (L2 error above, error of the mean below)."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(max(8.0, 5.2 * len(sizes)), 9), layout="constrained")
-    axes = fig.subplots(2, len(sizes), squeeze=False)
-    for col, n in enumerate(sizes):
-        sel = [r for r in rows if r["cells"] == n * n]
+    panels = sorted({(r["cells"], r.get("cooling", 100)) for r in rows})
+    fig = Figure(figsize=(max(8.0, 4.6 * len(panels)), 9), layout="constrained")
+    axes = fig.subplots(2, len(panels), squeeze=False)
+    for col, (nn, cooling) in enumerate(panels):
+        n = int(round(math.sqrt(nn)))
+        sel = [r for r in rows if r["cells"] == nn and r.get("cooling", 100) == cooling]
         for row_i, key in enumerate(("err_l2", "err_mean")):
             ax = axes[row_i, col]
             okvals = [r[key] for r in sel if r["status"] == "ok" and r[key] > 0]
@@ -389,15 +462,18 @@ def plot(path, rows, sizes):
             ax.axhline(sel[0]["ref_err_l2" if key == "err_l2" else "ref_err_mean"], color="0.5", ls="--", lw=0.8)
             ax.set_xlabel("wall time [s] (compilation excluded)")
             ax.set_ylabel("relative L2 error of the field" if key == "err_l2" else "relative error of the mean")
-            ax.set_title(f"hot spot {n}x{n}, t = {T_100} s (mean cooled 100x)", fontsize=10)
+            ax.set_title(f"hot spot {n}x{n}, t = {T_COOLED[cooling]} s (mean cooled {cooling}x)", fontsize=10)
             ax.grid(True, which="both", alpha=0.25)
     handles = {}
     for ax in axes.flat:
         for h, lab in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(lab, h)
     fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=min(6, len(handles)), fontsize=8)
+    capped = sorted({r["family"] for r in rows if str(r["status"]).startswith("skipped")})
     fig.suptitle("Work-precision of the field solvers on the hot spot\n(x at the bottom: run failed; dotted: 1e-3 "
-                 "and 1e-6; dashed: reference DOP853 rtol 1e-10 vs 1e-9)", fontsize=10)
+                 "and 1e-6; dashed: reference DOP853 rtol 1e-10 vs 1e-9"
+                 + (f"; capped by a time budget per run, tighter settings not run: {', '.join(capped)}" if capped else "")
+                 + ")", fontsize=10)
     save_figure(fig, path)
 
 
@@ -506,6 +582,12 @@ def main(argv=None):
     ap.add_argument("--skip-target", action="store_true")
     ap.add_argument("--target-only", action="store_true", help="only the time-to-solution target")
     ap.add_argument("--repeat", type=int, default=3, help="timed repeats of runs under 1 s (median)")
+    ap.add_argument("--cooling", default="100", help="comma-separated cooling factors of the mean (100, 1000)")
+    ap.add_argument("--budget", type=float, default=None,
+                    help="seconds per run: a family's tighter settings are skipped after a longer run")
+    ap.add_argument("--tag", default="", help="suffix of the CSV/PNG names")
+    ap.add_argument("--time-to", default=None, metavar="GRID",
+                    help="time to 1e-3 only: '1024' (hot spot 1024^2) or '128x3' (box_3d 128^3), rkl2 vs fused")
     ap.add_argument("--families", default=None,
                     help="comma-separated method families to run (e.g. 'rkl2,fused,scipy DOP853'; default all)")
     args = ap.parse_args(argv)
@@ -518,11 +600,16 @@ def main(argv=None):
     rows = []
     # quick: one problem per grid, shared by the work-precision runs and the target (one compile)
     problems = {} if not args.quick else {n: build(n) for n in set(sizes) | {args.target_cells or 32}}
-    for n in ([] if args.target_only else sizes):
-        rows += work_precision(n, args.repeat, args.quick, problem=problems.get(n),
-                               families=args.families.split(",") if args.families else None)
+    if args.time_to:
+        time_to(args.time_to, out, cmd, args.tag)
+        return []
+    for cooling in (int(c) for c in args.cooling.split(",")):
+        for n in ([] if args.target_only else sizes):
+            rows += work_precision(n, args.repeat, args.quick, problem=problems.get(n),
+                                   families=args.families.split(",") if args.families else None,
+                                   cooling=cooling, budget=args.budget)
     if rows:
-        _write_work_precision(out, rows, sizes, cmd)
+        _write_work_precision(out, rows, sizes, cmd, args.tag)
     if not args.skip_target:
         tc = args.target_cells or (32 if args.quick else 256)
         trows, info = target(tc, T_1000, args.repeat, args.quick, problem=problems.get(tc))
@@ -537,26 +624,29 @@ def main(argv=None):
     return rows
 
 
-def _write_work_precision(out, rows, sizes, cmd):
+def _write_work_precision(out, rows, sizes, cmd, tag=""):
     cols = list(rows[0])
-    write_csv(out / "work_precision_field.csv", {c: [r[c] for r in rows] for c in cols},
-              comments=[cmd, f"hot spot, errors at t = {T_100} s against DOP853 rtol 1e-10 (ref_err_*: rtol 1e-9 "
+    write_csv(out / f"work_precision_field{tag}.csv", {c: [r[c] for r in rows] for c in cols},
+              comments=[cmd, "hot spot, errors at t_end_s against DOP853 rtol 1e-10 (ref_err_*: rtol 1e-9 "
                         "vs 1e-10); wall time excludes compilation (warm-up)"])
-    plot(out / "work_precision_field.png", rows, sizes)
+    plot(out / f"work_precision_field{tag}.png", rows, sizes)
     print("\nfastest per grid (both errors <= tol):")
     for n in sizes:
         for tol in (1e-3, 1e-6):
             b = fastest_at(rows, n, tol)
             print(f"  {n:4d}^2  {tol:g}: " + (f"{b['label']} {b['wall_s']:.3f} s" if b else "none reached it"))
-    print("\nrkl2 against the fastest of another family at the same accuracy (both errors <= tol; time ratio):")
-    for n in sizes:
-        for tol in (1e-3, 1e-6):
-            r = fastest_at([x for x in rows if x["solver"] == "rkl2"], n, tol)
-            for fam in ("fused", "scipy DOP853"):
-                o = fastest_at([x for x in rows if x["family"] == fam], n, tol)
+    print("\nrkl2 (and its history estimate) against the fastest OTHER family at the same accuracy "
+          "(both errors <= tol; time ratio < 1: rkl2 faster):")
+    for nn, cooling in sorted({(r["cells"], r.get("cooling", 100)) for r in rows}):
+        n = int(round(math.sqrt(nn)))
+        for tol in (1e-2, 1e-3, 1e-4, 1e-6, 1e-8):
+            for mine in ("rkl2", "rkl2 history"):
+                r = fastest_at([x for x in rows if x["family"] == mine], n, tol, cooling)
+                others = [x for x in rows if not x["family"].startswith("rkl2")]
+                o = fastest_at(others, n, tol, cooling)
                 ratio = f"{r['wall_s'] / o['wall_s']:.3g}" if r and o else "n/a"
-                print(f"  {n:4d}^2  {tol:g}: rkl2/{fam} = {ratio}  (rkl2 {r['wall_s'] if r else float('nan'):.3g} s, "
-                      f"{fam} {o['wall_s'] if o else float('nan'):.3g} s)")
+                print(f"  {n:4d}^2 x{cooling} {tol:g}: {mine}/{o['label'] if o else 'nobody'} = {ratio}  "
+                      f"({mine} {r['wall_s'] if r else float('nan'):.3g} s, next {o['wall_s'] if o else float('nan'):.3g} s)")
 
 
 if __name__ == "__main__":
