@@ -17,7 +17,7 @@ the reference's own error):
 Wall time EXCLUDES compilation by warm-up: each configured solver builds its stepper once
 (``make_stepper``, where py-pde compiles), takes one short warm-up call (where scipy's lazy numba
 compile lands), and only then is the stepper timed on the full interval from a fresh copy of the
-initial state (median of ``--repeat`` calls for runs under 1 s). The fused solver is numba-cached
+initial state (the shortest of ``--repeat`` calls for runs under 1 s). The fused solver is numba-cached
 on disk; the same warm-up applies. The driver (:func:`prepare`) calls the steppers the way
 ``continuum.fieldrun.FieldRun`` does (same solver options, same scipy atol rule), without frames.
 Fixed steps are chosen to divide T exactly (py-pde rounds the step count, P5 of the probe).
@@ -170,13 +170,14 @@ def prepare(eq, state, name, opts=None, dt=None):
 
 
 def timed(run, t_end, repeat):
-    """Run once; if it took < 1 s, run ``repeat`` times and keep the median wall time."""
+    """Run once; if it took < 1 s, run ``repeat`` times and keep the shortest wall time (the
+    machine is shared: the minimum is the least disturbed run)."""
     out = run(t_end)
     walls = [out["wall_s"]]
     if out["wall_s"] < 1.0:
         for _ in range(repeat - 1):
             walls.append(run(t_end)["wall_s"])
-    out["wall_s"] = float(np.median(walls))
+    out["wall_s"] = float(np.min(walls))
     return out
 
 
@@ -224,6 +225,9 @@ def methods(eq, state, quick=False, t_end=T_100):
         out.append(("rkl2", f"rkl2 acc{a:g}", "rkl2", {"accuracy": a}, None))
     for a in [1e-1, 3e-2, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7]:
         out.append(("rkl2 history", f"rkl2 history acc{a:g}", "rkl2", {"accuracy": a, "estimator": "history"}, None))
+    for a in [1e-1, 3e-2, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7]:
+        out.append(("rkl2 extrapolated", f"rkl2 extrapolated acc{a:g}", "rkl2",
+                    {"accuracy": a, "estimator": "extrapolated"}, None))
     acc = [0.1, 0.02, 0.005] if quick else [0.1, 0.03, 0.01, 0.003, 0.001]
     for a in acc:
         out.append(("fused", f"fused cfl0.9 acc{a:g}", "fused", {"cfl": 0.9, "accuracy": a}, None))
@@ -262,7 +266,7 @@ def methods(eq, state, quick=False, t_end=T_100):
 
 
 FAMILY_STYLE = {
-    "rkl2": ("k", "o"), "rkl2 history": ("0.45", "d"), "fused": ("C3", "o"), "fused fixed": ("C3", "s"), "euler fixed": ("C0", "s"),
+    "rkl2": ("k", "o"), "rkl2 history": ("0.45", "d"), "rkl2 extrapolated": ("C6", "o"), "fused": ("C3", "o"), "fused fixed": ("C3", "s"), "euler fixed": ("C0", "s"),
     "euler adaptive": ("C0", "D"),
     "rk4 fixed": ("C1", "s"), "rk45 adaptive (py-pde)": ("C1", "D"), "adams-bashforth fixed": ("C5", "s"),
     "implicit (Picard)": ("C7", "v"), "crank-nicolson (Picard)": ("C8", "^"), "scipy RK45": ("C2", "P"),
@@ -379,11 +383,11 @@ def target(cells, t_end, repeat, quick, log=print, problem=None):
 
 
 # -- time to 1e-3 on a large grid: the default solver against today's fused ------------------
-def time_to(which, out, cmd, tag="", tol=1e-3, log=print):
+def time_to(which, out, cmd, tag="", tol=1e-3, log=print, ref_accuracy=1e-7):
     """Wall time to ``tol`` (mean and L2) of rkl2 and of fused on the hot spot at ``which``^2 cells
     to T_100, or on box_3d at 128^3 (``which`` = '128x3') to t = 1 s. The reference is rkl2 at
-    accuracy 1e-7 (DOP853 at these sizes takes hours); its distance to accuracy 1e-6 is printed and
-    written. Each solver runs its settings from loose to tight and stops at the first that meets tol."""
+    ``ref_accuracy`` (DOP853 at these sizes takes hours); its distance to 10 x ref_accuracy is
+    printed and written. Each solver runs its settings from loose to tight and stops at the first that meets tol."""
     if which.endswith("x3"):
         from cases.scenes import box_3d
         n = int(which[:-2])
@@ -394,11 +398,11 @@ def time_to(which, out, cmd, tag="", tol=1e-3, log=print):
         grid, eq, state = build(n)
         t_end, name = T_100, f"hot spot {n}^2"
     log(f"== time to {tol:g}: {name}, t = {t_end} s")
-    ref = prepare(eq, state, "rkl2", {"accuracy": 1e-7})(t_end)
-    chk = prepare(eq, state, "rkl2", {"accuracy": 1e-6})(t_end)
+    ref = prepare(eq, state, "rkl2", {"accuracy": ref_accuracy})(t_end)
+    chk = prepare(eq, state, "rkl2", {"accuracy": 10 * ref_accuracy})(t_end)
     ref_err = errors(chk["data"], ref["data"])
-    log(f"reference rkl2 accuracy 1e-7: {ref['wall_s']:.1f} s; accuracy 1e-6 differs by {ref_err[0]:.2e} (mean), "
-        f"{ref_err[1]:.2e} (L2)")
+    log(f"reference rkl2 accuracy {ref_accuracy:g}: {ref['wall_s']:.1f} s; accuracy {10 * ref_accuracy:g} differs by "
+        f"{ref_err[0]:.2e} (mean), {ref_err[1]:.2e} (L2)")
     plans = {"rkl2": [("rkl2", {"accuracy": a}) for a in (1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 1e-4)],
              "fused": [("fused", {"cfl": 0.9, "accuracy": a}) for a in (0.05, 0.03, 0.01, 0.003, 0.001)]}
     rows = []
@@ -425,7 +429,7 @@ def time_to(which, out, cmd, tag="", tol=1e-3, log=print):
         f"{best['fused'] / best['rkl2']:.3g}")
     cols = list(rows[0])
     write_csv(out / f"time_to_1e-3{tag}.csv", {c: [r[c] for r in rows] for c in cols},
-              comments=[cmd, f"reference rkl2 accuracy 1e-7 ({ref['wall_s']:.0f} s); accuracy 1e-6 differs by "
+              comments=[cmd, f"reference rkl2 accuracy {ref_accuracy:g} ({ref['wall_s']:.0f} s); {10 * ref_accuracy:g} differs by "
                         f"{ref_err[0]:.2e} (mean) {ref_err[1]:.2e} (L2)",
                         f"time to {tol:g}: rkl2 {best['rkl2']:.3g} s, fused {best['fused']:.3g} s"])
     return rows
@@ -581,13 +585,14 @@ def main(argv=None):
     ap.add_argument("--target-cells", type=int, default=None, help="grid of the time-to-solution target (256)")
     ap.add_argument("--skip-target", action="store_true")
     ap.add_argument("--target-only", action="store_true", help="only the time-to-solution target")
-    ap.add_argument("--repeat", type=int, default=3, help="timed repeats of runs under 1 s (median)")
+    ap.add_argument("--repeat", type=int, default=3, help="timed repeats of runs under 1 s (the shortest)")
     ap.add_argument("--cooling", default="100", help="comma-separated cooling factors of the mean (100, 1000)")
     ap.add_argument("--budget", type=float, default=None,
                     help="seconds per run: a family's tighter settings are skipped after a longer run")
     ap.add_argument("--tag", default="", help="suffix of the CSV/PNG names")
     ap.add_argument("--time-to", default=None, metavar="GRID",
                     help="time to 1e-3 only: '1024' (hot spot 1024^2) or '128x3' (box_3d 128^3), rkl2 vs fused")
+    ap.add_argument("--time-to-reference", type=float, default=1e-7, help="rkl2 accuracy of --time-to's reference")
     ap.add_argument("--families", default=None,
                     help="comma-separated method families to run (e.g. 'rkl2,fused,scipy DOP853'; default all)")
     args = ap.parse_args(argv)
@@ -601,7 +606,7 @@ def main(argv=None):
     # quick: one problem per grid, shared by the work-precision runs and the target (one compile)
     problems = {} if not args.quick else {n: build(n) for n in set(sizes) | {args.target_cells or 32}}
     if args.time_to:
-        time_to(args.time_to, out, cmd, args.tag)
+        time_to(args.time_to, out, cmd, args.tag, ref_accuracy=args.time_to_reference)
         return []
     for cooling in (int(c) for c in args.cooling.split(",")):
         for n in ([] if args.target_only else sizes):
@@ -640,7 +645,7 @@ def _write_work_precision(out, rows, sizes, cmd, tag=""):
     for nn, cooling in sorted({(r["cells"], r.get("cooling", 100)) for r in rows}):
         n = int(round(math.sqrt(nn)))
         for tol in (1e-2, 1e-3, 1e-4, 1e-6, 1e-8):
-            for mine in ("rkl2", "rkl2 history"):
+            for mine in ("rkl2", "rkl2 history", "rkl2 extrapolated"):
                 r = fastest_at([x for x in rows if x["family"] == mine], n, tol, cooling)
                 others = [x for x in rows if not x["family"].startswith("rkl2")]
                 o = fastest_at(others, n, tol, cooling)

@@ -54,6 +54,15 @@ balance of sink and conduction (a thermal wall: constant conduction increments, 
 which only the calibration catches (1D/3D wall scene at accuracy 1e-5: L2 error 2.3-3.0e-6
 against 6.9e-7 with doubling, for 8 % more stages). So step doubling stays the default.
 
+``estimator="extrapolated"`` (an option): step doubling as the default, but each accepted step
+keeps Richardson's local extrapolation (4 F_half - F_full)/3 of the two half steps (unless a value
+would be non-positive, then the halves). The step sizes come from the same estimate (of the plain
+halves), so the setting becomes a bound: measured on the 64^2 hot spot cooled 100-fold, L2 errors
+1.8e-5 / 1.2e-6 / 1.0e-7 / 2.7e-8 at accuracy 1e-3 / 1e-4 / 1e-5 / 1e-6 against 1.4e-4 / 3.0e-5 /
+5.7e-6 / 7.8e-7 for the plain halves, for the same steps and cost (so 1e-6 costs about as much as
+1e-4 did). It is not the default because the setting then no longer measures the error (the
+accuracy-binds test's 5-20x per decade is the contract of the default).
+
 With uniform coefficients (G's flag) the stages run row by row over a contiguous last axis
 (_rkl2_rows): each stage writes the new values and their psi in one pass through a row buffer
 (one store array per loop, so that LLVM vectorises), the ghosts and their psi are filled after;
@@ -89,7 +98,7 @@ HISTORY_FACTOR = 1.0
 #: the history estimate is calibrated by a step-doubling step after every CHECK_EVERY accepted steps
 CHECK_EVERY = 4
 #: the error estimators
-ESTIMATORS = {"doubling": 0, "history": 1}
+ESTIMATORS = {"doubling": 0, "history": 1, "extrapolated": 2}
 
 #: default most stages of one RKL2 step (dt rho <= cfl (s^2 + s - 2)/2 ~ 1.25e5 cfl at 500 stages)
 MAX_STAGES = 500
@@ -437,6 +446,26 @@ def _history_estimate(F1, F, R1, R, D, h, mid, mp1, mp2, s, g, gp1, gp2, q, qp1,
 
 
 @kernel
+def _extrapolate(F3, F1, R3, R1, vidx, rot):
+    """F3 <- (4 F3 - F1)/3 over the valid cells (and R3 of Theta_R): Richardson's local
+    extrapolation of the two half steps; left unchanged (False) if any value would be non-positive."""
+    for c in range(vidx.size):
+        if not (4.0 * F3[vidx[c]] - F1[vidx[c]] > 0.0):
+            return False
+    if rot:
+        for c in range(R3.size):
+            if not (4.0 * R3[c] - R1[c] >= 0.0):
+                return False
+    for c in range(vidx.size):
+        f = vidx[c]
+        F3[f] = (4.0 * F3[f] - F1[f]) / 3.0
+    if rot:
+        for c in range(R3.size):
+            R3[c] = (4.0 * R3[c] - R1[c]) / 3.0
+    return True
+
+
+@kernel
 def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, factor, G, S):
     """Steps from t to t_end. Returns (t, steps, rejected, stages, status, F, R) with F, R the
     arrays that hold the final state; status 0 ok, 1 non-positive temperature, 2 too many
@@ -532,6 +561,8 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, fa
                 _rates(qp1, R3, R2, Db, 0.5 * h, ridx, True)
             mp2, mp1, nhist = t + 0.25 * h, t + 0.75 * h, 2
             since_check = 0
+            if estimator == 2:
+                _extrapolate(F3, F1, R3, R1, vidx, rot)
             F, F3, R, R3 = F3, F, R3, R
             t += h
             steps += 1

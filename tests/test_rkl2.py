@@ -193,3 +193,19 @@ def test_uniform_row_path_equals_the_flat_loop(dims):
         assert np.max(np.abs(row - flat)) < 1e-13 * np.max(flat)
         assert np.max(np.abs(flat - st.data.ravel())) > 1e-3 * np.max(flat)  # the step changed the field
 
+
+
+def test_extrapolated_steps_are_more_accurate_and_positive():
+    """estimator='extrapolated' keeps (4 F_half - F_full)/3 of each doubled step (Richardson's local
+    extrapolation): the same steps, an error at least 10x smaller than the plain halves' (against
+    DOP853 at rtol 1e-12), and a positive field."""
+    model = ModelI(MONO, restitution("vdep"), FRIC)
+    times = [0.0, 2.0]
+    ref = _reference(model, times)
+    out = {}
+    for est in ("doubling", "extrapolated"):
+        eq, st = _hot_spot(model)
+        out[est] = FieldRun(eq, st, times, solver="rkl2", solver_options={"accuracy": 1e-5, "estimator": est}).run()
+    err = {k: np.linalg.norm(v.final.data - ref) / np.linalg.norm(ref) for k, v in out.items()}
+    assert err["extrapolated"] < 0.1 * err["doubling"], err
+    assert np.all(out["extrapolated"].final.data > 0)
