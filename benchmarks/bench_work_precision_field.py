@@ -53,7 +53,7 @@ import scipy.sparse as sp  # noqa: E402
 from cases.scenes import hot_spot  # noqa: E402
 from continuum.field import SolverFailure  # noqa: E402
 from continuum.fieldrun import ADAPTIVE_RTOL, FieldRun  # noqa: E402
-from continuum.output import save_figure, write_csv  # noqa: E402
+from continuum.output import read_csv, save_figure, write_csv  # noqa: E402
 
 importlib.import_module("continuum.fused")  # registers the "fused" solver with py-pde
 importlib.import_module("continuum.rkl2")  # registers the "rkl2" solver with py-pde
@@ -593,6 +593,8 @@ def main(argv=None):
     ap.add_argument("--time-to", default=None, metavar="GRID",
                     help="time to 1e-3 only: '1024' (hot spot 1024^2) or '128x3' (box_3d 128^3), rkl2 vs fused")
     ap.add_argument("--time-to-reference", type=float, default=1e-7, help="rkl2 accuracy of --time-to's reference")
+    ap.add_argument("--replot", default=None, metavar="CSV[,CSV...]",
+                    help="only draw OUTPUT/work_precision_field.png from these CSVs (each panel from one run)")
     ap.add_argument("--families", default=None,
                     help="comma-separated method families to run (e.g. 'rkl2,fused,scipy DOP853'; default all)")
     args = ap.parse_args(argv)
@@ -605,6 +607,22 @@ def main(argv=None):
     rows = []
     # quick: one problem per grid, shared by the work-precision runs and the target (one compile)
     problems = {} if not args.quick else {n: build(n) for n in set(sizes) | {args.target_cells or 32}}
+    if args.replot:
+        rows, seen = [], set()
+        for f in args.replot.split(","):  # a panel (grid, cooling) from the first CSV that has it
+            cols, _ = read_csv(f)
+            keys = list(cols)
+            mine = set()
+            for i in range(len(cols[keys[0]])):
+                r = {k: (cols[k][i].item() if hasattr(cols[k][i], "item") else cols[k][i]) for k in keys}
+                r["status"] = str(r["status"])
+                panel = (r["cells"], r.get("cooling", 100))
+                if panel not in seen:
+                    rows.append(r)
+                    mine.add(panel)
+            seen |= mine
+        plot(out / "work_precision_field.png", rows, sizes)
+        return rows
     if args.time_to:
         time_to(args.time_to, out, cmd, args.tag, ref_accuracy=args.time_to_reference)
         return []
