@@ -466,7 +466,7 @@ def plot(path, rows, sizes):
             ax.axhline(sel[0]["ref_err_l2" if key == "err_l2" else "ref_err_mean"], color="0.5", ls="--", lw=0.8)
             ax.set_xlabel("wall time [s] (compilation excluded)")
             ax.set_ylabel("relative L2 error of the field" if key == "err_l2" else "relative error of the mean")
-            ax.set_title(f"hot spot {n}x{n}, t = {T_COOLED[cooling]} s (mean cooled {cooling}x)", fontsize=10)
+            ax.set_title(f"hot spot {n}x{n}, t = {T_COOLED[cooling]} s (mean cooled {int(cooling)}x)", fontsize=10)
             ax.grid(True, which="both", alpha=0.25)
     handles = {}
     for ax in axes.flat:
