@@ -13,6 +13,7 @@ contiguous z-row loop per (x, y). Before timing, each hand kernel's 20 steps are
 the fused solver's to 1e-12 (the same scheme). Measured (2026-12-16, quiet 2-core box, same
 session): before the 1D/3D rows were vectorised 3.53 / 1.66 / 4.38 ns (1D 262144 cells / 2D 512^2 /
 3D 64^3), after 1.53 / 1.72 / 2.17 ns; bench_kernels.py's 2D hand-fused kernel ran at 1.46 ns.
+2026-12-20, shared box at load 3.5, two runs: fused/hand 1.05, 0.95 (1D) and 0.99, 1.00 (3D).
 """
 import math
 import sys
