@@ -40,6 +40,35 @@ accuracy^{1/2}, global error ~ dt^2). The next step is dt 0.9 (accuracy r dt / e
 halved (RKL2 is not positivity-preserving for steep fronts); nothing is clipped. Each stepper
 call starts from a step computed from the state alone, so a resumed run takes the same steps.
 
+``estimator="history"`` (an option, not the default): the step is taken once, and its local
+error estimated from the history of the accepted steps: e = c |1/6 - R_3(s)| h^3 g[m0, m1, m2],
+the second divided difference of the steps' mean rates g = increment/h at their midpoints (the
+conduction's increment alone when the sink is exact, constant X; the whole increment otherwise),
+|1/6 - R_3(s)| the s-stage RKL2 error constant (1/6 at s = 2, -> 1/18; error_constant), and c
+calibrated on line: every CHECK_EVERY = 4 accepted steps one step is taken by step doubling and
+c = the larger of the last two ratios doubling/history. Measured: 64^2 hot spot cooled 100-fold,
+1.3-1.9x faster than step doubling at the same accuracy setting (errors 1.3-3x larger); but it
+does NOT bind by the expected factor (error ratios 3.7-6.7 per decade of accuracy on the 16^2
+hot spot, against 5-20 for doubling), and it cannot see the splitting error of a quasi-steady
+balance of sink and conduction (a thermal wall: constant conduction increments, zero estimate),
+which only the calibration catches (1D/3D wall scene at accuracy 1e-5: L2 error 2.3-3.0e-6
+against 6.9e-7 with doubling, for 8 % more stages). So step doubling stays the default.
+
+``estimator="extrapolated"`` (an option): step doubling as the default, but each accepted step
+keeps Richardson's local extrapolation (4 F_half - F_full)/3 of the two half steps (unless a value
+would be non-positive, then the halves). The step sizes come from the same estimate (of the plain
+halves), so the setting becomes a bound: measured on the 64^2 hot spot cooled 100-fold, L2 errors
+1.8e-5 / 1.2e-6 / 1.0e-7 / 2.7e-8 at accuracy 1e-3 / 1e-4 / 1e-5 / 1e-6 against 1.4e-4 / 3.0e-5 /
+5.7e-6 / 7.8e-7 for the plain halves, for the same steps and cost (so 1e-6 costs about as much as
+1e-4 did). It is not the default because the setting then no longer measures the error (the
+accuracy-binds test's 5-20x per decade is the contract of the default).
+
+With uniform coefficients (G's flag) the stages run row by row over a contiguous last axis
+(_rkl2_rows): each stage writes the new values and their psi in one pass through a row buffer
+(one store array per loop, so that LLVM vectorises), the ghosts and their psi are filled after;
+the flat loop below is 2.5-4x slower per stage (it did not vectorise) and serves the
+non-uniform case.
+
 With ``adaptive=False`` the given dt is taken as one Strang step each (no doubling, no error
 estimate), with the stages chosen from the stiffness as above; a step that would need more than
 ``max_stages`` stages, or one that produced a non-positive temperature, raises SolverFailure.
@@ -63,6 +92,13 @@ from closures.kernels import haff_step, local_sink_step
 
 from .field import SolverFailure, controller_dt
 from .fused import ERROR_MODEL, FASTMATH, FusedSolver, _is_uniform, conduction_bound_hat, start_rate
+
+#: the history estimate's calibration factor (module docstring)
+HISTORY_FACTOR = 1.0
+#: the history estimate is calibrated by a step-doubling step after every CHECK_EVERY accepted steps
+CHECK_EVERY = 4
+#: the error estimators
+ESTIMATORS = {"doubling": 0, "history": 1, "extrapolated": 2}
 
 #: default most stages of one RKL2 step (dt rho <= cfl (s^2 + s - 2)/2 ~ 1.25e5 cfl at 500 stages)
 MAX_STAGES = 500
@@ -98,6 +134,13 @@ def rkl2_coefficients(j, s):
     nu = -(j - 1.0) / j * bj / b2
     mut = mu * w1
     return mu, nu, mut, -(1.0 - b1) * mut
+
+
+@kernel(inline="always")
+def error_constant(s):
+    """|1/6 - R_3(s)|: the local error of the s-stage RKL2 step on y' = z y is (R_3 - 1/6) z^3 + O(z^4),
+    with 6 R_3 = b_s P_s\'\'\'(1) w1^3 = (2/3)(s - 2)(s + 3)/((s - 1)(s + 2)) (1/6 at s = 2, -> 1/18)."""
+    return (1.0 - (2.0 / 3.0) * (s - 2.0) * (s + 3.0) / ((s - 1.0) * (s + 2.0))) / 6.0
 
 
 # -- passes over the flat, ghost-padded arrays -----------------------------------------------
@@ -182,6 +225,101 @@ def _rkl2(Y0, dt, s, W, G):
     return bufs[(s - 1) % 3]
 
 
+# -- the uniform-coefficient path: rows with a contiguous inner loop, psi computed in the stage --
+@kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _ghosts_psi_only(Y, psi, gidx, gsrc, galpha, gbeta):
+    """Ghost cells of Y from the walls' linear forms and their psi (the valid cells' psi is written
+    by the stage that wrote Y)."""
+    for g in range(gidx.size):
+        v = galpha[g] * Y[gsrc[g]] + gbeta[g]
+        Y[gidx[g]] = v
+        psi[gidx[g]] = flux_potential(v)
+
+
+@kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _psi_all(Y, psi):
+    for f in range(Y.size):
+        psi[f] = flux_potential(Y[f])
+
+
+@kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _first_stage_rows(pin, pout, Y0, L0, out, k, ic, rows, mut_dt):
+    """L0 = L(Y0) and Y_1 = Y0 + mu~_1 dt L0 over the valid cells, pout = psi(Y_1)."""
+    sa, sb, a0, a1, b0, b1, c1 = rows
+    ka, kb, kc = k[0], k[1], k[2]
+    for a in range(a0, a1):
+        for b in range(b0, b1):
+            base = a * sa + b * sb
+            for f in range(base + 1, base + c1):
+                p2 = 2.0 * pin[f]
+                v = ic * (ka * (pin[f + sa] + pin[f - sa] - p2) + kb * (pin[f + sb] + pin[f - sb] - p2)
+                          + kc * (pin[f + 1] + pin[f - 1] - p2))
+                L0[f] = v
+                y = Y0[f] + mut_dt * v
+                out[f] = y
+                pout[f] = flux_potential(y)
+
+
+@kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _row_combine(tmp, Pc, Pan, Pap, Pbn, Pbp, Y1, Y2, Y0, L0, ka, kb, kc, mu, nu, c0, gt_dt):
+    """tmp[j] = the stage value of the row's cell j (Pc the row's psi with its two ends, the others
+    the psi rows of the neighbours along a and b): one store array, so that LLVM vectorises."""
+    for j in range(tmp.size):
+        p2 = 2.0 * Pc[j + 1]
+        tmp[j] = (mu * Y1[j] + nu * Y2[j] + c0 * Y0[j] + gt_dt * L0[j]
+                  + ka * (Pan[j] + Pap[j] - p2) + kb * (Pbn[j] + Pbp[j] - p2) + kc * (Pc[j + 2] + Pc[j] - p2))
+
+
+@kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _row_store(tmp, out, pout):
+    for j in range(tmp.size):
+        y = tmp[j]
+        out[j] = y
+        pout[j] = flux_potential(y)
+
+
+@kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _stage_rows(pin, pout, Y1, Y2, Y0, L0, out, k, ic, rows, mu, nu, mut_dt, gt_dt, tmp):
+    """Y_j = mu Y_{j-1} + nu Y_{j-2} + (1 - mu - nu) Y0 + mu~ dt L(Y_{j-1}) + gamma~ dt L0, pout = psi(Y_j)
+    (row by row through a row buffer ``tmp``)."""
+    sa, sb, a0, a1, b0, b1, c1 = rows
+    ka, kb, kc = k[0] * mut_dt * ic, k[1] * mut_dt * ic, k[2] * mut_dt * ic
+    c0 = 1.0 - mu - nu
+    w = c1 - 1
+    t = tmp[:w]
+    for a in range(a0, a1):
+        for b in range(b0, b1):
+            f = a * sa + b * sb + 1
+            _row_combine(t, pin[f - 1:f + w + 1], pin[f + sa:f + sa + w], pin[f - sa:f - sa + w],
+                         pin[f + sb:f + sb + w], pin[f - sb:f - sb + w], Y1[f:f + w], Y2[f:f + w], Y0[f:f + w],
+                         L0[f:f + w], ka, kb, kc, mu, nu, c0, gt_dt)
+            _row_store(t, out[f:f + w], pout[f:f + w])
+
+
+@kernel
+def _rkl2_rows(Y0, dt, s, W, G, rows, k):
+    """D(dt) Y0 as :func:`_rkl2` for uniform coefficients: one pass per stage (psi of the stage's
+    result written with it, the ghosts and their psi filled after)."""
+    L0, pa, pb = W[0], W[1], W[5]
+    tmp = np.empty(rows[6])
+    bufs = (W[2], W[3], W[4])
+    gidx, gsrc, galpha, gbeta = G[0], G[1], G[2], G[3]
+    ic = G[7][0]
+    w1 = 4.0 / (s * s + s - 2.0)
+    for g in range(gidx.size):
+        Y0[gidx[g]] = galpha[g] * Y0[gsrc[g]] + gbeta[g]
+    _psi_all(Y0, pa)
+    _first_stage_rows(pa, pb, Y0, L0, bufs[0], k, ic, rows, w1 / 3.0 * dt)
+    for j in range(2, s + 1):
+        mu, nu, mut, gt = rkl2_coefficients(j, s)
+        y1 = bufs[(j - 2) % 3]
+        y2 = Y0 if j == 2 else bufs[(j - 3) % 3]
+        pin, pout = (pb, pa) if j % 2 == 0 else (pa, pb)
+        _ghosts_psi_only(y1, pin, gidx, gsrc, galpha, gbeta)
+        _stage_rows(pin, pout, y1, y2, Y0, L0, bufs[(j - 1) % 3], k, ic, rows, mu, nu, mut * dt, gt * dt, tmp)
+    return bufs[(s - 1) % 3]
+
+
 @kernel(error_model=ERROR_MODEL)
 def _sink(Fin, Rin, Fout, Rout, vidx, coef, p, b_const, rot, h):
     """Local sink step of length h over the valid cells: Fin -> Fout (flat, full layout), Rin ->
@@ -217,13 +355,13 @@ def _sink(Fin, Rin, Fout, Rout, vidx, coef, p, b_const, rot, h):
 
 
 @kernel
-def _strang(Fin, Rin, Fout, Rout, dt, Y0, Rh, W, G, S):
+def _strang(Fin, Rin, Fout, Rout, dt, Y0, Rh, W, G, S, D):
     """One step S(dt/2) D(dt) S(dt/2) from (Fin, Rin) to (Fout, Rout).
 
     S = (vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages).
     Returns (status, stages, rate at the start, max Theta' ): status 0 ok, 1 a non-positive or
     non-finite temperature, 2 more stages needed than max_stages."""
-    vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages = S
+    vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages, rows, k = S
     ok, tmax, rate = _sink(Fin, Rin, Y0, Rh, vidx, coef, p, b_const, rot, 0.5 * dt)
     if not ok:
         return 1, 0, rate, tmax
@@ -231,7 +369,9 @@ def _strang(Fin, Rin, Fout, Rout, dt, Y0, Rh, W, G, S):
     s = stages_for(dt * rho, cfl, max_stages)
     if s > max_stages:
         return 2, s, rate, tmax
-    Ys = _rkl2(Y0, dt, s, W, G)
+    Ys = _rkl2_rows(Y0, dt, s, W, G, rows, k) if G[10] else _rkl2(Y0, dt, s, W, G)
+    for c in range(vidx.size):  # the conduction's increment, for the history estimate
+        D[c] = Ys[vidx[c]] - Y0[vidx[c]]
     ok, tmax, _ = _sink(Ys, Rh, Fout, Rout, vidx, coef, p, b_const, rot, 0.5 * dt)
     return (0 if ok else 1), s, rate, tmax
 
@@ -262,20 +402,93 @@ def _difference(Fa, Fb, Ra, Rb, vidx, rot):
 
 
 @kernel
-def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, G, S):
+def _rates(g, Fn, Fo, D, h, vidx, total):
+    """g = the step's mean rate of change over the valid cells: (Fn - Fo)/h (``total``) or D/h
+    (the conduction's increment D alone)."""
+    ih = 1.0 / h
+    if total:
+        for c in range(vidx.size):
+            g[c] = (Fn[vidx[c]] - Fo[vidx[c]]) * ih
+    else:
+        for c in range(vidx.size):
+            g[c] = D[c] * ih
+
+
+@kernel
+def _second_difference_norm(g2, g1, g0, m2, m1, m0, scale, Y, vidx, compact):
+    """max(||e||_2/||Y||_2, |sum e|/sum Y) of e = scale g[m0, m1, m2] (second divided difference of the
+    rates g at the midpoints m0 < m1 < m2) over the valid cells (Y full layout, or compact)."""
+    a, b = 1.0 / (m2 - m1), 1.0 / (m1 - m0)
+    k = scale / (m2 - m0)
+    e2, y2, e1, y1 = 0.0, 0.0, 0.0, 0.0
+    for c in range(g2.size):
+        e = ((g2[c] - g1[c]) * a - (g1[c] - g0[c]) * b) * k
+        y = Y[c] if compact else Y[vidx[c]]
+        e2 += e * e
+        e1 += e
+        y2 += y * y
+        y1 += y
+    if y2 <= 0.0:
+        return 0.0
+    return max(math.sqrt(e2 / y2), abs(e1) / y1)
+
+
+@kernel
+def _history_estimate(F1, F, R1, R, D, h, mid, mp1, mp2, s, g, gp1, gp2, q, qp1, qp2, vidx, ridx, total, rot):
+    """The uncalibrated history estimate of the step F -> F1 of length h (module docstring); writes
+    the step's rates into g (and q, Theta_R)."""
+    _rates(g, F1, F, D, h, vidx, total)
+    est = _second_difference_norm(g, gp1, gp2, mid, mp1, mp2, h * h * h, F1, vidx, False)
+    if rot:
+        _rates(q, R1, R, D, h, ridx, True)
+        est = max(est, _second_difference_norm(q, qp1, qp2, mid, mp1, mp2, h * h * h, R1, ridx, True))
+    return est * error_constant(s)
+
+
+@kernel
+def _extrapolate(F3, F1, R3, R1, vidx, rot):
+    """F3 <- (4 F3 - F1)/3 over the valid cells (and R3 of Theta_R): Richardson's local
+    extrapolation of the two half steps; left unchanged (False) if any value would be non-positive."""
+    for c in range(vidx.size):
+        if not (4.0 * F3[vidx[c]] - F1[vidx[c]] > 0.0):
+            return False
+    if rot:
+        for c in range(R3.size):
+            if not (4.0 * R3[c] - R1[c] >= 0.0):
+                return False
+    for c in range(vidx.size):
+        f = vidx[c]
+        F3[f] = (4.0 * F3[f] - F1[f]) / 3.0
+    if rot:
+        for c in range(R3.size):
+            R3[c] = (4.0 * R3[c] - R1[c]) / 3.0
+    return True
+
+
+@kernel
+def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, factor, G, S):
     """Steps from t to t_end. Returns (t, steps, rejected, stages, status, F, R) with F, R the
     arrays that hold the final state; status 0 ok, 1 non-positive temperature, 2 too many
-    stages, 3 the step fell below 1e-14 t (a stuck adaptive run)."""
-    n = F.size
+    stages, 3 the step fell below 1e-14 t (a stuck adaptive run). ``estimator``: 0 step
+    doubling, 1 the history estimate (step doubling until two earlier rates are known)."""
+    n, m = F.size, S[0].size
+    vidx, total, rot = S[0], S[3] < 0.0, S[4]
     Y0, F1, F2, F3 = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
-    W = (np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n))
+    W = (np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n))
     Rh, R1, R2, R3 = np.empty_like(R), np.empty_like(R), np.empty_like(R), np.empty_like(R)
+    D, Da, Db = np.zeros(m), np.zeros(m), np.zeros(m)
+    g, gp1, gp2 = np.zeros(m), np.zeros(m), np.zeros(m)  # rates of this and the two accepted steps before
+    q, qp1, qp2 = np.zeros(R.size), np.zeros(R.size), np.zeros(R.size)  # the same of Theta_R (sink only)
+    ridx = np.arange(R.size)
+    mp1, mp2, nhist = t, t, 0  # midpoints of the two accepted steps before (nhist known)
+    since_check = 0  # accepted history steps since the last step-doubling check
+    last_ratio = 0.0  # the calibration before the last
     steps, rejected, stages, status = 0, 0, 0, 0
     dt = dt_start
     while t < t_end * (1.0 - 1e-14) and steps < max_steps:
         if dt_fixed > 0.0:
             h = min(dt_fixed, t_end - t)
-            status, s, rate, _ = _strang(F, R, F1, R1, h, Y0, Rh, W, G, S)
+            status, s, rate, _ = _strang(F, R, F1, R1, h, Y0, Rh, W, G, S, D)
             stages += s
             if status != 0:
                 break
@@ -287,12 +500,37 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, G, S):
         if h < 1e-14 * max(abs(t), 1e-300):
             status = 3
             break
+        if estimator == 1 and nhist >= 2 and since_check < CHECK_EVERY:
+            st1, s1, rate, _ = _strang(F, R, F1, R1, h, Y0, Rh, W, G, S, D)
+            stages += s1
+            if st1 != 0:
+                dt = 0.5 * h  # beyond max_stages, or a non-positive value: reject, never clip
+                rejected += 1
+                continue
+            mid = t + 0.5 * h
+            est = factor * _history_estimate(F1, F, R1, R, D, h, mid, mp1, mp2, s1, g, gp1, gp2, q, qp1, qp2,
+                                             vidx, ridx, total, rot)
+            r = rate if rate > 0.0 else 1.0
+            tol = accuracy * r * h
+            fac = 4.0 if est <= 0.0 else min(4.0, max(0.2, 0.9 * math.sqrt(tol / est)))
+            if est <= tol:
+                since_check += 1
+                F, F1, R, R1 = F1, F, R1, R
+                g, gp1, gp2 = gp2, g, gp1
+                q, qp1, qp2 = qp2, q, qp1
+                mp2, mp1 = mp1, mid
+                t += h
+                steps += 1
+            else:
+                rejected += 1
+            dt = h * fac
+            continue
         # the step once (F1) and as two halves (F2, then F3): the halves are kept
-        st1, s1, rate, _ = _strang(F, R, F1, R1, h, Y0, Rh, W, G, S)
-        st2, s2, _, _ = _strang(F, R, F2, R2, 0.5 * h, Y0, Rh, W, G, S)
+        st1, s1, rate, _ = _strang(F, R, F1, R1, h, Y0, Rh, W, G, S, D)
+        st2, s2, _, _ = _strang(F, R, F2, R2, 0.5 * h, Y0, Rh, W, G, S, Da)
         st3, s3 = 1, 0
         if st2 == 0:
-            st3, s3, _, _ = _strang(F2, R2, F3, R3, 0.5 * h, Y0, Rh, W, G, S)
+            st3, s3, _, _ = _strang(F2, R2, F3, R3, 0.5 * h, Y0, Rh, W, G, S, Db)
         stages += s1 + s2 + s3
         if st1 == 2 or st2 == 2 or st3 == 2:
             dt = 0.5 * h  # beyond max_stages: a shorter step needs fewer
@@ -302,11 +540,29 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, G, S):
             dt = 0.5 * h  # a non-positive stage value: reject, never clip
             rejected += 1
             continue
-        est = _difference(F1, F3, R1, R3, S[0], S[4]) / 3.0
+        est = _difference(F1, F3, R1, R3, vidx, rot) / 3.0
+        if estimator == 1 and nhist >= 2:
+            # calibrate the history estimate of this step (F1, one step h) on the doubling's
+            mid = t + 0.5 * h
+            raw = _history_estimate(F1, F, R1, R, D, h, mid, mp1, mp2, s1, g, gp1, gp2, q, qp1, qp2,
+                                    vidx, ridx, total, rot)
+            if raw > 0.0 and est > 0.0:
+                # the larger of the last two calibrations (the ratio drifts as the solution changes)
+                factor, last_ratio = max(est / raw, last_ratio), est / raw
         r = rate if rate > 0.0 else 1.0
         tol = accuracy * r * h
         fac = 4.0 if est <= 0.0 else min(4.0, max(0.2, 0.9 * math.sqrt(tol / est)))
         if est <= tol:
+            # the two halves' rates are the history of the next step
+            _rates(gp2, F2, F, Da, 0.5 * h, vidx, total)
+            _rates(gp1, F3, F2, Db, 0.5 * h, vidx, total)
+            if rot:
+                _rates(qp2, R2, R, Da, 0.5 * h, ridx, True)
+                _rates(qp1, R3, R2, Db, 0.5 * h, ridx, True)
+            mp2, mp1, nhist = t + 0.25 * h, t + 0.75 * h, 2
+            since_check = 0
+            if estimator == 2:
+                _extrapolate(F3, F1, R3, R1, vidx, rot)
             F, F3, R, R3 = F3, F, R3, R
             t += h
             steps += 1
@@ -366,6 +622,23 @@ def grid_record(problem, grid):
             *Ks, icap_arr, valid.ravel(), st, uni), idx[valid_sl].ravel().astype(np.int64)
 
 
+def row_record(grid, G):
+    """((sa, sb, a0, a1, b0, b1, c1), k): the full layout as rows (a, b) of a contiguous last axis
+    for :func:`_stage_rows` (1D and 2D as 3D with leading axes of one row, no neighbours), and the
+    uniform conductances (k_a, k_b, k_c) of those axes (0 for a missing one)."""
+    full = [m + 2 for m in grid.shape]
+    n = len(full)
+    kax = [float(G[4 + a][0]) if G[10] else 0.0 for a in range(n)]
+    full3 = [1] * (3 - n) + full
+    k3 = np.array([0.0] * (3 - n) + kax)
+    sa = full3[1] * full3[2] if n == 3 else 0
+    sb = full3[2] if n >= 2 else 0
+    a0, a1 = (1, full3[0] - 1) if n == 3 else (0, 1)
+    b0, b1 = (1, full3[1] - 1) if n >= 2 else (0, 1)
+    return (np.int64(sa), np.int64(sb), np.int64(a0), np.int64(a1), np.int64(b0), np.int64(b1),
+            np.int64(full3[2] - 1)), k3
+
+
 class RKL2Solver(FusedSolver):
     """py-pde solver "rkl2": Strang-split RKL2 super-time-stepping with the local sink step,
     second order in time, step-doubling error control (module docstring; serial).
@@ -380,8 +653,12 @@ class RKL2Solver(FusedSolver):
     name = "rkl2"
 
     def __init__(self, pde, *, backend="numba", cfl=0.9, accuracy=1e-4, adaptive=True, max_stages=MAX_STAGES,
-                 max_steps=10 ** 9):
+                 max_steps=10 ** 9, estimator="doubling", history_factor=HISTORY_FACTOR):
         super().__init__(pde, backend=backend, cfl=cfl, accuracy=accuracy, adaptive=adaptive, max_steps=max_steps)
+        if estimator not in ESTIMATORS:
+            raise ValueError(f"estimator must be one of {sorted(ESTIMATORS)}, got {estimator!r}")
+        self.estimator = estimator
+        self.history_factor = float(history_factor)
         if int(max_stages) < 2:
             raise ValueError(f"max_stages must be >= 2, got {max_stages!r}")
         self.max_stages = int(max_stages)
@@ -404,7 +681,8 @@ class RKL2Solver(FusedSolver):
         G, vidx = grid_record(problem, grid)
         coef = np.ascontiguousarray(problem.coef, float).ravel()
         S = (vidx, coef, problem.sink, float(problem.b_const), bool(problem.rotating),
-             conduction_bound_hat(problem, grid), float(problem.hottest_wall()), self.cfl, self.max_stages)
+             conduction_bound_hat(problem, grid), float(problem.hottest_wall()), self.cfl, self.max_stages,
+             *row_record(grid, G))
         full_shape = tuple(m + 2 for m in grid.shape)
         valid = tuple(slice(1, -1) for _ in range(n))
         rotating = problem.rotating
@@ -418,7 +696,8 @@ class RKL2Solver(FusedSolver):
             r0 = start_rate(problem, state.data[0] if rotating else state.data, R)
             dt0 = 0.5 * math.sqrt(solver.accuracy) / r0 if r0 > 0 else float(t_end - t_start)
             t, steps, rejected, stages, status, F_out, R_out = _loop(
-                F.ravel(), R, float(t_start), float(t_end), dt0, dt_fixed, solver.accuracy, solver.max_steps, G, S)
+                F.ravel(), R, float(t_start), float(t_end), dt0, dt_fixed, solver.accuracy, solver.max_steps,
+                ESTIMATORS[solver.estimator], solver.history_factor, G, S)
             solver.info["steps"] += int(steps)
             solver.info["rejected"] += int(rejected)
             solver.info["stages"] += int(stages)
