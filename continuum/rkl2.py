@@ -648,6 +648,12 @@ class RKL2Solver(FusedSolver):
     False takes the controller's ``dt`` as fixed Strang steps), ``max_stages`` per RKL2 step
     (default 500), ``max_steps`` per call. ``info``: steps, rejected, stages (RKL2 stages of all
     attempts, the work measure).
+
+    The conduction level's default solver (continuum.scene.DEFAULT_SOLVER). Error at the default
+    accuracy 1e-4, against a tight reference: 64^2 hot spot cooled 100-fold mean 1.4e-5, L2 3.0e-5
+    (256^2: 1.5e-5 / 3.1e-5); the scenes at their defaults (final field vs rkl2 at 1e-8, which
+    equals scipy DOP853 at rtol 1e-10 to 8e-9): hot_spot 8.9e-7 / 1.6e-6, steel_cell (Model II)
+    3.8e-5 / 6.8e-5, column 6.2e-8 / 3.3e-7, box_3d 8.8e-5 / 9.8e-5 (mean / L2).
     """
 
     name = "rkl2"

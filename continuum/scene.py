@@ -47,8 +47,13 @@ SceneParameterError = ParameterError
 
 #: The levels of DESIGN.md section 2 a scene can run at.
 LEVELS = ("homogeneous", "conduction", "hydrodynamic")
-#: The default solver of each field level.
-DEFAULT_SOLVER = {"conduction": "fused", "hydrodynamic": "hydro"}
+#: The default solver of each field level. Conduction: rkl2 (second order, error-controlled), not
+#: fused (first order, stability-limited): at their default settings on the scenes run at the
+#: conduction level, fused's final mean Theta_T is off by 1.6 % (Theta_R 8.6 %) on steel_cell and
+#: 2.9 % on box_3d, rkl2's by 3.8e-5 and 8.8e-5 (against rkl2 at 1e-8, which equals scipy DOP853 at
+#: rtol 1e-10 to 8e-9), at 3-5x fused's wall time on these small grids (0.1-1.5 s) and less from
+#: 128^2 up (README, performance table).
+DEFAULT_SOLVER = {"conduction": "rkl2", "hydrodynamic": "hydro"}
 #: The field backends: py-pde grids (every level) and FEniCSx meshes (the conduction level,
 #: continuum.fenicsx; gmsh bodies through ``mesh``, continuum.fenicsx_meshes).
 BACKENDS = ("py-pde", "fenicsx")
@@ -73,7 +78,7 @@ class Scene:
     homogeneous, else hydrodynamic), "homogeneous", "conduction" or "hydrodynamic" (LEVELS).
     ``velocity0`` [m/s]: the initial mean velocity at the hydrodynamic level, a number, a vector
     (one component per grid axis) or a function of the cell coordinates returning an array
-    (components first). ``solver``: None (the level's default: "fused" for conduction, "hydro"
+    (components first). ``solver``: None (the level's default: "rkl2" for conduction, "hydro"
     for the hydrodynamic level) or a py-pde solver name. ``transport``: None (the model's
     closures.transport set) or such a set.
 

@@ -24,7 +24,7 @@ from cases.scenes import SCENES, column, hot_slab, hot_spot, make_model, monolay
 from closures.walls import PeriodicBoundary, ThermalWall, AdiabaticWall
 from continuum.fieldrun import RunInterrupted
 from continuum.output import read_csv
-from continuum.scene import Scene, SceneParameterError
+from continuum.scene import DEFAULT_SOLVER, Scene, SceneParameterError
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -120,7 +120,8 @@ BAD = [
     (["hot_spot", "--level", "homogeneous"], "--level"),
     (["hot_spot", "--dt", "0"], "--dt"),
     (["hot_spot", "--dt", "1"], "--dt"),  # hydro: above the acoustic limit
-    (["hot_spot", "--level", "conduction", "--dt", "1"], "--dt"),  # fused: above the conduction limit
+    (["hot_spot", "--level", "conduction", "--solver", "fused", "--dt", "1"], "--dt"),  # above fused's limit
+    (["hot_spot", "--level", "conduction", "--dt", "1e4"], "--dt"),  # rkl2: above its 104 s at MAX_STAGES
     (["hot_spot", "--dt", "1e-9", "--t-end", "1e5"], "--dt"),  # 1e14 steps
     (["hot_spot", "--solver", "euler"], "--dt"),  # fixed steps need a dt
     (["hot_spot", "--adaptive"], "--adaptive"),  # hydro adapts anyway
@@ -284,7 +285,7 @@ def test_any_end_time_runs_to_its_last_frame(level, t_end):
     scene = hot_slab(cells=16, t_end=t_end, level=level)
     scene.n_frames = 4
     res, _ = scene.run_field()
-    assert res.info["solver"] == {"conduction": "fused", "hydrodynamic": "hydro"}[level]
+    assert res.info["solver"] == DEFAULT_SOLVER[level]
     np.testing.assert_allclose(res.t, scene.frame_times(), rtol=1e-12)
     assert res.t[-1] == pytest.approx(t_end, rel=1e-12) and res.info["t_final"] == pytest.approx(t_end, rel=1e-12)
     assert res.info["solver_info"]["dt"] > 0 and np.all(res.stats["theta_t_min_m2_s2"] > 0)
@@ -325,11 +326,11 @@ def test_dt_and_accuracy_reach_the_solver(tmp_path):
     run = json.loads((out / "params.json").read_text())["run"]["solver_info"]
     assert run["dt_adaptive"] is False and run["steps"] == 20  # a fixed step of 1 ms, not the adaptive one
     out = tmp_path / "accurate"
-    assert cli.main(["run", "hot_slab", "--cells", "16", "--t-end", "0.02", "--frames", "3", "--accuracy", "0.01",
+    assert cli.main(["run", "hot_slab", "--cells", "16", "--t-end", "0.02", "--frames", "3", "--accuracy", "1e-6",
                      "--level", "conduction", "--output", str(out), "--no-progress"]) == 0
     info = json.loads((out / "params.json").read_text())["run"]["solver_info"]
-    assert info["accuracy"] == 0.01
-    # and it changes the stepping: the default accuracy 0.05 took 2 steps here, 0.01 takes 6
+    assert info["accuracy"] == 1e-6
+    # and it changes the stepping: rkl2's default accuracy 1e-4 takes fewer steps than 1e-6
     out = tmp_path / "default"
     assert cli.main(["run", "hot_slab", "--cells", "16", "--t-end", "0.02", "--frames", "3",
                      "--level", "conduction", "--output", str(out), "--no-progress"]) == 0
