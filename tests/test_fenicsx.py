@@ -5,7 +5,6 @@ holds that). Meshes are tiny: a JIT compile of the forms is the main cost (a few
 form signature, cached by FFCx afterwards).
 """
 
-import json
 import subprocess
 import sys
 from pathlib import Path
@@ -17,6 +16,7 @@ from closures import ConstantRestitution, ModelI, VelocityDependentRestitution
 from closures.walls import AdiabaticWall, JohnsonJacksonWall, ThermalWall
 from continuum import fenicsx as fx
 from continuum.homogeneous import cool
+from fenicsx_helpers import serial_and_two_ranks
 
 from field_helpers import FRIC, MONO
 
@@ -153,15 +153,6 @@ def test_two_ranks_equal_serial():
     serial statistics to 1e-10 (measured: 1e-15): Model I with fixed BDF2 steps, Model II with e(v)
     and the adaptive BDF2 step (the same number of steps), Model II on P2 with the sink and Theta_R
     at quadrature points."""
-    launcher = Path(sys.executable).parent / "mpirun"
-    if not launcher.exists():
-        pytest.skip("no mpirun beside the Python executable (the dolfinx-solver wheel's MPICH)")
-    code = _MPI_RUN.format(tests=str(Path(__file__).parent))
-    runs = []
-    for cmd in ([sys.executable, "-c", code], [str(launcher), "-n", "2", sys.executable, "-c", code]):
-        out = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
-        assert out.returncode == 0, out.stderr[-3000:]
-        line = [ln for ln in out.stdout.splitlines() if ln.startswith("STATS ")][0]
-        runs.append(json.loads(line[6:]))
+    runs = serial_and_two_ranks(_MPI_RUN.format(tests=str(Path(__file__).parent)), "STATS ")
     for key, serial in runs[0].items():
         np.testing.assert_allclose(runs[1][key], serial, rtol=1e-10, atol=0)
