@@ -1,7 +1,6 @@
 """Shared by the FEniCSx tests: run a script serially and under the wheel's mpirun with 2 ranks."""
 
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -18,9 +17,7 @@ def serial_and_two_ranks(code, marker):
         pytest.skip("no mpirun beside the Python executable (the dolfinx-solver wheel's MPICH)")
     runs = []
     for cmd in ([sys.executable, "-c", code], [str(launcher), "-n", "2", sys.executable, "-c", code]):
-        # MPICH's progress throttle: a waiting rank yields instead of busy-polling (tests/test_mpi.py)
-        out = subprocess.run(cmd, capture_output=True, text=True, timeout=300,
-                             env=dict(os.environ, MPIR_CVAR_CH4_PROGRESS_THROTTLE="1"))
+        out = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
         assert out.returncode == 0, out.stderr[-3000:]
         line = [ln for ln in out.stdout.splitlines() if ln.startswith(marker)][0]
         runs.append(json.loads(line[len(marker):]))

@@ -130,10 +130,8 @@ def _mpi_command(n):
 
 
 def _env():
-    # MPICH's waiting rank busy-polls, taking a core from the rank it waits for (2 ranks beside a
-    # second xdist worker on 2 cores); the progress throttle makes it yield (ignored by Open MPI)
     env = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""),
-               OMP_WAIT_POLICY="passive", MPIR_CVAR_CH4_PROGRESS_THROTTLE="1")
+               OMP_WAIT_POLICY="passive")
     return env
 
 
