@@ -4,8 +4,8 @@ DESIGN.md section 4, with phi(x) frozen and no mean flow:
     (N/2) rho phi dTheta_T/dt = div(kappa grad Theta_T) + Gamma_T(phi, Theta_T, Theta_R)
     (N_r/2) rho phi dTheta_R/dt = Gamma_R(phi, Theta_T, Theta_R)        (Model II, kappa_R = 0)
 The coefficients come from a :class:`continuum.problem.FieldProblem` (built from the closures);
-this module only discretises (finite volumes, ghost cells set by py-pde's boundary conditions,
-see :mod:`continuum.stencils`).
+this module only discretises (finite volumes; ghost cells from the walls' ghost forms by the
+compiled stencils.ghost_*d, py-pde's boundary conditions on the numpy path; see :mod:`continuum.stencils`).
 """
 
 from __future__ import annotations
@@ -147,12 +147,12 @@ class GranularEnergyPDE(pde.PDEBase):
         return (mesh.extract_field_data(pr.kappa_full, with_ghost_cells=True),
                 mesh.extract_field_data(pr.inv_cap), mesh.extract_field_data(pr.coef))
 
-    def _boundary_conditions(self, grid, own_halo=False):
-        """py-pde boundary conditions of Theta_T on ``grid``, the full grid or an MPI subgrid.
+    def _boundary_conditions(self, grid):
+        """py-pde boundary conditions of Theta_T on ``grid``, the full grid or an MPI subgrid
+        (numpy path).
 
-        On a subgrid, faces shared with another rank get py-pde's halo exchange (``_MPIBC``),
-        or, with ``own_halo``, a placeholder (zero gradient) that :func:`_make_halo_exchange`
-        overwrites; walls are cut to the subgrid. py-pde 0.59 cannot cut a wall whose value
+        On a subgrid, faces shared with another rank get py-pde's halo exchange (``_MPIBC``);
+        walls are cut to the subgrid. py-pde 0.59 cannot cut a wall whose value
         varies along it (``to_subgrid`` raises NotImplementedError), e.g. a Johnson-Jackson
         wall next to a non-uniform phi: such a wall gets the subgrid's slice of its arrays here.
         """
@@ -161,7 +161,7 @@ class GranularEnergyPDE(pde.PDEBase):
             return grid.get_boundary_conditions(self.bc)
         from pde.grids.boundaries.axes import BoundariesBase, BoundariesList
         from pde.grids.boundaries.axis import BoundaryPair
-        from pde.grids.boundaries.local import NeumannBC, _MPIBC
+        from pde.grids.boundaries.local import _MPIBC
 
         base = BoundariesBase.from_data(self.bc, grid=mesh.basegrid)
         if not isinstance(base, BoundariesList):
@@ -174,8 +174,7 @@ class GranularEnergyPDE(pde.PDEBase):
             for upper in (False, True):
                 bc = base[axis][upper]
                 if mesh.get_neighbor(axis, upper=upper) is not None:
-                    bc = (NeumannBC(grid, axis, upper, rank=bc.rank) if own_halo
-                          else _MPIBC(mesh, axis, upper, rank=bc.rank))
+                    bc = _MPIBC(mesh, axis, upper, rank=bc.rank)
                 elif (hasattr(bc, "value") and not getattr(bc, "value_is_linked", False)
                       and (not bc.homogeneous or np.ndim(getattr(bc, "const", 0.0)) > 0)):
                     along = tuple(cells[a][node[a]] for a in range(grid.num_axes) if a != axis)
@@ -189,6 +188,31 @@ class GranularEnergyPDE(pde.PDEBase):
                 sides.append(bc)
             pairs.append(BoundaryPair(*sides))
         return BoundariesList(pairs)
+
+    def _local_ghosts(self, grid):
+        """(per, (alpha_x, beta_x, alpha_y, ...)) of the walls' ghost forms (problem.ghosts) on
+        ``grid``, the full grid or an MPI subgrid: cut to the subgrid's cells along each wall; a
+        face shared with another rank is no wall (its ghosts come from the halo exchange, which
+        runs after them), and a periodic axis split between ranks has only such faces."""
+        forms = self.problem.ghosts
+        n = grid.num_axes
+        mesh = getattr(grid, "_mesh", None)
+        per = np.array([f.periodic for f in forms], dtype=np.bool_)
+        if mesh is None or len(mesh) == 1:
+            return per, tuple(a for f in forms for a in (f.alpha, f.beta))
+        node = mesh._id2idx(mesh.current_node)
+        cells = mesh._get_data_indices_1d(False)
+        out = []
+        for axis, f in enumerate(forms):
+            along = tuple(cells[a][node[a]] for a in range(n) if a != axis)
+            alpha = np.array(f.alpha[(slice(None), *along)])
+            beta = np.array(f.beta[(slice(None), *along)])
+            for side, upper in enumerate((False, True)):
+                if mesh.get_neighbor(axis, upper=upper) is not None:
+                    per[axis] = False
+                    alpha[side], beta[side] = 1.0, 0.0  # overwritten by the halo exchange
+            out += [np.ascontiguousarray(alpha), np.ascontiguousarray(beta)]
+        return per, tuple(out)
 
     def _split(self, data):
         return (data[0], data[1]) if self.rotating else (data, None)
@@ -247,8 +271,7 @@ class GranularEnergyPDE(pde.PDEBase):
             raise NotImplementedError("forcing is supported by the numpy backend only")
         grid = state.grid
         field_t = state[0] if self.rotating else state
-        bcs = self._boundary_conditions(grid, own_halo=True)
-        set_full = backend.make_full_data_setter(bcs)
+        per, gh = self._local_ghosts(grid)
         halo = _make_halo_exchange(grid)
         kappa_full, inv_cap, coef = self._local(state)
         faces = face_conductances(grid, kappa_full)
@@ -263,21 +286,35 @@ class GranularEnergyPDE(pde.PDEBase):
         zeros_r = np.zeros(shape)
         del field_t
 
+        # the walls' ghost forms through the package's cached kernel (stencils.ghost_*d), not
+        # py-pde's boundary setter: py-pde 0.60 compiles that anew for every PDE (7 s a scene);
+        # the numpy path (evolution_rate) keeps py-pde's conditions, the independent reference
+        gxa, gxb, gya, gyb, gza, gzb = gh + (gh[0],) * (6 - len(gh))
         if n == 1:
+            def fill(full, data):
+                stencils.fill_1d(full, data, per, gxa, gxb)
+
             def apply(full, th_r, out_t, out_r):
                 kernel(full, th_r, kx, inv_cap, coef, p, out_t, out_r)
         elif n == 2:
+            def fill(full, data):
+                stencils.fill_2d(full, data, per, gxa, gxb, gya, gyb)
+
             def apply(full, th_r, out_t, out_r):
                 kernel(full, th_r, kx, ky, inv_cap, coef, p, out_t, out_r)
         else:
+            def fill(full, data):
+                stencils.fill_3d(full, data, per, gxa, gxb, gya, gyb, gza, gzb)
+
             def apply(full, th_r, out_t, out_r):
                 kernel(full, th_r, kx, ky, kz, inv_cap, coef, p, out_t, out_r)
         apply = backend.compile_function(apply)
+        fill = backend.compile_function(fill)
 
         if rotating:
             def pde_rhs(state_data, t=0.0):
                 full = np.empty(shape_full)
-                set_full(full, state_data[0], {"t": t})
+                fill(full, state_data[0])
                 halo(full)
                 out = np.empty_like(state_data)
                 apply(full, state_data[1], out[0], out[1])
@@ -285,7 +322,7 @@ class GranularEnergyPDE(pde.PDEBase):
         else:
             def pde_rhs(state_data, t=0.0):
                 full = np.empty(shape_full)
-                set_full(full, state_data, {"t": t})
+                fill(full, state_data)
                 halo(full)
                 out = np.empty(shape)
                 scratch = np.empty(shape)

@@ -40,6 +40,7 @@ from closures._validate import temperature
 from closures.conductivity import flux_potential_and_root
 from closures.kernels import haff_step, relaxation_on_arrays, sink_step
 
+from . import stencils
 from .field import SolverFailure, controller_dt
 
 #: LLVM may reassociate, contract to FMA and use reciprocals in the step kernels; no 'nnan'/'ninf',
@@ -87,60 +88,6 @@ def _from_bits(typingctx, x):
         return builder.bitcast(args[0], ir.DoubleType())
 
     return types.float64(types.int64), codegen
-
-
-# -- ghost cells ------------------------------------------------------------------------
-@kernel
-def _ghost_1d(F, per, ax_a, ax_b):
-    n = F.shape[0] - 2
-    if per[0]:
-        F[0], F[n + 1] = F[n], F[1]
-    else:
-        F[0] = ax_a[0] * F[1] + ax_b[0]
-        F[n + 1] = ax_a[1] * F[n] + ax_b[1]
-
-
-@kernel
-def _ghost_2d(F, per, ax_a, ax_b, ay_a, ay_b):
-    nx, ny = F.shape[0] - 2, F.shape[1] - 2
-    for j in range(1, ny + 1):
-        if per[0]:
-            F[0, j], F[nx + 1, j] = F[nx, j], F[1, j]
-        else:
-            F[0, j] = ax_a[0, j - 1] * F[1, j] + ax_b[0, j - 1]
-            F[nx + 1, j] = ax_a[1, j - 1] * F[nx, j] + ax_b[1, j - 1]
-    for i in range(1, nx + 1):
-        if per[1]:
-            F[i, 0], F[i, ny + 1] = F[i, ny], F[i, 1]
-        else:
-            F[i, 0] = ay_a[0, i - 1] * F[i, 1] + ay_b[0, i - 1]
-            F[i, ny + 1] = ay_a[1, i - 1] * F[i, ny] + ay_b[1, i - 1]
-
-
-@kernel
-def _ghost_3d(F, per, ax_a, ax_b, ay_a, ay_b, az_a, az_b):
-    nx, ny, nz = F.shape[0] - 2, F.shape[1] - 2, F.shape[2] - 2
-    for j in range(1, ny + 1):
-        for k in range(1, nz + 1):
-            if per[0]:
-                F[0, j, k], F[nx + 1, j, k] = F[nx, j, k], F[1, j, k]
-            else:
-                F[0, j, k] = ax_a[0, j - 1, k - 1] * F[1, j, k] + ax_b[0, j - 1, k - 1]
-                F[nx + 1, j, k] = ax_a[1, j - 1, k - 1] * F[nx, j, k] + ax_b[1, j - 1, k - 1]
-    for i in range(1, nx + 1):
-        for k in range(1, nz + 1):
-            if per[1]:
-                F[i, 0, k], F[i, ny + 1, k] = F[i, ny, k], F[i, 1, k]
-            else:
-                F[i, 0, k] = ay_a[0, i - 1, k - 1] * F[i, 1, k] + ay_b[0, i - 1, k - 1]
-                F[i, ny + 1, k] = ay_a[1, i - 1, k - 1] * F[i, ny, k] + ay_b[1, i - 1, k - 1]
-    for i in range(1, nx + 1):
-        for j in range(1, ny + 1):
-            if per[2]:
-                F[i, j, 0], F[i, j, nz + 1] = F[i, j, nz], F[i, j, 1]
-            else:
-                F[i, j, 0] = az_a[0, i - 1, j - 1] * F[i, j, 1] + az_b[0, i - 1, j - 1]
-                F[i, j, nz + 1] = az_a[1, i - 1, j - 1] * F[i, j, nz] + az_b[1, i - 1, j - 1]
 
 
 # -- the fused step ---------------------------------------------------------------------
@@ -370,7 +317,7 @@ def _loop_1d(rmax, F, G, R, Rn, per, gx_a, gx_b, kx, icap, coef, p, b_const, t, 
     steps, ok, tmax = 0, True, np.max(F)
     while t < t_end * (1.0 - 1e-14) and steps < max_steps:
         dt = _next_dt(t, t_end, tmax, rmax, lam_hat, cfl, accuracy, dt_fixed)
-        _ghost_1d(F, per, gx_a, gx_b)
+        stencils.ghost_1d(F, per, gx_a, gx_b)
         tmax, tmin, rmax, qmin, qmax = _step_1d(F, G, R, Rn, kx, icap, coef, p, b_const, dt, uni, rot)
         F, G, R, Rn = G, F, Rn, R
         t += dt
@@ -387,7 +334,7 @@ def _loop_2d(rmax, F, G, R, Rn, per, gx_a, gx_b, gy_a, gy_b, kx, ky, icap, coef,
     steps, ok, tmax = 0, True, np.max(F)
     while t < t_end * (1.0 - 1e-14) and steps < max_steps:
         dt = _next_dt(t, t_end, tmax, rmax, lam_hat, cfl, accuracy, dt_fixed)
-        _ghost_2d(F, per, gx_a, gx_b, gy_a, gy_b)
+        stencils.ghost_2d(F, per, gx_a, gx_b, gy_a, gy_b)
         tmax, tmin, rmax, qmin, qmax = _step_2d(F, G, R, Rn, kx, ky, icap, coef, p, b_const, dt, uni, rot)
         F, G, R, Rn = G, F, Rn, R
         t += dt
@@ -404,7 +351,7 @@ def _loop_3d(rmax, F, G, R, Rn, per, gx_a, gx_b, gy_a, gy_b, gz_a, gz_b, kx, ky,
     steps, ok, tmax = 0, True, np.max(F)
     while t < t_end * (1.0 - 1e-14) and steps < max_steps:
         dt = _next_dt(t, t_end, tmax, rmax, lam_hat, cfl, accuracy, dt_fixed)
-        _ghost_3d(F, per, gx_a, gx_b, gy_a, gy_b, gz_a, gz_b)
+        stencils.ghost_3d(F, per, gx_a, gx_b, gy_a, gy_b, gz_a, gz_b)
         tmax, tmin, rmax, qmin, qmax = _step_3d(F, G, R, Rn, kx, ky, kz, icap, coef, p, b_const, dt, uni, rot)
         F, G, R, Rn = G, F, Rn, R
         t += dt

@@ -2,8 +2,8 @@
 
 With kappa = kappa_hat sqrt(Theta) the heat flux is exactly a gradient of psi = (2/3) Theta^{3/2}:
     -kappa grad Theta = -kappa_hat grad psi.
-On a cell-centred grid whose data carry one ghost layer (set by py-pde's boundary conditions
-before the call), the conservative discretisation is
+On a cell-centred grid whose data carry one ghost layer (set before the call by ghost_*d below,
+or by py-pde's boundary conditions), the conservative discretisation is
     dTheta_i/dt = inv_cap_i * sum_faces +-k_f (psi_b - psi_a)  +  sink_i,
 with ``k_f`` the face conductance (kappa_hat at the face over dx^2, from the caller) and
 ``sink`` the homogeneous rate of :func:`closures.kernels.homogeneous_rates`; psi is the
@@ -62,3 +62,89 @@ def rate_3d(full_t, theta_r, kx, ky, kz, inv_cap, coef, p, out_t, out_r):
                 st, sr = homogeneous_rates(full_t[i + 1, j + 1, k + 1], theta_r[i, j, k], coef[i, j, k], p)
                 out_t[i, j, k] = inv_cap[i, j, k] * div + st
                 out_r[i, j, k] = sr
+
+
+# -- ghost cells -------------------------------------------------------------------------
+# One ghost layer per axis from the walls' linear forms Theta_g = alpha Theta_i + beta
+# (continuum.problem.GhostForm: ``a[0]``/``b[0]`` the lower side, over the cells along the wall),
+# or the other side's cells where ``per[axis]``. Compiled once into the on-disk cache: py-pde
+# 0.60's ghost-cell setter is compiled anew for every boundary-condition object (about 7 s each).
+@kernel
+def ghost_1d(F, per, ax_a, ax_b):
+    n = F.shape[0] - 2
+    if per[0]:
+        F[0], F[n + 1] = F[n], F[1]
+    else:
+        F[0] = ax_a[0] * F[1] + ax_b[0]
+        F[n + 1] = ax_a[1] * F[n] + ax_b[1]
+
+
+@kernel
+def ghost_2d(F, per, ax_a, ax_b, ay_a, ay_b):
+    nx, ny = F.shape[0] - 2, F.shape[1] - 2
+    for j in range(1, ny + 1):
+        if per[0]:
+            F[0, j], F[nx + 1, j] = F[nx, j], F[1, j]
+        else:
+            F[0, j] = ax_a[0, j - 1] * F[1, j] + ax_b[0, j - 1]
+            F[nx + 1, j] = ax_a[1, j - 1] * F[nx, j] + ax_b[1, j - 1]
+    for i in range(1, nx + 1):
+        if per[1]:
+            F[i, 0], F[i, ny + 1] = F[i, ny], F[i, 1]
+        else:
+            F[i, 0] = ay_a[0, i - 1] * F[i, 1] + ay_b[0, i - 1]
+            F[i, ny + 1] = ay_a[1, i - 1] * F[i, ny] + ay_b[1, i - 1]
+
+
+@kernel
+def ghost_3d(F, per, ax_a, ax_b, ay_a, ay_b, az_a, az_b):
+    nx, ny, nz = F.shape[0] - 2, F.shape[1] - 2, F.shape[2] - 2
+    for j in range(1, ny + 1):
+        for k in range(1, nz + 1):
+            if per[0]:
+                F[0, j, k], F[nx + 1, j, k] = F[nx, j, k], F[1, j, k]
+            else:
+                F[0, j, k] = ax_a[0, j - 1, k - 1] * F[1, j, k] + ax_b[0, j - 1, k - 1]
+                F[nx + 1, j, k] = ax_a[1, j - 1, k - 1] * F[nx, j, k] + ax_b[1, j - 1, k - 1]
+    for i in range(1, nx + 1):
+        for k in range(1, nz + 1):
+            if per[1]:
+                F[i, 0, k], F[i, ny + 1, k] = F[i, ny, k], F[i, 1, k]
+            else:
+                F[i, 0, k] = ay_a[0, i - 1, k - 1] * F[i, 1, k] + ay_b[0, i - 1, k - 1]
+                F[i, ny + 1, k] = ay_a[1, i - 1, k - 1] * F[i, ny, k] + ay_b[1, i - 1, k - 1]
+    for i in range(1, nx + 1):
+        for j in range(1, ny + 1):
+            if per[2]:
+                F[i, j, 0], F[i, j, nz + 1] = F[i, j, nz], F[i, j, 1]
+            else:
+                F[i, j, 0] = az_a[0, i - 1, j - 1] * F[i, j, 1] + az_b[0, i - 1, j - 1]
+                F[i, j, nz + 1] = az_a[1, i - 1, j - 1] * F[i, j, nz] + az_b[1, i - 1, j - 1]
+
+
+@kernel
+def fill_1d(F, data, per, ax_a, ax_b):
+    """F's valid cells = data, then its ghost cells (ghost_1d); a loop, not a slice assignment,
+    whose broadcast error path costs numba seconds to compile in every process."""
+    for i in range(data.shape[0]):
+        F[i + 1] = data[i]
+    ghost_1d(F, per, ax_a, ax_b)
+
+
+@kernel
+def fill_2d(F, data, per, ax_a, ax_b, ay_a, ay_b):
+    """See fill_1d."""
+    for i in range(data.shape[0]):
+        for j in range(data.shape[1]):
+            F[i + 1, j + 1] = data[i, j]
+    ghost_2d(F, per, ax_a, ax_b, ay_a, ay_b)
+
+
+@kernel
+def fill_3d(F, data, per, ax_a, ax_b, ay_a, ay_b, az_a, az_b):
+    """See fill_1d."""
+    for i in range(data.shape[0]):
+        for j in range(data.shape[1]):
+            for k in range(data.shape[2]):
+                F[i + 1, j + 1, k + 1] = data[i, j, k]
+    ghost_3d(F, per, ax_a, ax_b, ay_a, ay_b, az_a, az_b)
