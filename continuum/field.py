@@ -264,7 +264,7 @@ class GranularEnergyPDE(pde.PDEBase):
 
     # -- compiled path -----------------------------------------------------------------
     def make_evolution_rate(self, state, backend):
-        """Compiled rate for py-pde's numba backend: ghost cells by py-pde, stencil by numba."""
+        """Compiled rate for py-pde's numba backend (ghost cells and stencil by the cached stencils)."""
         if getattr(backend, "name", "") == "numpy":
             raise NotImplementedError  # py-pde then falls back to evolution_rate
         if self.forcing is not None:
@@ -279,7 +279,6 @@ class GranularEnergyPDE(pde.PDEBase):
         p = self.problem.sink
         n = grid.num_axes
         rotating = self.rotating
-        kernel = (stencils.rate_1d, stencils.rate_2d, stencils.rate_3d)[n - 1]
         kx = faces[0]
         ky = faces[1] if n > 1 else faces[0]
         kz = faces[2] if n > 2 else faces[0]
@@ -288,45 +287,27 @@ class GranularEnergyPDE(pde.PDEBase):
 
         # the walls' ghost forms through the package's cached kernel (stencils.ghost_*d), not
         # py-pde's boundary setter: py-pde 0.60 compiles that anew for every PDE (7 s a scene);
-        # the numpy path (evolution_rate) keeps py-pde's conditions, the independent reference
+        # the numpy path (evolution_rate) keeps py-pde's conditions, the independent reference.
+        # Everything but this closure is compiled once into the cache (stencils.*_any).
         gxa, gxb, gya, gyb, gza, gzb = gh + (gh[0],) * (6 - len(gh))
-        if n == 1:
-            def fill(full, data):
-                stencils.fill_1d(full, data, per, gxa, gxb)
-
-            def apply(full, th_r, out_t, out_r):
-                kernel(full, th_r, kx, inv_cap, coef, p, out_t, out_r)
-        elif n == 2:
-            def fill(full, data):
-                stencils.fill_2d(full, data, per, gxa, gxb, gya, gyb)
-
-            def apply(full, th_r, out_t, out_r):
-                kernel(full, th_r, kx, ky, inv_cap, coef, p, out_t, out_r)
-        else:
-            def fill(full, data):
-                stencils.fill_3d(full, data, per, gxa, gxb, gya, gyb, gza, gzb)
-
-            def apply(full, th_r, out_t, out_r):
-                kernel(full, th_r, kx, ky, kz, inv_cap, coef, p, out_t, out_r)
-        apply = backend.compile_function(apply)
-        fill = backend.compile_function(fill)
+        fill, rate = stencils.fill_any, stencils.rate_any
 
         if rotating:
             def pde_rhs(state_data, t=0.0):
                 full = np.empty(shape_full)
-                fill(full, state_data[0])
+                fill(full, state_data[0], per, gxa, gxb, gya, gyb, gza, gzb)
                 halo(full)
                 out = np.empty_like(state_data)
-                apply(full, state_data[1], out[0], out[1])
+                rate(full, state_data[1], kx, ky, kz, inv_cap, coef, p, out[0], out[1])
                 return out
         else:
             def pde_rhs(state_data, t=0.0):
                 full = np.empty(shape_full)
-                fill(full, state_data)
+                fill(full, state_data, per, gxa, gxb, gya, gyb, gza, gzb)
                 halo(full)
                 out = np.empty(shape)
                 scratch = np.empty(shape)
-                apply(full, zeros_r, out, scratch)
+                rate(full, zeros_r, kx, ky, kz, inv_cap, coef, p, out, scratch)
                 return out
         return pde_rhs
 

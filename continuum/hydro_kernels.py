@@ -530,3 +530,25 @@ def mach_max(U, nd, ncomp, rho, transport, g, n):
                 c2 = transport_hats(m / rho, transport)[1] * th
                 out = max(out, math.sqrt(u2 / c2))
     return out
+
+
+@kernel
+def pad_into(data, U, g, n):
+    """U's valid cells = data (nvar, n0, n1, n2), the ghost layers g[axis] deep left as they are.
+    A loop, not a slice assignment: numba compiles the broadcast's error path for seconds in
+    every process that meets one (py-pde compiles the rate that calls this per PDE)."""
+    for v in range(data.shape[0]):
+        for i in range(n[0]):
+            for j in range(n[1]):
+                for k in range(n[2]):
+                    U[v, g[0] + i, g[1] + j, g[2] + k] = data[v, i, j, k]
+
+
+@kernel
+def unpad(dU, out, g, n):
+    """out (nvar, n0, n1, n2) = the valid cells of dU (see pad_into)."""
+    for v in range(out.shape[0]):
+        for i in range(n[0]):
+            for j in range(n[1]):
+                for k in range(n[2]):
+                    out[v, i, j, k] = dU[v, g[0] + i, g[1] + j, g[2] + k]

@@ -135,7 +135,6 @@ def make_rate(problem, state):
     ex0, ex1, ex2 = exchanges
     ncomp, rot, n_dof, rho = pr.ncomp, pr.rot, float(pr.n_dof), pr.rho
     transport, sink, walls = pr.transport_args, pr.sink, pr.wall_args
-    g0_, g1_, g2_ = int(g[0]), int(g[1]), int(g[2])
     n0_, n1_, n2_ = int(n[0]), int(n[1]), int(n[2])
     nv = pr.nvar
     out_shape = tuple(grid.shape)
@@ -143,7 +142,7 @@ def make_rate(problem, state):
     def rate(state_data, t=0.0):  # compiled by py-pde's backend (its freevars become constants)
         data = np.ascontiguousarray(state_data).reshape((nv, n0_, n1_, n2_))
         U = np.zeros(shape_pad)
-        U[:, g0_:g0_ + n0_, g1_:g1_ + n1_, g2_:g2_ + n2_] = data
+        hk.pad_into(data, U, g, n)
         W = np.zeros((nw,) + shape_pad[1:])
         C = np.zeros((6,) + shape_pad[1:])
         dU = np.zeros(shape_pad)
@@ -162,7 +161,7 @@ def make_rate(problem, state):
                np.empty(nv), np.empty(nv))
         hk.add_sink_rates(U, dU, nd, ncomp, rot, rho, sink, g, n)
         out = np.empty((nv, n0_, n1_, n2_))
-        out[...] = dU[:, g0_:g0_ + n0_, g1_:g1_ + n1_, g2_:g2_ + n2_]
+        hk.unpad(dU, out, g, n)
         return out.reshape((nv,) + out_shape)
 
     return rate

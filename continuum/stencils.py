@@ -148,3 +148,29 @@ def fill_3d(F, data, per, ax_a, ax_b, ay_a, ay_b, az_a, az_b):
             for k in range(data.shape[2]):
                 F[i + 1, j + 1, k + 1] = data[i, j, k]
     ghost_3d(F, per, ax_a, ax_b, ay_a, ay_b, az_a, az_b)
+
+
+# -- one argument list for every dimension ---------------------------------------------------
+# The field rate that py-pde compiles per PDE calls these (cached) with the 3D argument list, so
+# that its own code is the same for 1, 2 and 3 axes (each of its lines costs compile time in
+# every run); the arguments of axes the grid does not have are ignored.
+@kernel
+def fill_any(F, data, per, ax_a, ax_b, ay_a, ay_b, az_a, az_b):
+    """fill_1d/2d/3d by F's number of axes."""
+    if F.ndim == 1:
+        fill_1d(F, data, per, ax_a, ax_b)
+    elif F.ndim == 2:
+        fill_2d(F, data, per, ax_a, ax_b, ay_a, ay_b)
+    else:
+        fill_3d(F, data, per, ax_a, ax_b, ay_a, ay_b, az_a, az_b)
+
+
+@kernel
+def rate_any(full_t, theta_r, kx, ky, kz, inv_cap, coef, p, out_t, out_r):
+    """rate_1d/2d/3d by the field's number of axes."""
+    if full_t.ndim == 1:
+        rate_1d(full_t, theta_r, kx, inv_cap, coef, p, out_t, out_r)
+    elif full_t.ndim == 2:
+        rate_2d(full_t, theta_r, kx, ky, inv_cap, coef, p, out_t, out_r)
+    else:
+        rate_3d(full_t, theta_r, kx, ky, kz, inv_cap, coef, p, out_t, out_r)

@@ -1,7 +1,7 @@
 """The field solver under MPI (py-pde's ``explicit_mpi``) equals the serial run (docs/mpi.md).
 
 Each test starts ``mpirun -n 2`` in a subprocess. This file is also the worker those
-processes run (``python tests/test_mpi.py OUT.npz``): every rank builds the same scenes,
+processes run (``python tests/test_mpi.py OUT.npz RUN_DIR``): every rank builds the same scenes,
 py-pde splits the grid, rank 0 runs the trackers and saves the gathered result. The
 serial reference is computed in the test process with py-pde's fixed-step ``euler``,
 the same dt and the same number of steps; explicit_mpi is forward Euler too, so the two
@@ -88,8 +88,15 @@ def _pack(res):
     return out
 
 
-def _worker(path):
+#: the command line under mpirun (test_cli_under_mpirun), run by the same ranks after the cases
+CLI_ARGS = ["run", "hot_spot", "--level", "conduction", "--solver", "explicit_mpi", "--dt", "5e-6", "--cells", "32",
+            "--t-end", "0.002", "--frames", "4", "--no-progress"]
+
+
+def _worker(path, cli_out):
     from mpi4py import MPI
+
+    from cases import cli
 
     data = {}
     for case in CASES + HYDRO_CASES:
@@ -100,11 +107,13 @@ def _worker(path):
             assert res.final is None  # only rank 0 holds the gathered field
     if MPI.COMM_WORLD.rank == 0:
         np.savez(path, **data)
+    # one mpirun for both tests: the ranks' start-up and compilation are paid once
+    assert cli.main(CLI_ARGS + ["--output", cli_out]) == 0
 
 
 if __name__ == "__main__":  # a rank of the mpirun started by the tests
     sys.path.insert(0, str(REPO))
-    _worker(sys.argv[1])
+    _worker(sys.argv[1], sys.argv[2])
     sys.exit(0)
 
 
@@ -145,12 +154,20 @@ def _rel(a, b):
     return float(np.max(np.abs(a - b)) / np.max(np.abs(a)))
 
 
-def test_two_ranks_equal_serial(tmp_path):
-    """explicit_mpi on 2 ranks == serial euler to round-off (periodic; split Robin walls)."""
-    out = tmp_path / "mpi.npz"
-    proc = subprocess.Popen(_mpi_command(2) + [sys.executable, str(Path(__file__).resolve()), str(out)],
+@pytest.fixture(scope="module")
+def two_ranks(tmp_path_factory):
+    """(stdout, results .npz, CLI output folder) of one ``mpirun -n 2`` of this file's worker."""
+    tmp = tmp_path_factory.mktemp("mpi")
+    out, cli_out = tmp / "mpi.npz", tmp / "run"
+    proc = subprocess.Popen(_mpi_command(2) + [sys.executable, str(Path(__file__).resolve()), str(out), str(cli_out)],
                             cwd=REPO, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    _check(proc)  # (serial runs alongside were slower on 2 cores: 3 processes compiling at once)
+    stdout, _ = _check(proc)  # (serial runs alongside were slower on 2 cores: 3 processes compiling at once)
+    return stdout, out, cli_out
+
+
+def test_two_ranks_equal_serial(two_ranks):
+    """explicit_mpi on 2 ranks == serial euler to round-off (periodic; split Robin walls)."""
+    _, out, _ = two_ranks
     serial = {case: _run(case, "euler") for case in CASES}
     with np.load(out) as mpi:
         for case, (eq, state0, ref) in serial.items():
@@ -182,15 +199,10 @@ def test_two_ranks_equal_serial(tmp_path):
                 np.testing.assert_allclose(mpi[f"{case}/stat_{k}"], v, rtol=1e-12, atol=1e-300)
 
 
-def test_cli_under_mpirun(tmp_path):
-    """`mpirun -n 2 granular-cooling run ... --solver explicit_mpi` writes its files once, from rank 0."""
-    out = tmp_path / "run"
-    cmd = _mpi_command(2) + [sys.executable, "-m", "cases.cli", "run", "hot_spot", "--level", "conduction",
-                             "--solver", "explicit_mpi",
-                             "--dt", "5e-6", "--cells", "32", "--t-end", "0.002", "--frames", "4",
-                             "--output", str(out), "--no-progress"]
-    proc = subprocess.Popen(cmd, cwd=REPO, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    stdout, _ = _check(proc)
+def test_cli_under_mpirun(two_ranks):
+    """`mpirun -n 2 granular-cooling run ... --solver explicit_mpi` writes its files once, from rank 0
+    (cases.cli.main in the ranks of the fixture's mpirun, after the cases)."""
+    stdout, _, out = two_ranks
     assert stdout.count("wrote ") == 1 and stdout.count("level conduction") == 1  # rank 0 only
     assert "2 MPI processes" in stdout
     files = sorted(p.name for p in out.iterdir())
