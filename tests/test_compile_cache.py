@@ -2,9 +2,10 @@
 
 Numba keys a cached function on its own source file only, while every solver kernel inlines
 closures from other files. The package therefore keys its cache folder on a hash of every source
-of closures/ and continuum/ (and of a law kept in a user's module). These tests edit one formula
-at a time in a copy of the package and run, in a fresh process each time, compiled results that
-inline that file, from another file: the result must change exactly as the edit implies.
+of closures/ and continuum/ (and of a law kept in a user's module). These tests edit formulas in a
+copy of the package (a few files per run, none seen by another's probe: BATCHES) and run, in a
+fresh process each time, compiled results that inline the edited file, from another file: the
+result must change exactly as the edit implies.
 
 Each edit is a change of one constant that is equivalent to a change of a parameter (Va -> Va/2,
 e -> e/2, mu -> mu/2 or 2 mu, g0 -> g0/2, c -> 2c, rates x 2, ...), so the expected value is the
@@ -195,6 +196,15 @@ EDITS = {
                  "cap = a.mu * (1.0 + e) * abs(gn)", "cap = 2.0 * a.mu * (1.0 + e) * abs(gn)")],
 }
 
+#: the edits in as few fresh-cache runs as can be (each run compiles its groups from nothing):
+#: the edits of one run are never seen by each other's groups (velocity's group is a classical
+#: gas without friction; collision's the DSMC and the collision map of constant e; dissipation's
+#: Model II's brackets; exact's an e(v) law; constant's has no exact table; radial's g0 is no
+#: input of the collision map; coulomb's map has no g0). An edit seen by another run's group would
+#: show there as a wrong value, not pass unseen.
+BATCHES = (("velocity", "collision", "dissipation"), ("exact", "constant"), ("radial", "coulomb"), ("kernels",))
+assert sorted(n for b in BATCHES for n in b) == sorted(EDITS)
+
 #: the probe's functions and constants in this process (the package's own, unedited sources)
 _PROBE = {"__name__": "probe"}
 exec(compile(PROBE, "probe", "exec"), _PROBE)
@@ -242,8 +252,9 @@ def unedited(groups):
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """The unedited copy twice (two cheap groups: is the cache reused?), then each edit alone,
-    reverted after its run; the unedited values of every group from this process."""
+    """The unedited copy twice (two cheap groups: is the cache reused?), then the edits by
+    BATCHES, each batch reverted after its run; the unedited values of every group from this
+    process."""
     tmp = tmp_path_factory.mktemp("cache")
     copy, cache = tmp / "pkg", tmp / "numba-cache"
     copy_package(copy)
@@ -252,13 +263,17 @@ def runs(tmp_path_factory):
     out["again"] = probe(copy, ["radial", "coulomb"], cache)
     out["new_files"] = sorted(set(cache_files(cache)) - set(files))
     out["base"] = unedited(list(EDITS))
-    for name in EDITS:
-        originals = edit(copy, name)
+    for batch in BATCHES:
+        originals = {}
+        for name in batch:
+            for path, data in edit(copy, name).items():
+                originals.setdefault(path, data)
         try:
-            out[name] = probe(copy, [name], cache)
+            res = probe(copy, list(batch), cache)
         finally:
             for path, data in originals.items():
                 path.write_bytes(data)
+        out.update({name: res for name in batch})
     return out
 
 
@@ -273,8 +288,8 @@ def test_unchanged_tree_reuses_its_cache(runs):
 
 
 def test_every_edit_gets_its_own_cache_folder(runs):
-    folders = [runs[name]["cache_dir"] for name in EDITS]
-    assert len(set(folders)) == len(EDITS) and runs["first"]["cache_dir"] not in folders
+    folders = [runs[batch[0]]["cache_dir"] for batch in BATCHES]
+    assert len(set(folders)) == len(BATCHES) and runs["first"]["cache_dir"] not in folders
     assert all(Path(f).parent == Path(runs["first"]["cache_dir"]).parent for f in folders)
 
 
