@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
-CASES = ("hot_spot", "steel_cell")
+CASES = ("hot_spot", "steel_cell", "steel_cell_across")
 #: the hydrodynamic level (continuum.hydro_mpi): a 1D periodic slab cut in two, and the
 #: Johnson-Jackson cell cut across its walls (each rank holds one wall and one halo side)
 HYDRO_CASES = ("hot_slab", "steel_cell_hydro")
@@ -38,13 +38,14 @@ def _scene(case):
 
     if case == "hot_spot":  # periodic, Model I, py-pde's automatic decomposition
         return SCENES["hot_spot"](cells=32, level="conduction"), "auto"
-    if case == "steel_cell":
+    if case in ("steel_cell", "steel_cell_across"):
         # Model II (a FieldCollection), Johnson-Jackson walls at x = 0 and lx, periodic in y;
         # phi varies along the walls, so each wall has a Robin coefficient per cell, and the
         # grid is cut along y, so each wall is split between the two ranks.
         lx, ly = 0.1, 0.025
         phi = lambda x, y: 0.3 + 0.1 * np.sin(2 * np.pi * y / ly) + 0.05 * np.cos(2 * np.pi * x / lx)  # noqa: E731
-        return SCENES["steel_cell"](cells=32, phi=phi, level="conduction"), [1, 2]
+        # "across": cut along x instead, so each rank holds one wall and one halo face of that axis
+        return SCENES["steel_cell"](cells=32, phi=phi, level="conduction"), ([1, 2] if case == "steel_cell" else [2, 1])
     raise ValueError(case)
 
 
@@ -173,8 +174,8 @@ def test_two_ranks_equal_serial(two_ranks):
         for case, (eq, state0, ref) in serial.items():
             info = json.loads(str(mpi[f"{case}/info"]))
             assert info["mpi_count"] == 2 and info["solver_info"]["steps"] == STEPS[-1]
-            if case == "steel_cell":
-                assert info["solver_info"]["grid_decomposition"] == "(1, 2)"
+            if case.startswith("steel_cell"):
+                assert info["solver_info"]["grid_decomposition"] == ("(1, 2)" if case == "steel_cell" else "(2, 1)")
                 robin = np.asarray(eq.bc["x-"]["value"])
                 assert robin.shape == (eq.grid.shape[1],) and np.ptp(robin) > 0.05 * robin.mean()
             final = mpi[f"{case}/final"]
