@@ -179,7 +179,8 @@ EDITS = {
                  ("closures/restitution/constant.py", "return 1.0 - a.e * a.e", "return 1.0 - 0.25 * a.e * a.e")],
     "dissipation": [("closures/dissipation.py",  # cot theta_c -> 2 cot theta_c in 3D, i.e. mu -> mu/2
                      "s = np.sqrt(lam + 1.0) * cot_c", "s = np.sqrt(lam + 1.0) * (2.0 * cot_c)")],
-    # four files in one run: each g0 is seen alone; kappa sees its g0 and c
+    # four files in one run: CS and Henderson are seen alone, Torquato sees them and its own edit;
+    # kappa sees its g0 and c
     "radial": [("closures/radial_distribution/carnahan_starling.py",  # g0 -> g0/2
                 "(2.0 * (1.0 - phi) ** 3)", "(4.0 * (1.0 - phi) ** 3)"),
                ("closures/radial_distribution/henderson.py", "(1.0 - 7.0 * phi / 16.0)", "(1.0 - 7.0 * phi / 8.0)"),
@@ -355,10 +356,15 @@ def test_radial_distribution_and_conductivity_edits(runs):
     _same(new["coef3"], 0.5 * np.array(base["coef3"]))
     _same(new["henderson"], g0_h)
     _same(new["coef2"], np.array(base["coef2"]) * g0_h / np.array(base["henderson"]))
+    # Torquato's fluid branch is the Carnahan-Starling / Henderson kernel at min(phi, phi_f): it
+    # follows those files too, and its own edit doubles the branch above phi_f
     f3, _, f2, _ = base["torquato_phi"]
-    for key, phi, pf in (("torquato3", PHI3, f3), ("torquato2", PHI2, f2)):
+    fluid = {3: lambda x: (2 - x) / (2 * (1 - x) ** 3), 2: lambda x: (1 - 7 * x / 16) / (1 - x) ** 2}
+    edited = {3: lambda x: (2 - x) / (4 * (1 - x) ** 3), 2: lambda x: (1 - 7 * x / 8) / (1 - x) ** 2}
+    for key, phi, pf, dim in (("torquato3", PHI3, f3, 3), ("torquato2", PHI2, f2, 2)):
         assert np.any(phi > pf) and np.any(phi < pf)
-        _same(new[key], np.where(phi > pf, 2.0, 1.0) * np.array(base[key]))
+        x = np.minimum(phi, pf)
+        _same(new[key], np.where(phi > pf, 2.0, 1.0) * np.array(base[key]) * edited[dim](x) / fluid[dim](x))
     for key, phi, g0 in (("lun", PHI3, g0_cs), ("disks", PHI2, g0_h)):
         k0, a, b1, b2, c = base[key + "_coef"]
         _same(new[key], k0 * ((a / g0) * (1 + b1 * phi * g0) * (1 + b2 * phi * g0) + 2 * c * phi ** 2 * g0))

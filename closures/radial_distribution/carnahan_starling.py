@@ -1,15 +1,16 @@
-"""Carnahan-Starling g0 of hard spheres (3D): (2 - phi) / (2 (1 - phi)^3)."""
+"""Carnahan-Starling g0 of hard spheres (3D): (2 - phi) / (2 (1 - phi)^3).
+
+The law's kernel record is Torquato's with the freezing point at 1 (closures.radial_distribution.
+torquato.fluid_branch_args): Torquato's g0 below freezing IS this formula (the same expression), so
+the solvers' compiled loops are shared with the scenes' Torquato g0 instead of being compiled once
+more for this law. Torquato's fluid branch calls the two kernels below, so they stay the one
+place of the formula.
+"""
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 from .._compile import kernel
-from .base import REGISTRY, RadialDistribution, radial_dg0, radial_g0
-
-
-class CarnahanStarlingArgs(NamedTuple):
-    packing: float
+from .base import REGISTRY, RadialDistribution
 
 
 @kernel(inline="always")
@@ -24,10 +25,6 @@ def carnahan_starling_dg0(phi, a):
     return (5.0 - 2.0 * phi) / (2.0 * (1.0 - phi) ** 4)
 
 
-radial_g0.register(CarnahanStarlingArgs, carnahan_starling_g0)
-radial_dg0.register(CarnahanStarlingArgs, carnahan_starling_dg0)
-
-
 @REGISTRY.register("carnahan-starling")
 class CarnahanStarling(RadialDistribution):
     """Carnahan & Starling (1969) contact value for spheres; finite at packing (it describes the
@@ -39,4 +36,5 @@ class CarnahanStarling(RadialDistribution):
         super().__init__(dim)
 
     def kernel_args(self):
-        return CarnahanStarlingArgs(self.packing)
+        from .torquato import fluid_branch_args  # (torquato.py imports this module's kernels)
+        return fluid_branch_args(3)

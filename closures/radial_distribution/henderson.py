@@ -1,15 +1,14 @@
-"""Henderson g0 of hard disks (2D): (1 - 7 phi/16) / (1 - phi)^2."""
+"""Henderson g0 of hard disks (2D): (1 - 7 phi/16) / (1 - phi)^2.
+
+Its kernel record is Torquato's with the freezing point at 1 (see carnahan_starling.py: the same
+expression, evaluated by the kernels below, so the solvers' compiled loops are shared with the
+Torquato g0 of the scenes).
+"""
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 from .._compile import kernel
-from .base import REGISTRY, RadialDistribution, radial_dg0, radial_g0
-
-
-class HendersonArgs(NamedTuple):
-    packing: float
+from .base import REGISTRY, RadialDistribution
 
 
 @kernel(inline="always")
@@ -24,10 +23,6 @@ def henderson_dg0(phi, a):
     return (25.0 - 7.0 * phi) / (16.0 * (1.0 - phi) ** 3)
 
 
-radial_g0.register(HendersonArgs, henderson_g0)
-radial_dg0.register(HendersonArgs, henderson_dg0)
-
-
 @REGISTRY.register("henderson")
 class Henderson(RadialDistribution):
     """Henderson (1975) contact value for disks; the package's default in 2D."""
@@ -38,4 +33,5 @@ class Henderson(RadialDistribution):
         super().__init__(dim)
 
     def kernel_args(self):
-        return HendersonArgs(self.packing)
+        from .torquato import fluid_branch_args  # (torquato.py imports this module's kernels)
+        return fluid_branch_args(2)

@@ -16,8 +16,8 @@ from .._compile import kernel
 from .._validate import scalar_in_range
 from ..particles import PACKING
 from .base import REGISTRY, RadialDistribution, radial_dg0, radial_g0
-from .carnahan_starling import carnahan_starling_dg0
-from .henderson import henderson_dg0
+from .carnahan_starling import carnahan_starling_dg0, carnahan_starling_g0
+from .henderson import henderson_dg0, henderson_g0
 
 #: Freezing fraction of the fluid branch.
 FREEZING = {3: 0.49, 2: 0.69}
@@ -33,10 +33,7 @@ class TorquatoArgs(NamedTuple):
 def torquato_g0(phi, a):
     """g0 of the module docstring, dimensionless."""
     x = min(phi, a.phi_f)
-    if a.dim == 3:
-        g = (2.0 - x) / (2.0 * (1.0 - x) ** 3)
-    else:
-        g = (1.0 - 7.0 * x / 16.0) / (1.0 - x) ** 2
+    g = carnahan_starling_g0(x, a) if a.dim == 3 else henderson_g0(x, a)
     if phi <= a.phi_f:
         return g
     return g * (a.phi_c - a.phi_f) / (a.phi_c - phi)
@@ -55,6 +52,15 @@ def torquato_dg0(phi, a):
 
 radial_g0.register(TorquatoArgs, torquato_g0)
 radial_dg0.register(TorquatoArgs, torquato_dg0)
+
+
+def fluid_branch_args(dim: int) -> TorquatoArgs:
+    """The kernel record of the fluid branch alone (Carnahan-Starling in 3D, Henderson in 2D):
+    Torquato's with the freezing point and the pole at phi = 1, beyond every admissible phi, so
+    that g0 and dg0 are the fluid branch's own expressions for all phi < 1. The two laws use it so
+    that a solver loop compiled for one of the three g0 laws serves the others (numba specialises
+    every loop on the record's type)."""
+    return TorquatoArgs(dim, 1.0, 1.0)
 
 
 @REGISTRY.register("torquato")
