@@ -10,10 +10,23 @@ from continuum.output import read_csv
 SCENES = ("2d_constant_e", "2d_e_of_v", "3d_constant_e", "3d_e_of_v")
 
 
-def test_dsmc_comparison_quick(tmp_path, capsys):
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    """One run of the case at its test settings (``--quick``: 5000 particles, 3 seeds, one decade),
+    with its printed output; both tests read it (the run is about 25 s)."""
+    import contextlib
+    import io
+
     from cases import dsmc_comparison
 
-    run = dsmc_comparison.main(["--output", str(tmp_path / "out"), "--quick"])
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        run = dsmc_comparison.main(["--output", str(tmp_path_factory.mktemp("dsmc") / "out"), "--quick"])
+    return run, printed.getvalue()
+
+
+def test_dsmc_comparison_quick(quick_run):
+    run, printed = quick_run
     names = {p.name for p in run.files}
     assert {"dsmc_comparison.png", "params.json"} | {f"{s}.csv" for s in SCENES} <= names
     meta = json.loads((run.output_dir / "params.json").read_text())
@@ -39,22 +52,22 @@ def test_dsmc_comparison_quick(tmp_path, capsys):
         assert abs(models["model_ii_paper"]["theta_t"]["rel_error"]) < 0.05
         if "e_of_v" in s:
             assert "e0_approximation" in models["model_ii_paper"]
-    assert "largest relative errors" in capsys.readouterr().out
+    assert "largest relative errors" in printed
 
 
-def test_dsmc_comparison_seeds_lambda_and_failure_scene(tmp_path, capsys):
+def test_dsmc_comparison_seeds_lambda_and_failure_scene(quick_run):
     """Errors carry a standard error over seeds; Model I's lam analysis and the scene where Model
     II fails are reported (numbers of the 3D steel beads: 0.243 against 0.608, -26.5 %)."""
     from cases import dsmc_comparison
 
-    run = dsmc_comparison.main(["--output", str(tmp_path / "out"), "--quick", "--n-seeds", "2"])
+    run, printed = quick_run
     meta = json.loads((run.output_dir / "params.json").read_text())
     res = meta["results"]
     scenes = res["scenes"]
     assert set(scenes) == set(SCENES) | {dsmc_comparison.FAIL}
     assert len(res["headline"]) == len(scenes) and all("Theta_R" in h for h in res["headline"])
     for s, summ in scenes.items():
-        assert len(summ["dsmc"]["seeds"]) == 2
+        assert len(summ["dsmc"]["seeds"]) == 3  # --quick: min(n_seeds, 3) of the default 5
         cols, _ = read_csv(run.output_dir / f"{s}.csv")
         for key in summ["models"]:
             for q in ("theta_t", "theta_r"):
@@ -70,5 +83,4 @@ def test_dsmc_comparison_seeds_lambda_and_failure_scene(tmp_path, capsys):
     fail = scenes[dsmc_comparison.FAIL]
     assert fail["theta_r0_m2_s2"] == meta["parameters"]["theta0"]
     assert fail["failure"]["end"]["ratio_dsmc"] > fail["failure"]["end"]["ratio_model_ii"]
-    out = capsys.readouterr().out
-    assert "lam assumption" in out and "Model II fails" in out
+    assert "lam assumption" in printed and "Model II fails" in printed
