@@ -94,8 +94,9 @@ def _g0_sympy(model, phi):
     return cs if dim == 3 else he
 
 
-def _sympy_matrices(model, tr, phi0, k_val, theta_h=0.37):
-    """(M_longitudinal, transverse rate) per unit sqrt(Theta_h) from the PDEs of DESIGN.md section 4:
+def _sympy_system(model, tr, phi0):
+    """A function (k, Theta_h) -> (M_longitudinal, transverse rate) per unit sqrt(Theta_h), from the
+    PDEs of DESIGN.md section 4 linearised once with k and Theta_h as symbols:
         m_t = -(m u)_x,   u_t = -u u_x + (-p_x + (eta_l u_x)_x)/m,   v_t = -u v_x + (eta v_x)_x/m,
         Theta_t = -u Theta_x + (2/(N m)) (-p u_x + eta_l u_x^2 + eta v_x^2 + (kappa Theta_x)_x + Gamma),
     eta_l = 2(N-1)/N eta + zeta_b, p = m Theta (1 + 2^{N-2}(1+e) phi g0), Gamma = -c_n X rho phi^2 g0
@@ -106,8 +107,7 @@ def _sympy_matrices(model, tr, phi0, k_val, theta_h=0.37):
     e = tr.pressure.e
     x_diss = float(model.dissipation_coefficient(1.0))
     x, eps = sp.symbols("x epsilon", real=True)
-    R, W, Wp, T1, slope, th_h = sp.symbols("R W Wp T1 slope Th", real=True)
-    k = sp.Float(k_val)
+    R, W, Wp, T1, slope, th_h, k = sp.symbols("R W Wp T1 slope Th k", real=True)
     m0 = rho * phi0
     E = sp.exp(sp.I * k * x)
     m = m0 * (1 + eps * R * E)
@@ -145,9 +145,12 @@ def _sympy_matrices(model, tr, phi0, k_val, theta_h=0.37):
     mat = sp.Matrix([[sp.diff(r, a) for a in (R, W, T1)] for r in rows])
     shear = sp.diff(sp.expand(dWp / sp.sqrt(th_h)), Wp)
     assert slope not in mat.free_symbols and slope not in shear.free_symbols
-    sub = {th_h: theta_h, R: 0, W: 0, T1: 0, Wp: 0}
-    m_num = np.array(mat.subs(sub).evalf(), dtype=complex)
-    return m_num, complex(shear.subs(sub).evalf())
+    mat, shear = mat.subs({R: 0, W: 0, T1: 0, Wp: 0}), shear.subs({R: 0, W: 0, T1: 0, Wp: 0})
+
+    def evaluate(k_val, theta_h=0.37):
+        sub = {k: sp.Float(k_val), th_h: theta_h}
+        return np.array(mat.subs(sub).evalf(), dtype=complex), complex(shear.subs(sub).evalf())
+    return evaluate
 
 
 def _assert_same_spectrum(got, ref, atol):
@@ -160,15 +163,16 @@ def _assert_same_spectrum(got, ref, atol):
 def test_longitudinal_matrix_equals_sympy_linearisation(name, model, phi):
     tr = transport_for_model(model)
     k_s, k_h = critical_wavenumbers(model, tr, phi)
+    linearised = _sympy_system(model, tr, phi)
     for k in (0.3 * k_h, 1.7 * k_s):
-        ref, shear = _sympy_matrices(model, tr, phi, k)
+        ref, shear = linearised(k)
         scale = np.max(np.abs(ref))
         np.testing.assert_allclose(longitudinal_matrix(model, tr, phi, k), ref, rtol=1e-10, atol=1e-12 * scale)
         _assert_same_spectrum(longitudinal_modes(model, tr, phi, k), np.linalg.eigvals(ref), 1e-10 * scale)
         assert shear.real == pytest.approx(shear_mode_rate(model, tr, phi, k), rel=1e-10, abs=1e-12 * scale)
     # independent of the HCS temperature: the scaled system has constant coefficients
-    ref_cold, _ = _sympy_matrices(model, tr, phi, k_h, theta_h=1e-5)
-    ref_hot, _ = _sympy_matrices(model, tr, phi, k_h, theta_h=3.0)
+    ref_cold, _ = linearised(k_h, theta_h=1e-5)
+    ref_hot, _ = linearised(k_h, theta_h=3.0)
     np.testing.assert_allclose(ref_cold, ref_hot, rtol=1e-10, atol=1e-12 * np.max(np.abs(ref_hot)))
 
 
