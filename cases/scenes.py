@@ -270,7 +270,7 @@ def round_cell(model: Model = "model-i", restitution: Restitution = "velocity", 
 def cylinder_3d(model: Model = "model-i", restitution: Restitution = "constant", closure: Closure = "paper",
                 radial: Radial = "torquato", conductivity: Conductivity = None,
                 radius: length("radius of the cylinder") = 0.02, height: length("height of the cylinder") = 0.04,
-                h: length("mesh size (the tetrahedra's edge, gmsh)") = 0.005,
+                h: length("mesh size (the tetrahedra's edge, gmsh)") = 0.0025,
                 t_end: TEnd = 0.2, theta0: temperature("initial Theta_T0 (uniform)", field=True) = DEFAULT_THETA_T0,
                 theta_bottom: temperature("temperature of the vibrated bottom (a thermal wall)") = DEFAULT_THETA_T0,
                 e_w: number("restitution of the side and top walls (Johnson-Jackson)", lo=0.0, hi=1.0,
@@ -287,7 +287,10 @@ def cylinder_3d(model: Model = "model-i", restitution: Restitution = "constant",
     Conduction level on the FEniCSx backend (P1 tetrahedra of size ``h``): phi frozen, right
     while sound has not crossed the cylinder. With R = 2 cm, H = 4 cm (11 mean free paths) and
     t_end = 0.2 s (about one Haff time) sound travels about 0.7 of half the height by t_end (the
-    command line prints it).
+    command line prints it). The default h = R/8 = 2.5 mm (about 15 000 tetrahedra) puts the mean
+    Theta_T at t_end within about 1.5 % of the converged value (h = 5, 2.5, 1.25 mm: 7.664, 7.435,
+    7.360e-4 m^2/s^2, observed order 1.6, extrapolated 7.324e-4; at R/4 the error was 4.6 %); the
+    time step's share is 1.2e-4 (benchmarks/fenicsx_default_accuracy.py cylinder_3d).
     """
     from continuum.fenicsx_meshes import CylinderMesh
 
