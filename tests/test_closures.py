@@ -172,6 +172,32 @@ def test_radial_distribution_values():
     assert radial_distribution(1e-9, 3) == pytest.approx(1.0, rel=1e-8)
 
 
+def test_fluid_branch_laws_share_torquatos_kernel_record():
+    """Carnahan-Starling and Henderson run in compiled code as Torquato's fluid branch (one record
+    type, so the solvers' loops compiled for one g0 law serve all three) and keep their own
+    closed forms, which Torquato's equals below freezing; a user's law keeps its own record."""
+    import numba
+
+    from closures.radial_distribution import CarnahanStarling, Henderson, Torquato
+
+    cs, hd = CarnahanStarling(), Henderson()
+    for law, dim in ((cs, 3), (hd, 2)):
+        assert numba.typeof(law.kernel_args()) == numba.typeof(Torquato(dim).kernel_args())
+        assert law != Torquato(dim) and law.packing < 1.0  # still its own law (equality, packing)
+    phi3, phi2 = np.linspace(0.01, 0.63, 40), np.linspace(0.01, 0.81, 40)
+    # the closed forms to round-off (numba's and numpy's powers differ in the last bit)
+    np.testing.assert_allclose(cs.g0(phi3), (2 - phi3) / (2 * (1 - phi3) ** 3), rtol=1e-15, atol=0)
+    np.testing.assert_allclose(hd.g0(phi2), (1 - 7 * phi2 / 16) / (1 - phi2) ** 2, rtol=1e-15, atol=0)
+    np.testing.assert_allclose(cs.dg0(phi3), (5 - 2 * phi3) / (2 * (1 - phi3) ** 4), rtol=1e-14)
+    np.testing.assert_allclose(hd.dg0(phi2), (25 - 7 * phi2) / (16 * (1 - phi2) ** 3), rtol=1e-14)
+    for dim, law, phi in ((3, cs, phi3), (2, hd, phi2)):
+        t = Torquato(dim)
+        below = phi <= t.phi_f
+        assert below.any() and (~below).any()
+        np.testing.assert_array_equal(t.g0(phi[below]), law.g0(phi[below]))  # the same kernel: bit for bit
+        assert np.all(t.g0(phi[~below]) > law.g0(phi[~below]))  # Torquato's pole at phi_c
+
+
 def test_energy_density_counts_particles():
     """E = n m (N/2 Theta_T + N_r/2 Theta_R) with n the number density and m a sphere's mass."""
     from closures import Particles
