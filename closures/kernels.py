@@ -101,7 +101,13 @@ def sink_coefficients(theta_t, theta_r, coef, a):
         b_t, b_r = _brackets(a_t, lam, a)
         x += (a.c_t / a.c_n) * b_t
         dr = -(2.0 / a.n_rot) * a.c_t * b_r * coef * theta_t * math.sqrt(a_t)
-    return (2.0 / a.dim) * a.c_n * x * coef, dr
+    return _b_of_x(x, coef, a), dr
+
+
+@kernel(inline="always")
+def _b_of_x(x, coef, a):
+    """b = (2/N) c_n X coef [1/m] (Eq. 19/22 with K/(rho phi) = coef Theta^{3/2})."""
+    return (2.0 / a.dim) * a.c_n * x * coef
 
 
 @kernel
@@ -118,16 +124,8 @@ def rotational_step(theta_t, theta_r, coef, a, dt):
     """
     if not a.rotating or theta_t <= 0.0:
         return theta_r, 0.0, 0.0
-    lam = theta_r / (a.q * theta_t)
-    k = (2.0 / a.n_rot) * a.c_t * coef * theta_t * math.sqrt(theta_t)
-    if a.table_kind == TABLE_MODEL_II:
-        gain = -table_brackets(theta_t, 0.0, a.table)[1]
-        loss = (table_brackets(theta_t, lam, a.table)[1] + gain) / lam if lam > 0.0 else 0.0
-        if loss < 0.0:  # the lam-dependent part adds spin: it belongs to the gain
-            gain -= loss * lam
-            loss = 0.0
-    else:
-        loss, gain = rotational_split(a.dim, a.eta0, a.cot_c, lam, a.q)
+    k = _spin_k(theta_t, coef, a)
+    _, loss, gain = _spin_terms(theta_t, theta_r / (a.q * theta_t), a)
     rate_loss = k * loss / (a.q * theta_t)
     return (theta_r + dt * k * gain) / (1.0 + dt * rate_loss), rate_loss, k * gain
 
@@ -147,22 +145,53 @@ def sink_step(theta_t, theta_r, coef, a, dt):
 
 
 @kernel(inline="always")
+def _spin_terms(theta_t, lam, a):
+    """(B_T, L, G) at Theta_T > 0 and lam: the translational bracket of :func:`_brackets` and the
+    spin balance's loss and gain L, G >= 0 (B_R = L lam - G; closures.dissipation.rotational_split,
+    or from the exact tables G = -B_R(lam = 0), L = (B_R + G)/lam), from one bracket evaluation
+    at lam (the same values as :func:`_brackets` and :func:`_spin_coefficients`)."""
+    if a.table_kind == TABLE_MODEL_II:
+        b_t, b_r = table_brackets(theta_t, lam, a.table)
+        gain = -table_brackets(theta_t, 0.0, a.table)[1]
+        loss = (b_r + gain) / lam if lam > 0.0 else 0.0
+        if loss < 0.0:  # the lam-dependent part adds spin: it belongs to the gain
+            gain -= loss * lam
+            loss = 0.0
+        return b_t, loss, gain
+    loss, gain = rotational_split(a.dim, a.eta0, a.cot_c, lam, a.q)
+    return loss - a.q * gain, loss, gain
+
+
+@kernel(inline="always")
+def _spin_k(theta_t, coef, a):
+    """k = (2/N_r) c_t coef Theta_T^{3/2} [m^2/s^3], dTheta_R/dt = -k B_R (Eq. 20/23; Theta_T > 0)."""
+    return (2.0 / a.n_rot) * a.c_t * coef * theta_t * math.sqrt(theta_t)
+
+
+@kernel(inline="always")
 def _spin_coefficients(theta_t, theta_r, coef, a):
     """(P, D) >= 0 of dTheta_R/dt = P - D Theta_R at frozen Theta_T (closures.dissipation
     rotational_split: P = k G, D = k L/(q Theta_T), k = (2/N_r) c_t coef Theta_T^{3/2})."""
     if not a.rotating or theta_t <= 0.0:
         return 0.0, 0.0
-    lam = theta_r / (a.q * theta_t)
-    k = (2.0 / a.n_rot) * a.c_t * coef * theta_t * math.sqrt(theta_t)
-    if a.table_kind == TABLE_MODEL_II:
-        gain = -table_brackets(theta_t, 0.0, a.table)[1]
-        loss = (table_brackets(theta_t, lam, a.table)[1] + gain) / lam if lam > 0.0 else 0.0
-        if loss < 0.0:
-            gain -= loss * lam
-            loss = 0.0
-    else:
-        loss, gain = rotational_split(a.dim, a.eta0, a.cot_c, lam, a.q)
+    _, loss, gain = _spin_terms(theta_t, theta_r / (a.q * theta_t), a)
+    k = _spin_k(theta_t, coef, a)
     return k * gain, k * loss / (a.q * theta_t)
+
+
+@kernel(inline="always")
+def _sink_and_spin(theta_t, theta_r, coef, a):
+    """(b, P, D) = (:func:`sink_coefficients`' b, :func:`_spin_coefficients`) at one point, with one
+    bracket evaluation where Theta_T > 0 and Theta_R >= 0 (there both take the same lam; the same
+    values bit for bit), else the two functions."""
+    if not (a.rotating and theta_t > 0.0 and theta_r >= 0.0):
+        p, d = _spin_coefficients(theta_t, theta_r, coef, a)
+        return sink_coefficients(theta_t, theta_r, coef, a)[0], p, d
+    lam = theta_r / (a.q * theta_t) if theta_r > 0.0 else 0.0
+    b_t, loss, gain = _spin_terms(theta_t, lam, a)
+    k = _spin_k(theta_t, coef, a)
+    x = _x_normal(theta_t, a) + (a.c_t / a.c_n) * b_t
+    return _b_of_x(x, coef, a), k * gain, k * loss / (a.q * theta_t)
 
 
 @kernel(inline="always", error_model="numpy")
@@ -185,16 +214,14 @@ def local_sink_step(theta_t, theta_r, coef, a, dt):
     local relaxation rate at the start [1/s] (for step control). Temperatures in m^2/s^2.
     """
     s0 = math.sqrt(theta_t)
-    b0 = sink_coefficients(theta_t, theta_r, coef, a)[0]
-    p0, d0 = _spin_coefficients(theta_t, theta_r, coef, a)
+    b0, p0, d0 = _sink_and_spin(theta_t, theta_r, coef, a)
     rate = max(abs(b0) * s0, d0)
     th_h = haff_step(theta_t, s0, b0, 0.5 * dt)
     tr_h = _spin_exponential(theta_r, p0, d0, 0.5 * dt) if a.rotating else theta_r
-    b_m = sink_coefficients(th_h, tr_h, coef, a)[0]
+    b_m, p_m, d_m = _sink_and_spin(th_h, tr_h, coef, a)
     th_1 = haff_step(theta_t, s0, b_m, dt)
     if not a.rotating:
         return th_1, theta_r, rate
-    p_m, d_m = _spin_coefficients(th_h, tr_h, coef, a)
     return th_1, _spin_exponential(theta_r, p_m, d_m, dt), rate
 
 
@@ -261,6 +288,13 @@ def spin_coefficients_on_arrays(theta_t, theta_r, coef, a, out_p, out_d):
     zero for models without an evolved Theta_R. The FEniCSx backend's Model II step takes them."""
     for i in range(theta_t.size):
         out_p[i], out_d[i] = _spin_coefficients(theta_t[i], theta_r[i], coef[i], a)
+
+
+@kernel
+def sink_and_spin_on_arrays(theta_t, theta_r, coef, a, out_b, out_p, out_d):
+    """:func:`_sink_and_spin` (b [1/m], P [m^2/s^3], D [1/s]) per point (tests)."""
+    for i in range(theta_t.size):
+        out_b[i], out_p[i], out_d[i] = _sink_and_spin(theta_t[i], theta_r[i], coef[i], a)
 
 
 @kernel
