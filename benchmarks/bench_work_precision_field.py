@@ -188,10 +188,16 @@ def errors(data, ref):
     return float(em), el
 
 
-def reference(eq, state, t_end, rtol=1e-10, check_rtol=1e-9):
-    """DOP853 at ``rtol`` and its distance to ``check_rtol`` (errors of the looser one)."""
-    ref = prepare(eq, state, "scipy", {"method": "DOP853", "rtol": rtol})(t_end)
-    chk = prepare(eq, state, "scipy", {"method": "DOP853", "rtol": check_rtol})(t_end)
+def reference(eq, state, t_end, rtol=1e-10, check_rtol=1e-9, rkl2=None):
+    """DOP853 at ``rtol`` and its distance to ``check_rtol`` (errors of the looser one); with
+    ``rkl2`` = an accuracy, rkl2 at that accuracy and its distance to 10x it instead (for grids
+    where DOP853 takes hours: its cost grows ~16x per doubling of the cells per side)."""
+    if rkl2:
+        ref = prepare(eq, state, "rkl2", {"accuracy": rkl2})(t_end)
+        chk = prepare(eq, state, "rkl2", {"accuracy": 10 * rkl2})(t_end)
+    else:
+        ref = prepare(eq, state, "scipy", {"method": "DOP853", "rtol": rtol})(t_end)
+        chk = prepare(eq, state, "scipy", {"method": "DOP853", "rtol": check_rtol})(t_end)
     return ref, errors(chk["data"], ref["data"])
 
 
@@ -278,19 +284,23 @@ FAMILY_STYLE = {
 T_COOLED = {100: T_100, 1000: T_1000}
 
 
-def work_precision(cells, repeat, quick, log=print, problem=None, families=None, cooling=100, budget=None):
+def work_precision(cells, repeat, quick, log=print, problem=None, families=None, cooling=100, budget=None,
+                   rkl2_reference=None):
     """Rows of every configuration on cells^2 cooled ``cooling``-fold. ``budget`` [s]: once a run of
     a family took longer, that family's later (tighter) configurations are skipped and kept as
-    rows with status 'skipped: over the budget'."""
+    rows with status 'skipped: over the budget'. ``rkl2_reference``: the reference is rkl2 at
+    this accuracy (:func:`reference`), not DOP853."""
     t_end = T_COOLED[cooling]
     grid, eq, state = problem or build(cells)
     lim_e = euler_limit(eq, state)
     log(f"\n== {cells}^2: Euler limit at t=0 {lim_e:.3g} s, conduction-only limit {euler_limit(eq, state, False):.3g} s")
     t0 = time.perf_counter()
-    ref, (ref_em, ref_el) = reference(eq, state, t_end)
+    ref, (ref_em, ref_el) = reference(eq, state, t_end, rkl2=rkl2_reference)
     m0 = state.data.mean()
-    log(f"reference DOP853 rtol 1e-10: {ref['steps']} rhs evaluations, {ref['wall_s']:.1f} s; mean fell "
-        f"{m0 / ref['data'].mean():.1f}-fold; rtol 1e-9 differs by {ref_em:.2e} (mean), {ref_el:.2e} (L2) "
+    what = (f"rkl2 accuracy {rkl2_reference:g}: {ref['steps']} steps" if rkl2_reference
+            else f"DOP853 rtol 1e-10: {ref['steps']} rhs evaluations")
+    log(f"reference {what}, {ref['wall_s']:.1f} s; mean fell {m0 / ref['data'].mean():.1f}-fold; "
+        f"{'10x the accuracy' if rkl2_reference else 'rtol 1e-9'} differs by {ref_em:.2e} (mean), {ref_el:.2e} (L2) "
         f"[{time.perf_counter() - t0:.0f} s incl. compile]")
     rows, over = [], set()
     for family, label, name, opts, dt in methods(eq, state, quick, t_end):
@@ -593,6 +603,8 @@ def main(argv=None):
     ap.add_argument("--time-to", default=None, metavar="GRID",
                     help="time to 1e-3 only: '1024' (hot spot 1024^2) or '128x3' (box_3d 128^3), rkl2 vs fused")
     ap.add_argument("--time-to-reference", type=float, default=1e-7, help="rkl2 accuracy of --time-to's reference")
+    ap.add_argument("--rkl2-reference", type=float, default=None, metavar="ACCURACY",
+                    help="work-precision reference: rkl2 at this accuracy instead of DOP853 rtol 1e-10 (512^2 and up)")
     ap.add_argument("--replot", default=None, metavar="CSV[,CSV...]",
                     help="only draw OUTPUT/work_precision_field.png from these CSVs (each panel from one run)")
     ap.add_argument("--families", default=None,
@@ -630,9 +642,9 @@ def main(argv=None):
         for n in ([] if args.target_only else sizes):
             rows += work_precision(n, args.repeat, args.quick, problem=problems.get(n),
                                    families=args.families.split(",") if args.families else None,
-                                   cooling=cooling, budget=args.budget)
+                                   cooling=cooling, budget=args.budget, rkl2_reference=args.rkl2_reference)
     if rows:
-        _write_work_precision(out, rows, sizes, cmd, args.tag)
+        _write_work_precision(out, rows, sizes, cmd, args.tag, args.rkl2_reference)
     if not args.skip_target:
         tc = args.target_cells or (32 if args.quick else 256)
         trows, info = target(tc, T_1000, args.repeat, args.quick, problem=problems.get(tc))
@@ -647,11 +659,12 @@ def main(argv=None):
     return rows
 
 
-def _write_work_precision(out, rows, sizes, cmd, tag=""):
+def _write_work_precision(out, rows, sizes, cmd, tag="", rkl2_reference=None):
     cols = list(rows[0])
+    against = (f"rkl2 at accuracy {rkl2_reference:g} (ref_err_*: {10 * rkl2_reference:g} vs {rkl2_reference:g})"
+               if rkl2_reference else "DOP853 rtol 1e-10 (ref_err_*: rtol 1e-9 vs 1e-10)")
     write_csv(out / f"work_precision_field{tag}.csv", {c: [r[c] for r in rows] for c in cols},
-              comments=[cmd, "hot spot, errors at t_end_s against DOP853 rtol 1e-10 (ref_err_*: rtol 1e-9 "
-                        "vs 1e-10); wall time excludes compilation (warm-up)"])
+              comments=[cmd, f"hot spot, errors at t_end_s against {against}; wall time excludes compilation (warm-up)"])
     plot(out / f"work_precision_field{tag}.png", rows, sizes)
     print("\nfastest per grid (both errors <= tol):")
     for n in sizes:

@@ -29,7 +29,10 @@ Step doubling measures the whole split step (conduction, splitting and sink erro
 which an embedded RKL1/RKL2 pair would not (it sees only the conduction part and, with stiff modes
 that RKL damps only to |R| <= 1, a first-order companion's error is not the method's). It costs
 about 1 + 2/sqrt(2) = 2.4 times the stages of a single step (the half steps need about
-1/sqrt(2) of the stages). The accuracy is an error per unit time, the time measured in local
+1/sqrt(2) of the stages). With constant X the sink step is the exact Haff flow, so the two sink
+steps where the halves meet are taken as one, S(h/4) S(h/4) = S(h/2) to round-off (5 sink passes
+per doubled step instead of 6); with a varying X they are not merged (its second-order sink step
+is not a flow, and merging would change the halves' error constant, on which d/3 rests). The accuracy is an error per unit time, the time measured in local
 cooling times 1/r (r = the fastest local relaxation rate at the step's start, b sqrt(Theta_T) or
 the spin relaxation; r = 1/s when nothing relaxes): a step is accepted when
     est <= accuracy r dt,
@@ -63,11 +66,13 @@ halves), so the setting becomes a bound: measured on the 64^2 hot spot cooled 10
 1e-4 did). It is not the default because the setting then no longer measures the error (the
 accuracy-binds test's 5-20x per decade is the contract of the default).
 
-With uniform coefficients (G's flag) the stages run row by row over a contiguous last axis
-(_rkl2_rows): each stage writes the new values and their psi in one pass through a row buffer
-(one store array per loop, so that LLVM vectorises), the ghosts and their psi are filled after;
-the flat loop below is 2.5-4x slower per stage (it did not vectorise) and serves the
-non-uniform case.
+The stages run row by row over a contiguous last axis (_rkl2_rows): each stage writes the new
+values and their psi in one pass through a row buffer (one store array per loop, so that LLVM
+vectorises), the ghosts and their psi are filled after; with uniform coefficients (G's flag) from
+the scalar conductances, else from the faces' own (the same operator as the flat loop's
+_conduction). The flat loop (_rkl2) is 2.5-4x slower per stage (it does not vectorise) and is kept
+as the independent form the row kernels are tested against. With uniform coefficients and constant X as well the sink runs over the same rows (_sink_rows: branch-free,
+bit-pattern extrema as in continuum.fused; 4.3 against 14-20 ns per cell for the indexed _sink).
 
 With ``adaptive=False`` the given dt is taken as one Strang step each (no doubling, no error
 estimate), with the stages chosen from the stiffness as above; a step that would need more than
@@ -91,7 +96,8 @@ from closures.conductivity import flux_potential
 from closures.kernels import haff_step, local_sink_step
 
 from .field import SolverFailure, controller_dt
-from .fused import ERROR_MODEL, FASTMATH, FusedSolver, _is_uniform, conduction_bound_hat, start_rate
+from .fused import (ERROR_MODEL, FASTMATH, INF_BITS, FusedSolver, _bits, _from_bits, _is_uniform,
+                    conduction_bound_hat, start_rate)
 
 #: the history estimate's calibration factor (module docstring)
 HISTORY_FACTOR = 1.0
@@ -208,7 +214,8 @@ def _stage(psi, Y1, Y2, Y0, L0, out, K0, K1, K2, icap, valid, st, uni, mu, nu, m
 @kernel
 def _rkl2(Y0, dt, s, W, G):
     """D(dt) Y0 by s >= 2 RKL2 stages; W = (L0, psi, A, B, C) work arrays, G = the grid record
-    (:func:`grid_record`). Returns the array that holds Y_s (one of A, B, C)."""
+    (:func:`grid_record`). Returns the array that holds Y_s (one of A, B, C). The flat form of the
+    step, which the row kernels (:func:`_rkl2_rows`, the solver's) are tested against."""
     L0, psi = W[0], W[1]
     bufs = (W[2], W[3], W[4])
     gidx, gsrc, galpha, gbeta, K0, K1, K2, icap, valid, st, uni = G
@@ -225,7 +232,7 @@ def _rkl2(Y0, dt, s, W, G):
     return bufs[(s - 1) % 3]
 
 
-# -- the uniform-coefficient path: rows with a contiguous inner loop, psi computed in the stage --
+# -- the solver's path: rows with a contiguous inner loop, psi computed in the stage --------
 @kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
 def _ghosts_psi_only(Y, psi, gidx, gsrc, galpha, gbeta):
     """Ghost cells of Y from the walls' linear forms and their psi (the valid cells' psi is written
@@ -296,10 +303,60 @@ def _stage_rows(pin, pout, Y1, Y2, Y0, L0, out, k, ic, rows, mu, nu, mut_dt, gt_
             _row_store(t, out[f:f + w], pout[f:f + w])
 
 
+@kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _stage_rows_nu(pin, pout, Y1, Y2, Y0, L0, out, KR, rows, mu, nu, mut_dt, gt_dt, tmp):
+    """:func:`_stage_rows` with the faces' own conductances and capacities (KR of :func:`row_record`)."""
+    sa, sb, a0, a1, b0, b1, c1 = rows
+    Ka, Kb, Kc, icap = KR
+    w, nb = c1 - 1, b1 - b0
+    t = tmp[:w]
+    for r in range((a1 - a0) * nb):  # row r = (a0 + r // nb, b0 + r % nb)
+        f = (a0 + r // nb) * sa + (b0 + r % nb) * sb + 1
+        _row_combine_nu(t, pin[f - 1:f + w + 1], pin[f - sa:f - sa + w], pin[f + sa:f + sa + w],
+                        pin[f - sb:f - sb + w], pin[f + sb:f + sb + w], Y1[f:f + w], Y2[f:f + w],
+                        Y0[f:f + w], L0[f:f + w], Ka[f:f + w], Ka[f + sa:f + sa + w], Kb[f:f + w],
+                        Kb[f + sb:f + sb + w], Kc[f:f + w + 1], icap[f:f + w], mu, nu, 1.0 - mu - nu, mut_dt, gt_dt)
+        _row_store(t, out[f:f + w], pout[f:f + w])
+
+
+@kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _first_stage_rows_nu(pin, pout, Y0, L0, out, KR, rows, mut_dt):
+    """:func:`_first_stage_rows` with the faces' own conductances and capacities (KR of
+    :func:`row_record`): the flat loop's operator (:func:`_conduction`) over contiguous rows."""
+    sa, sb, a0, a1, b0, b1, c1 = rows
+    Ka, Kb, Kc, icap = KR
+    for a in range(a0, a1):
+        for b in range(b0, b1):
+            base = a * sa + b * sb
+            for f in range(base + 1, base + c1):
+                p = pin[f]
+                div = (Ka[f + sa] * (pin[f + sa] - p) - Ka[f] * (p - pin[f - sa])
+                       + Kb[f + sb] * (pin[f + sb] - p) - Kb[f] * (p - pin[f - sb])
+                       + Kc[f + 1] * (pin[f + 1] - p) - Kc[f] * (p - pin[f - 1]))
+                v = icap[f] * div
+                L0[f] = v
+                y = Y0[f] + mut_dt * v
+                out[f] = y
+                pout[f] = flux_potential(y)
+
+
+@kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _row_combine_nu(tmp, Pc, Pan, Pap, Pbn, Pbp, Y1, Y2, Y0, L0, Kan, Kap, Kbn, Kbp, Kc, ic, mu, nu, c0, mut_dt,
+                    gt_dt):
+    """:func:`_row_combine` with the faces' conductances (Kan/Kap the lower/upper faces along a, Kbn/Kbp
+    along b, Kc the row's faces, one more than cells) and the cells' inverse capacities ``ic``."""
+    for j in range(tmp.size):
+        p = Pc[j + 1]
+        div = (Kap[j] * (Pap[j] - p) - Kan[j] * (p - Pan[j]) + Kbp[j] * (Pbp[j] - p) - Kbn[j] * (p - Pbn[j])
+               + Kc[j + 1] * (Pc[j + 2] - p) - Kc[j] * (p - Pc[j]))
+        tmp[j] = mu * Y1[j] + nu * Y2[j] + c0 * Y0[j] + gt_dt * L0[j] + mut_dt * ic[j] * div
+
+
 @kernel
-def _rkl2_rows(Y0, dt, s, W, G, rows, k):
-    """D(dt) Y0 as :func:`_rkl2` for uniform coefficients: one pass per stage (psi of the stage's
-    result written with it, the ghosts and their psi filled after)."""
+def _rkl2_rows(Y0, dt, s, W, G, rows, k, KR):
+    """D(dt) Y0 as :func:`_rkl2` over the rows of :func:`row_record`: one pass per stage (psi of the
+    stage's result written with it, the ghosts and their psi filled after); the uniform kernels
+    (conductances k) where G's flag says so, else the faces' own (KR)."""
     L0, pa, pb = W[0], W[1], W[5]
     tmp = np.empty(rows[6])
     bufs = (W[2], W[3], W[4])
@@ -309,14 +366,21 @@ def _rkl2_rows(Y0, dt, s, W, G, rows, k):
     for g in range(gidx.size):
         Y0[gidx[g]] = galpha[g] * Y0[gsrc[g]] + gbeta[g]
     _psi_all(Y0, pa)
-    _first_stage_rows(pa, pb, Y0, L0, bufs[0], k, ic, rows, w1 / 3.0 * dt)
+    uni = G[10]
+    if uni:
+        _first_stage_rows(pa, pb, Y0, L0, bufs[0], k, ic, rows, w1 / 3.0 * dt)
+    else:
+        _first_stage_rows_nu(pa, pb, Y0, L0, bufs[0], KR, rows, w1 / 3.0 * dt)
     for j in range(2, s + 1):
         mu, nu, mut, gt = rkl2_coefficients(j, s)
         y1 = bufs[(j - 2) % 3]
         y2 = Y0 if j == 2 else bufs[(j - 3) % 3]
         pin, pout = (pb, pa) if j % 2 == 0 else (pa, pb)
         _ghosts_psi_only(y1, pin, gidx, gsrc, galpha, gbeta)
-        _stage_rows(pin, pout, y1, y2, Y0, L0, bufs[(j - 1) % 3], k, ic, rows, mu, nu, mut * dt, gt * dt, tmp)
+        if uni:
+            _stage_rows(pin, pout, y1, y2, Y0, L0, bufs[(j - 1) % 3], k, ic, rows, mu, nu, mut * dt, gt * dt, tmp)
+        else:
+            _stage_rows_nu(pin, pout, y1, y2, Y0, L0, bufs[(j - 1) % 3], KR, rows, mu, nu, mut * dt, gt * dt, tmp)
     return bufs[(s - 1) % 3]
 
 
@@ -354,25 +418,85 @@ def _sink(Fin, Rin, Fout, Rout, vidx, coef, p, b_const, rot, h):
     return ok, tmax, rmax
 
 
-@kernel
-def _strang(Fin, Rin, Fout, Rout, dt, Y0, Rh, W, G, S, D):
-    """One step S(dt/2) D(dt) S(dt/2) from (Fin, Rin) to (Fout, Rout).
+@kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _row_haff(src, dst, cf, b_const, h, lo, hi, tmx, smx):
+    """One contiguous row of the constant-X sink step (closures.kernels.haff_step, exact) and the
+    bit-pattern extrema (fused._bits) of the old and new values (lo, hi), of the new ones (tmx)
+    and of the relaxation rates b sqrt(Theta) (smx): branch-free, one vector loop."""
+    hh = 0.5 * h
+    for j in range(src.size):
+        th = src[j]
+        sq = math.sqrt(abs(th))
+        b = b_const * cf[j]
+        d = 1.0 + hh * b * sq
+        new = th / (d * d)
+        dst[j] = new
+        bo, bn = _bits(th), _bits(new)
+        lo, hi = min(lo, min(bo, bn)), max(hi, max(bo, bn))
+        tmx, smx = max(tmx, bn), max(smx, _bits(b * sq))
+    return lo, hi, tmx, smx
 
-    S = (vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages).
+
+@kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _sink_rows(Fin, Fout, coef, b_const, h, rows):
+    """:func:`_sink` for constant X (b_const >= 0) over the rows of :func:`row_record` (the valid
+    cells of a row are contiguous in the full layout and in the compact ``coef``): the same values
+    (haff_step) and the same (ok, max Theta_T', fastest rate) without the index gather and the
+    branches, so that it vectorises (3-4x less per cell than :func:`_sink`). A value that is not
+    positive and finite, on entry or exit, makes ok False (the minimum/maximum bit patterns)."""
+    sa, sb, a0, a1, b0, b1, c1 = rows
+    w = c1 - 1
+    lo, hi, tmx, smx = np.int64(INF_BITS), np.int64(0), np.int64(0), np.int64(0)
+    c = 0
+    for a in range(a0, a1):
+        for b in range(b0, b1):
+            f = a * sa + b * sb + 1
+            lo, hi, tmx, smx = _row_haff(Fin[f:f + w], Fout[f:f + w], coef[c:c + w], b_const, h, lo, hi, tmx, smx)
+            c += w
+    ok = lo > 0 and hi < INF_BITS
+    return ok, _from_bits(tmx), _from_bits(smx)
+
+
+@kernel
+def _sink_any(Fin, Rin, Fout, Rout, vidx, coef, p, b_const, rot, h, fast, rows):
+    """:func:`_sink_rows` where it applies (uniform coefficients, constant X: ``fast``), else :func:`_sink`."""
+    if fast:
+        if rot:
+            Rout[:] = Rin
+        return _sink_rows(Fin, Fout, coef, b_const, h, rows)
+    return _sink(Fin, Rin, Fout, Rout, vidx, coef, p, b_const, rot, h)
+
+
+@kernel
+def _strang(Fin, Rin, Fout, Rout, dt, pre, post, tmax_in, Y0, Rh, W, G, S, D):
+    """One step S(post) D(dt) S(pre) from (Fin, Rin) to (Fout, Rout); pre = post = dt/2 is the
+    Strang step. pre = 0 starts the conduction from Fin itself (the sink before it was merged into
+    the previous step's ``post``: S(a) S(b) = S(a + b), exact for the constant-X Haff step, second
+    order otherwise) with ``tmax_in`` its largest Theta_T (the previous call's returned value).
+
+    S = (vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages, rows, k, KR).
+    D (size 0: not wanted) receives the conduction's increment (the history estimate).
     Returns (status, stages, rate at the start, max Theta' ): status 0 ok, 1 a non-positive or
     non-finite temperature, 2 more stages needed than max_stages."""
-    vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages, rows, k = S
-    ok, tmax, rate = _sink(Fin, Rin, Y0, Rh, vidx, coef, p, b_const, rot, 0.5 * dt)
-    if not ok:
-        return 1, 0, rate, tmax
+    vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages, rows, k, KR = S
+    fast = G[10] and b_const >= 0.0
+    rate = 0.0
+    if pre > 0.0:
+        ok, tmax, rate = _sink_any(Fin, Rin, Y0, Rh, vidx, coef, p, b_const, rot, pre, fast, rows)
+        if not ok:
+            return 1, 0, rate, tmax
+        Yin, Rmid = Y0, Rh
+    else:
+        tmax, Yin, Rmid = tmax_in, Fin, Rin
     rho = lam_hat * math.sqrt(max(tmax, theta_wall))
     s = stages_for(dt * rho, cfl, max_stages)
     if s > max_stages:
         return 2, s, rate, tmax
-    Ys = _rkl2_rows(Y0, dt, s, W, G, rows, k) if G[10] else _rkl2(Y0, dt, s, W, G)
-    for c in range(vidx.size):  # the conduction's increment, for the history estimate
-        D[c] = Ys[vidx[c]] - Y0[vidx[c]]
-    ok, tmax, _ = _sink(Ys, Rh, Fout, Rout, vidx, coef, p, b_const, rot, 0.5 * dt)
+    Ys = _rkl2_rows(Yin, dt, s, W, G, rows, k, KR)
+    if D.size > 0:
+        for c in range(vidx.size):
+            D[c] = Ys[vidx[c]] - Yin[vidx[c]]
+    ok, tmax, _ = _sink_any(Ys, Rmid, Fout, Rout, vidx, coef, p, b_const, rot, post, fast, rows)
     return (0 if ok else 1), s, rate, tmax
 
 
@@ -476,7 +600,8 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, fa
     Y0, F1, F2, F3 = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
     W = (np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n))
     Rh, R1, R2, R3 = np.empty_like(R), np.empty_like(R), np.empty_like(R), np.empty_like(R)
-    D, Da, Db = np.zeros(m), np.zeros(m), np.zeros(m)
+    md = m if estimator == 1 else 0  # the conduction increments feed the history estimate only
+    D, Da, Db = np.zeros(md), np.zeros(md), np.zeros(md)
     g, gp1, gp2 = np.zeros(m), np.zeros(m), np.zeros(m)  # rates of this and the two accepted steps before
     q, qp1, qp2 = np.zeros(R.size), np.zeros(R.size), np.zeros(R.size)  # the same of Theta_R (sink only)
     ridx = np.arange(R.size)
@@ -488,7 +613,7 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, fa
     while t < t_end * (1.0 - 1e-14) and steps < max_steps:
         if dt_fixed > 0.0:
             h = min(dt_fixed, t_end - t)
-            status, s, rate, _ = _strang(F, R, F1, R1, h, Y0, Rh, W, G, S, D)
+            status, s, rate, _ = _strang(F, R, F1, R1, h, 0.5 * h, 0.5 * h, 0.0, Y0, Rh, W, G, S, D)
             stages += s
             if status != 0:
                 break
@@ -501,7 +626,7 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, fa
             status = 3
             break
         if estimator == 1 and nhist >= 2 and since_check < CHECK_EVERY:
-            st1, s1, rate, _ = _strang(F, R, F1, R1, h, Y0, Rh, W, G, S, D)
+            st1, s1, rate, _ = _strang(F, R, F1, R1, h, 0.5 * h, 0.5 * h, 0.0, Y0, Rh, W, G, S, D)
             stages += s1
             if st1 != 0:
                 dt = 0.5 * h  # beyond max_stages, or a non-positive value: reject, never clip
@@ -525,12 +650,20 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, fa
                 rejected += 1
             dt = h * fac
             continue
-        # the step once (F1) and as two halves (F2, then F3): the halves are kept
-        st1, s1, rate, _ = _strang(F, R, F1, R1, h, Y0, Rh, W, G, S, D)
-        st2, s2, _, _ = _strang(F, R, F2, R2, 0.5 * h, Y0, Rh, W, G, S, Da)
+        # the step once (F1) and as two halves (F2, then F3): the halves are kept. Where the sink
+        # step is exact (constant X: the Haff flow, S(h/4) S(h/4) = S(h/2) to round-off) and the
+        # history estimate does not need the state at the midpoint, the sinks where the halves meet
+        # are one step (F2 then holds S(h/2) D(h/2) S(h/4) F). The second-order sink step of a
+        # varying X is not a flow: merging would change the halves' error constant from 1/4 of the
+        # full step's, on which the estimate (d/3) and the extrapolation rest.
+        st1, s1, rate, _ = _strang(F, R, F1, R1, h, 0.5 * h, 0.5 * h, 0.0, Y0, Rh, W, G, S, D)
+        merge = estimator != 1 and not total
+        st2, s2, _, tm2 = _strang(F, R, F2, R2, 0.5 * h, 0.25 * h, 0.5 * h if merge else 0.25 * h, 0.0,
+                                  Y0, Rh, W, G, S, Da)
         st3, s3 = 1, 0
         if st2 == 0:
-            st3, s3, _, _ = _strang(F2, R2, F3, R3, 0.5 * h, Y0, Rh, W, G, S, Db)
+            st3, s3, _, _ = _strang(F2, R2, F3, R3, 0.5 * h, 0.0 if merge else 0.25 * h, 0.25 * h, tm2,
+                                    Y0, Rh, W, G, S, Db)
         stages += s1 + s2 + s3
         if st1 == 2 or st2 == 2 or st3 == 2:
             dt = 0.5 * h  # beyond max_stages: a shorter step needs fewer
@@ -553,12 +686,13 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, fa
         tol = accuracy * r * h
         fac = 4.0 if est <= 0.0 else min(4.0, max(0.2, 0.9 * math.sqrt(tol / est)))
         if est <= tol:
-            # the two halves' rates are the history of the next step
-            _rates(gp2, F2, F, Da, 0.5 * h, vidx, total)
-            _rates(gp1, F3, F2, Db, 0.5 * h, vidx, total)
-            if rot:
-                _rates(qp2, R2, R, Da, 0.5 * h, ridx, True)
-                _rates(qp1, R3, R2, Db, 0.5 * h, ridx, True)
+            if estimator == 1:
+                # the two halves' rates are the history of the next step
+                _rates(gp2, F2, F, Da, 0.5 * h, vidx, total)
+                _rates(gp1, F3, F2, Db, 0.5 * h, vidx, total)
+                if rot:
+                    _rates(qp2, R2, R, Da, 0.5 * h, ridx, True)
+                    _rates(qp1, R3, R2, Db, 0.5 * h, ridx, True)
             mp2, mp1, nhist = t + 0.25 * h, t + 0.75 * h, 2
             since_check = 0
             if estimator == 2:
@@ -623,9 +757,11 @@ def grid_record(problem, grid):
 
 
 def row_record(grid, G):
-    """((sa, sb, a0, a1, b0, b1, c1), k): the full layout as rows (a, b) of a contiguous last axis
-    for :func:`_stage_rows` (1D and 2D as 3D with leading axes of one row, no neighbours), and the
-    uniform conductances (k_a, k_b, k_c) of those axes (0 for a missing one)."""
+    """((sa, sb, a0, a1, b0, b1, c1), k, KR): the full layout as rows (a, b) of a contiguous last
+    axis for the row kernels (1D and 2D as 3D with leading axes of one row, no neighbours), the
+    uniform conductances (k_a, k_b, k_c) of those axes (0 for a missing one), and KR = (K_a, K_b,
+    K_c, icap) the faces' conductances of those axes and the inverse capacities in the full layout
+    (G's arrays; a missing axis reads K_c at stride 0, where psi - psi = 0)."""
     full = [m + 2 for m in grid.shape]
     n = len(full)
     kax = [float(G[4 + a][0]) if G[10] else 0.0 for a in range(n)]
@@ -635,8 +771,10 @@ def row_record(grid, G):
     sb = full3[2] if n >= 2 else 0
     a0, a1 = (1, full3[0] - 1) if n == 3 else (0, 1)
     b0, b1 = (1, full3[1] - 1) if n >= 2 else (0, 1)
+    Kc = G[4 + n - 1]
+    KR = (G[4] if n == 3 else Kc, G[4 + n - 2] if n >= 2 else Kc, Kc, G[7])
     return (np.int64(sa), np.int64(sb), np.int64(a0), np.int64(a1), np.int64(b0), np.int64(b1),
-            np.int64(full3[2] - 1)), k3
+            np.int64(full3[2] - 1)), k3, KR
 
 
 class RKL2Solver(FusedSolver):

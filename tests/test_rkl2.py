@@ -171,28 +171,96 @@ def test_resume_is_bit_identical(tmp_path):
         np.testing.assert_array_equal(resumed.stats[k], full.stats[k])
 
 
+@pytest.mark.parametrize("uniform", [True, False], ids=["uniform", "varying-phi"])
 @pytest.mark.parametrize("dims", [1, 2, 3])
-def test_uniform_row_path_equals_the_flat_loop(dims):
-    """The uniform-coefficient row kernels (psi written with each stage) give the flat generic
-    loop's RKL2 step to round-off, with thermal, Johnson-Jackson, periodic and adiabatic walls."""
+def test_row_path_equals_the_flat_loop(dims, uniform):
+    """The row kernels (psi written with each stage; the scalar conductances of uniform coefficients,
+    or the faces' own with a varying phi) give the flat generic loop's RKL2 step to round-off, with
+    thermal, Johnson-Jackson, periodic and adiabatic walls."""
     from continuum import rkl2 as K
     model = ModelI(MONO if dims == 2 else SPHERES, restitution("const"), FRIC)
     walls = [(ThermalWall(2e-3), JohnsonJacksonWall(0.7)), PeriodicBoundary(), (AdiabaticWall(), AdiabaticWall())][:dims]
-    eq, st = build(model, [12, 7, 5][:dims], 0.02, walls, 0.2,
+    phi = 0.2 if uniform else (lambda *x: 0.15 + 0.1 * np.prod([np.sin(90 * xi + i) ** 2 for i, xi in enumerate(x)], axis=0))
+    eq, st = build(model, [12, 7, 5][:dims], 0.02, walls, phi,
                    lambda *x: 1e-3 * np.prod([1 + 0.4 * np.cos(150 * xi + i) for i, xi in enumerate(x)], axis=0))
     G, vidx = K.grid_record(eq.problem, st.grid)
-    assert G[10]  # uniform coefficients: the row path is the one under test
-    rows, k = K.row_record(st.grid, G)
+    assert G[10] == uniform  # the kernels under test
+    rows, k, KR = K.row_record(st.grid, G)
     Y0 = np.zeros(int(np.prod([m + 2 for m in st.grid.shape])))
     Y0[vidx] = st.data.ravel()
     W = tuple(np.zeros(Y0.size) for _ in range(6))
     dt = 0.9 * stability_bound(9) / eq.explicit_rate_bound(float(st.data.max()), sink=False)
     for s in (2, 3, 9):
         flat = K._rkl2(Y0.copy(), dt, s, W, G)[vidx].copy()
-        row = K._rkl2_rows(Y0.copy(), dt, s, W, G, rows, k)[vidx].copy()
+        row = K._rkl2_rows(Y0.copy(), dt, s, W, G, rows, k, KR)[vidx].copy()
         assert np.max(np.abs(row - flat)) < 1e-13 * np.max(flat)
         assert np.max(np.abs(flat - st.data.ravel())) > 1e-3 * np.max(flat)  # the step changed the field
 
+
+
+def _row_scene(dims):
+    """A uniform-coefficient, constant-X scene with walls (the row sink's domain) and its records."""
+    from continuum import rkl2 as K
+    model = ModelI(MONO if dims == 2 else SPHERES, restitution("const"), FRIC)
+    walls = [(ThermalWall(2e-3), JohnsonJacksonWall(0.7)), PeriodicBoundary(), (AdiabaticWall(), AdiabaticWall())][:dims]
+    eq, st = build(model, [12, 7, 5][:dims], 0.02, walls, 0.2,
+                   lambda *x: 1e-3 * np.prod([1 + 0.4 * np.cos(150 * xi + i) for i, xi in enumerate(x)], axis=0))
+    p = eq.problem
+    G, vidx = K.grid_record(p, st.grid)
+    rows, k, KR = K.row_record(st.grid, G)
+    assert G[10] and p.b_const >= 0.0  # uniform coefficients, constant X: the row sink applies
+    F = np.zeros(int(np.prod([m + 2 for m in st.grid.shape])))
+    F[vidx] = st.data.ravel()
+    coef = np.ascontiguousarray(p.coef, float).ravel()
+    S = (vidx, coef, p.sink, float(p.b_const), False, K.conduction_bound_hat(p, st.grid), float(p.hottest_wall()),
+         0.9, K.MAX_STAGES, rows, k, KR)
+    return eq, st, G, vidx, rows, F, coef, S
+
+
+@pytest.mark.parametrize("dims", [1, 2, 3])
+def test_row_sink_equals_the_indexed_sink(dims):
+    """The vectorised constant-X sink (_sink_rows) gives the indexed sink's values to round-off and
+    the same (ok, max Theta', fastest rate); a zero, negative, infinite or NaN temperature on entry
+    is flagged by both, wherever it sits."""
+    from continuum import rkl2 as K
+    eq, st, G, vidx, rows, F, coef, S = _row_scene(dims)
+    b, h, R = float(eq.problem.b_const), 0.3, np.zeros(vidx.size)
+    out_rows, out_idx = np.zeros(F.size), np.zeros(F.size)
+    ok_r, tmax_r, rate_r = K._sink_rows(F, out_rows, coef, b, h, rows)
+    ok_i, tmax_i, rate_i = K._sink(F, R, out_idx, R.copy(), vidx, coef, eq.problem.sink, b, False, h)
+    assert ok_r and ok_i
+    assert np.max(np.abs(out_rows[vidx] / out_idx[vidx] - 1)) < 1e-15
+    assert np.min(out_idx[vidx] / F[vidx]) < 0.9  # the step cooled the gas
+    assert tmax_r == pytest.approx(tmax_i, rel=1e-15) and rate_r == pytest.approx(rate_i, rel=1e-15)
+    for bad in (0.0, -1e-3, np.inf, np.nan):
+        for pos in (vidx[0], vidx[vidx.size // 2], vidx[-1]):
+            G2 = F.copy()
+            G2[pos] = bad
+            assert not K._sink_rows(G2, out_rows, coef, b, h, rows)[0], (bad, pos)
+            assert not K._sink(G2, R, out_idx, R.copy(), vidx, coef, eq.problem.sink, b, False, h)[0], (bad, pos)
+
+
+@pytest.mark.parametrize("dims", [1, 2])
+def test_merged_half_steps_equal_two_strang_steps(dims):
+    """With constant X the sink is the exact Haff flow, so the doubled step's two halves with the
+    sinks where they meet merged (S(h/4) D S(h/2) D S(h/4)) equal two Strang half steps to round-off,
+    with the same stages; a merged pair with a varying X would not (it is not used there)."""
+    from continuum import rkl2 as K
+    eq, st, G, vidx, rows, F, coef, S = _row_scene(dims)
+    n, m = F.size, vidx.size
+    h = 0.9 * stability_bound(12) / eq.explicit_rate_bound(float(st.data.max()), sink=False)
+    W = tuple(np.zeros(n) for _ in range(6))
+    Y0, Rh, R, D = np.zeros(n), np.zeros(m), np.zeros(m), np.zeros(0)
+    A, B = np.zeros(n), np.zeros(n)
+    st1, s1, _, _ = K._strang(F.copy(), R, A, R.copy(), 0.5 * h, 0.25 * h, 0.25 * h, 0.0, Y0, Rh, W, G, S, D)
+    st2, s2, _, _ = K._strang(A, R, B, R.copy(), 0.5 * h, 0.25 * h, 0.25 * h, 0.0, Y0, Rh, W, G, S, D)
+    two = B[vidx].copy()
+    A[:], B[:] = 0.0, 0.0
+    st3, s3, _, tm = K._strang(F.copy(), R, A, R.copy(), 0.5 * h, 0.25 * h, 0.5 * h, 0.0, Y0, Rh, W, G, S, D)
+    st4, s4, _, _ = K._strang(A, R, B, R.copy(), 0.5 * h, 0.0, 0.25 * h, tm, Y0, Rh, W, G, S, D)
+    assert (st1, st2, st3, st4) == (0, 0, 0, 0) and (s1, s2) == (s3, s4) and s1 > 2
+    assert np.max(np.abs(B[vidx] / two - 1)) < 1e-13
+    assert np.max(np.abs(two / st.data.ravel() - 1)) > 1e-2  # the steps changed the field
 
 
 def test_extrapolated_steps_are_more_accurate_and_positive():
