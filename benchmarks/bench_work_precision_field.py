@@ -413,7 +413,7 @@ def time_to(which, out, cmd, tag="", tol=1e-3, log=print, ref_accuracy=1e-7):
     ref_err = errors(chk["data"], ref["data"])
     log(f"reference rkl2 accuracy {ref_accuracy:g}: {ref['wall_s']:.1f} s; accuracy {10 * ref_accuracy:g} differs by "
         f"{ref_err[0]:.2e} (mean), {ref_err[1]:.2e} (L2)")
-    plans = {"rkl2": [("rkl2", {"accuracy": a}) for a in (1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 1e-4)],
+    plans = {"rkl2": [("rkl2", {"accuracy": a}) for a in (1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4)],
              "fused": [("fused", {"cfl": 0.9, "accuracy": a}) for a in (0.05, 0.03, 0.01, 0.003, 0.001)]}
     rows = []
     for fam, plan in plans.items():
@@ -485,7 +485,8 @@ def plot(path, rows, sizes):
     fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=min(6, len(handles)), fontsize=8)
     capped = sorted({r["family"] for r in rows if str(r["status"]).startswith("skipped")})
     fig.suptitle("Work-precision of the field solvers on the hot spot\n(x at the bottom: run failed; dotted: 1e-3 "
-                 "and 1e-6; dashed: reference DOP853 rtol 1e-10 vs 1e-9"
+                 "and 1e-6; dashed: the reference's own error, DOP853 rtol 1e-10 vs 1e-9, or at 512^2 and up rkl2 "
+                 "accuracy 1e-8 vs 1e-7 (--rkl2-reference)"
                  + (f"; capped by a time budget per run, tighter settings not run: {', '.join(capped)}" if capped else "")
                  + ")", fontsize=10)
     save_figure(fig, path)

@@ -32,9 +32,10 @@ about 1 + 2/sqrt(2) = 2.4 times the stages of a single step (the half steps need
 1/sqrt(2) of the stages). With constant X the sink step is the exact Haff flow, so the two sink
 steps where the halves meet are taken as one, S(h/4) S(h/4) = S(h/2) to round-off (5 sink passes
 per doubled step instead of 6); with a varying X they are not merged (its second-order sink step
-is not a flow, and merging would change the halves' error constant, on which d/3 rests). The accuracy is an error per unit time, the time measured in local
-cooling times 1/r (r = the fastest local relaxation rate at the step's start, b sqrt(Theta_T) or
-the spin relaxation; r = 1/s when nothing relaxes): a step is accepted when
+is not a flow, and merging would change the halves' error constant, on which d/3 rests).
+The accuracy is an error per unit time, the time measured in local cooling times 1/r (r = the
+fastest local relaxation rate at the step's start, b sqrt(Theta_T) or the spin relaxation; r = 1/s
+when nothing relaxes): a step is accepted when
     est <= accuracy r dt,
 so that the relative error of the mean and of the field (L2) grows by at most about ``accuracy``
 per cooling time, and a 10 times smaller accuracy gives a 10 times smaller error (dt ~
@@ -71,8 +72,9 @@ values and their psi in one pass through a row buffer (one store array per loop,
 vectorises), the ghosts and their psi are filled after; with uniform coefficients (G's flag) from
 the scalar conductances, else from the faces' own (the same operator as the flat loop's
 _conduction). The flat loop (_rkl2) is 2.5-4x slower per stage (it does not vectorise) and is kept
-as the independent form the row kernels are tested against. With uniform coefficients and constant X as well the sink runs over the same rows (_sink_rows: branch-free,
-bit-pattern extrema as in continuum.fused; 4.3 against 14-20 ns per cell for the indexed _sink).
+as the independent form the row kernels are tested against. With uniform coefficients and
+constant X the sink runs over the same rows (_sink_rows: branch-free, bit-pattern extrema as in
+continuum.fused; 4.3 against 14-20 ns per cell for the indexed _sink).
 
 With ``adaptive=False`` the given dt is taken as one Strang step each (no doubling, no error
 estimate), with the stages chosen from the stiffness as above; a step that would need more than

@@ -6,6 +6,11 @@ its record from :meth:`~RadialDistribution.kernel_args` and registers a compiled
 A law also registers its derivative ``dg0/dphi(phi, args)`` for the generic :func:`radial_dg0`
 (the equation of state's phi-derivative, the sound speed and the linear theory of the
 homogeneous cooling state need it: closures.pressure, closures.stability).
+A law whose formula is a special case of another's may return that law's record instead of
+registering its own (Carnahan-Starling and Henderson return Torquato's with the freezing point
+and the pole at 1, torquato.fluid_branch_args): laws that share a record type share every
+compiled solver loop specialised on it, so a model built with one after a run with the other
+compiles nothing again.
 """
 
 from __future__ import annotations
