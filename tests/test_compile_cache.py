@@ -192,7 +192,7 @@ EDITS = {
     "exact": [("closures/kinetic/exact.py",  # Model I's B_T hotter than the table doubled
                "return tab.bt_hot if which == 0", "return 2.0 * tab.bt_hot if which == 0")],
     "kernels": [("closures/kernels.py",  # the sink doubled
-                 "return (2.0 / a.dim) * a.c_n * x * coef, dr", "return (4.0 / a.dim) * a.c_n * x * coef, dr")],
+                 "return (2.0 / a.dim) * a.c_n * x * coef\n", "return (4.0 / a.dim) * a.c_n * x * coef\n")],
     "coulomb": [("closures/friction/coulomb.py",  # mu -> 2 mu in the sliding cap
                  "cap = a.mu * (1.0 + e) * abs(gn)", "cap = 2.0 * a.mu * (1.0 + e) * abs(gn)")],
 }
