@@ -331,11 +331,7 @@ def _first_stage_rows_nu(pin, pout, Y0, L0, out, KR, rows, mut_dt):
         for b in range(b0, b1):
             base = a * sa + b * sb
             for f in range(base + 1, base + c1):
-                p = pin[f]
-                div = (Ka[f + sa] * (pin[f + sa] - p) - Ka[f] * (p - pin[f - sa])
-                       + Kb[f + sb] * (pin[f + sb] - p) - Kb[f] * (p - pin[f - sb])
-                       + Kc[f + 1] * (pin[f + 1] - p) - Kc[f] * (p - pin[f - 1]))
-                v = icap[f] * div
+                v = icap[f] * _conduction(pin, f, Ka, Kb, Kc, sa, sb, 1)
                 L0[f] = v
                 y = Y0[f] + mut_dt * v
                 out[f] = y
@@ -424,14 +420,12 @@ def _sink(Fin, Rin, Fout, Rout, vidx, coef, p, b_const, rot, h):
 def _row_haff(src, dst, cf, b_const, h, lo, hi, tmx, smx):
     """One contiguous row of the constant-X sink step (closures.kernels.haff_step, exact) and the
     bit-pattern extrema (fused._bits) of the old and new values (lo, hi), of the new ones (tmx)
-    and of the relaxation rates b sqrt(Theta) (smx): branch-free, one vector loop."""
-    hh = 0.5 * h
+    and of the relaxation rates b sqrt(Theta) (smx): branch-free but haff_step's select, one vector loop."""
     for j in range(src.size):
         th = src[j]
         sq = math.sqrt(abs(th))
         b = b_const * cf[j]
-        d = 1.0 + hh * b * sq
-        new = th / (d * d)
+        new = haff_step(th, sq, b, h)
         dst[j] = new
         bo, bn = _bits(th), _bits(new)
         lo, hi = min(lo, min(bo, bn)), max(hi, max(bo, bn))
