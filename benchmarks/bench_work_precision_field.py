@@ -7,7 +7,8 @@ Scene: ``cases.scenes.hot_spot`` (2D periodic steel monolayer, Model I, constant
 a Gaussian hot spot 10x the background). Every stepper py-pde offers that can run it, plus the
 package's ``fused`` solver, integrates from t = 0 to T_100 = 6.78 s, when the mean temperature
 has fallen 100-fold (printed and checked on every grid). ``rkl2`` (continuum.rkl2, second order,
-super-time-stepping with step-doubling error control) runs at accuracies 1e-2 to 1e-8. Errors, against a converged reference on
+super-time-stepping with the rkc error estimate, its default) runs at accuracies 1e-2 to 1e-8,
+and as ``rkl2 doubling`` / ``rkl2 extrapolated`` / ``rkl2 history`` with its other estimators. Errors, against a converged reference on
 the same grid (scipy DOP853 at rtol 1e-10; its distance to rtol 1e-9 is printed and written as
 the reference's own error):
 
@@ -227,8 +228,12 @@ def methods(eq, state, quick=False, t_end=T_100):
                 ("scipy DOP853", "DOP853 rtol1e-07", "scipy", {"method": "DOP853", "rtol": 1e-7}, None),
                 ("scipy BDF + sparse J", "BDF rtol0.0001", "scipy",
                  {"method": "BDF", "rtol": 1e-4, "sparse_jac": True}, None)]
-    for a in [1e-1, 3e-2, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8]:
+    # the default solver's ladder has half decades (a user sets any accuracy; the other rkl2
+    # families keep decades, as a comparison of their estimators)
+    for a in [1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8]:
         out.append(("rkl2", f"rkl2 acc{a:g}", "rkl2", {"accuracy": a}, None))
+    for a in [1e-1, 3e-2, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7]:
+        out.append(("rkl2 doubling", f"rkl2 doubling acc{a:g}", "rkl2", {"accuracy": a, "estimator": "doubling"}, None))
     for a in [1e-1, 3e-2, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7]:
         out.append(("rkl2 history", f"rkl2 history acc{a:g}", "rkl2", {"accuracy": a, "estimator": "history"}, None))
     for a in [1e-1, 3e-2, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7]:
@@ -272,7 +277,7 @@ def methods(eq, state, quick=False, t_end=T_100):
 
 
 FAMILY_STYLE = {
-    "rkl2": ("k", "o"), "rkl2 history": ("0.45", "d"), "rkl2 extrapolated": ("C6", "o"), "fused": ("C3", "o"), "fused fixed": ("C3", "s"), "euler fixed": ("C0", "s"),
+    "rkl2": ("k", "o"), "rkl2 doubling": ("0.3", "s"), "rkl2 history": ("0.45", "d"), "rkl2 extrapolated": ("C6", "o"), "fused": ("C3", "o"), "fused fixed": ("C3", "s"), "euler fixed": ("C0", "s"),
     "euler adaptive": ("C0", "D"),
     "rk4 fixed": ("C1", "s"), "rk45 adaptive (py-pde)": ("C1", "D"), "adams-bashforth fixed": ("C5", "s"),
     "implicit (Picard)": ("C7", "v"), "crank-nicolson (Picard)": ("C8", "^"), "scipy RK45": ("C2", "P"),

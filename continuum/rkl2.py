@@ -21,21 +21,48 @@ temperature of the step's start or of a thermal wall), and s is the least number
 dt rho <= cfl (s^2 + s - 2)/2, chosen anew every step (so s grows like sqrt(dt) and, as the gas
 cools, shrinks like Theta^{1/4}).
 
-Error control (``adaptive=True``, the default): step doubling. Every step is taken once with dt
-and once as two steps of dt/2; for a second-order method the difference d of the two results is
-3/4 of the full step's local error and 3 times that of the two half steps, which are kept:
+Error control (``adaptive=True``, the default), estimator "rkc" (the default): the step is taken
+once, and its local error estimated from the rates at its two ends, the one-evaluation estimate of
+the Runge-Kutta-Chebyshev codes (Sommeijer, Shampine & Verwer 1998, J. Comput. Appl. Math. 88,
+315, Eq. 2.4),
+    e = (12 (y_0 - y_1) + 6 dt (f_0 + f_1))/15,      f = dy/dt of the whole conduction level,
+which vanishes for a cubic y(t) and measures dt^3 d^3y/dt^3 (the trapezoidal rule's defect: the
+local error scale of any second-order step, conduction, splitting and sink together; f_1 is the
+next step's f_0, so one evaluation per step: with the estimate about two stages' work, counted
+so in ``info["stages"]``). It is taken in U = Theta^{-1/2}, in which the Haff flow of the exact
+sink step is linear (its third derivative, on which this solver makes no error, would otherwise
+dominate e: measured, 100-300x over-estimates on the cooling hot spot), and mapped back, dTheta
+= -2 Theta^{3/2} dU (Theta_R likewise where it is positive at both ends, else in Theta_R itself):
+    est = max(||e||_2/||Theta_1||_2, |sum e|/sum Theta_1, the same for Theta_R).
+Because f_1 is the true rate, e sees the splitting error of a quasi-steady balance of sink and
+conduction at a thermal wall (Strang's fixed point is not the rate's zero), which the history
+estimate below cannot. On the trajectory of the 64^2 hot spot (accuracy 1e-3) it over-estimates
+the single step's true local error (against 16 substeps) by 1.5-4x, the more as the spot smooths
+out. Measured against step doubling (same settings, same run; stages = the work): 64^2 hot spot
+cooled 100-fold, accuracy 0.1 / 1e-3 / 1e-4 / 1e-6: rkc 115 / 275 / 539 / 3403 stages for L2
+errors 1.1e-3 / 9.9e-5 / 1.8e-5 / 2.8e-7, doubling 226 / 340 / 528 / 2202 for 4.5e-4 / 1.4e-4 /
+3.0e-5 / 7.8e-7 (at equal error rkc is the cheaper at every accuracy); on the scenes at the
+default 1e-4 it takes 0.55-0.85x the time for errors within 0.7-4x of doubling's; its errors bind
+by 5.9-9.4x per decade on the 16^2 hot spot (doubling 4.2-9.6x); with 5 % noise on the 64^2
+hot spot it rejects 3 steps and its errors are those without noise.
+
+Estimator "doubling" (an option; the default before): every step is taken once with dt and once
+as two steps of dt/2; for a second-order method the difference d of the two results is 3/4 of the
+full step's local error and 3 times that of the two half steps, which are kept:
     est = max(||d||_2/||Theta||_2, |sum d|/sum Theta, the same for Theta_R) / 3.
-Step doubling measures the whole split step (conduction, splitting and sink errors together),
-which an embedded RKL1/RKL2 pair would not (it sees only the conduction part and, with stiff modes
-that RKL damps only to |R| <= 1, a first-order companion's error is not the method's). It costs
-about 1 + 2/sqrt(2) = 2.4 times the stages of a single step (the half steps need about
-1/sqrt(2) of the stages). With constant X the sink step is the exact Haff flow, so the two sink
-steps where the halves meet are taken as one, S(h/4) S(h/4) = S(h/2) to round-off (5 sink passes
-per doubled step instead of 6); with a varying X they are not merged (its second-order sink step
-is not a flow, and merging would change the halves' error constant, on which d/3 rests).
-The accuracy is an error per unit time, the time measured in local cooling times 1/r (r = the
-fastest local relaxation rate at the step's start, b sqrt(Theta_T) or the spin relaxation; r = 1/s
-when nothing relaxes): a step is accepted when
+Step doubling measures the whole split step as well (along the hot spot's trajectory d/3 equals
+the kept halves' true local error to 10 %). It costs about 1 + 2/sqrt(2) = 2.4 times the stages
+of a single step (the half steps need about 1/sqrt(2) of the stages). With constant X the sink
+step is the exact Haff flow, so the two sink steps where the halves meet are taken as one,
+S(h/4) S(h/4) = S(h/2) to round-off (5 sink passes per doubled step instead of 6); with a varying
+X they are not merged (its second-order sink step is not a flow, and merging would change the
+halves' error constant, on which d/3 rests). An embedded RKL1/RKL2 pair would see only the
+conduction part and, with stiff modes that RKL damps only to |R| <= 1, a first-order companion's
+error is not the method's.
+
+With every estimator the accuracy is an error per unit time, the time measured in local cooling
+times 1/r (r = the fastest local relaxation rate at the step's start, b sqrt(Theta_T) or the spin
+relaxation; r = 1/s when nothing relaxes): a step is accepted when
     est <= accuracy r dt,
 so that the relative error of the mean and of the field (L2) grows by at most about ``accuracy``
 per cooling time, and a 10 times smaller accuracy gives a 10 times smaller error (dt ~
@@ -58,7 +85,7 @@ boundaries (Hundsdorfer & Verwer 2003, ch. IV; Einkemmer & Ostermann, SIAM J. Sc
 5 times its neighbours') that weighs little in L2 and does not accumulate. Discounting it (two
 passes of a local average over d before its norm) took 18 % fewer steps on 32^3 for a 1.6 times
 larger error, no gain in error per cost, so the estimate counts it: on such scenes the setting is
-conservative on fine grids.
+conservative on fine grids (measured with step doubling).
 
 ``estimator="history"`` (an option, not the default): the step is taken once, and its local
 error estimated from the history of the accepted steps: e = c |1/6 - R_3(s)| h^3 g[m0, m1, m2],
@@ -72,7 +99,7 @@ does NOT bind by the expected factor (error ratios 3.7-6.7 per decade of accurac
 hot spot, against 5-20 for doubling), and it cannot see the splitting error of a quasi-steady
 balance of sink and conduction (a thermal wall: constant conduction increments, zero estimate),
 which only the calibration catches (1D/3D wall scene at accuracy 1e-5: L2 error 2.3-3.0e-6
-against 6.9e-7 with doubling, for 8 % more stages). So step doubling stays the default.
+against 6.9e-7 with doubling, for 8 % more stages).
 
 ``estimator="extrapolated"`` (an option): step doubling as the default, but each accepted step
 keeps Richardson's local extrapolation (4 F_half - F_full)/3 of the two half steps (unless a value
@@ -111,7 +138,7 @@ import numpy as np
 
 from closures._compile import kernel
 from closures.conductivity import flux_potential
-from closures.kernels import haff_step, local_sink_step
+from closures.kernels import haff_step, homogeneous_rates, local_sink_step
 
 from .field import SolverFailure, controller_dt
 from .fused import (ERROR_MODEL, FASTMATH, INF_BITS, FusedSolver, _bits, _from_bits, _is_uniform,
@@ -122,7 +149,10 @@ HISTORY_FACTOR = 1.0
 #: the history estimate is calibrated by a step-doubling step after every CHECK_EVERY accepted steps
 CHECK_EVERY = 4
 #: the error estimators
-ESTIMATORS = {"doubling": 0, "history": 1, "extrapolated": 2}
+ESTIMATORS = {"doubling": 0, "history": 1, "extrapolated": 2, "rkc": 3}
+
+#: the rkc estimate's round-off level per unit of dt rho (16 machine epsilons)
+RKC_ROUNDOFF = 16 * 2.220446049250313e-16
 
 #: default most stages of one RKL2 step (dt rho <= cfl (s^2 + s - 2)/2 ~ 1.25e5 cfl at 500 stages)
 MAX_STAGES = 500
@@ -601,12 +631,147 @@ def _extrapolate(F3, F1, R3, R1, vidx, rot):
     return True
 
 
+@kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _u_rate(th, lt, U, V, f):
+    """U = Theta^{-1/2} and V = dU/dt = -U^3 (dTheta/dt)/2 of cell f (dTheta/dt = lt)."""
+    u = 1.0 / math.sqrt(th)
+    U[f] = u
+    V[f] = -0.5 * u * u * u * lt
+
+
+@kernel
+def _local_rates(theta_t, theta_r, coef, p):
+    """closures.kernels.homogeneous_rates at one point, compiled as a function of its own (inlined
+    into the loop, the closures' sink code more than doubled the solver's compile time)."""
+    return homogeneous_rates(theta_t, theta_r, coef, p)
+
+
+@kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _row_rate_u(V, U, Pc, Pan, Pap, Pbn, Pbp, Y, cf, ka, kb, kc, b_const):
+    """One row of :func:`_full_rate` with uniform conductances and constant X (row slices as in
+    :func:`_row_combine`; one store array per loop, so that LLVM vectorises)."""
+    for j in range(V.size):
+        p2 = 2.0 * Pc[j + 1]
+        th = Y[j]
+        u = 1.0 / math.sqrt(th)
+        V[j] = -0.5 * u * u * u * (ka * (Pan[j] + Pap[j] - p2) + kb * (Pbn[j] + Pbp[j] - p2)
+                                   + kc * (Pc[j + 2] + Pc[j] - p2) - b_const * cf[j] * th * math.sqrt(th))
+    for j in range(U.size):
+        U[j] = 1.0 / math.sqrt(Y[j])
+
+
+@kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _full_rate(F, R, U, V, FR, W, G, S):
+    """The whole conduction level's rate at (F, R) in the variables of the rkc estimate: U =
+    Theta_T^{-1/2}, V = dU/dt (full layout, valid cells) and FR = dTheta_R/dt (compact), with
+    dTheta_T/dt = the conduction L(F) (the stages' operator: stencils.py's flux of psi) plus the
+    local sink rate (closures.kernels.homogeneous_rates; -b Theta^{3/2} with constant X). Writes
+    F's ghost cells; W[1] is scratch (psi). One pass over the rows of :func:`row_record`."""
+    coef, p, b_const, rot = S[1], S[2], S[3], S[4]
+    sa, sb, a0, a1, b0, b1, c1 = S[9]
+    k, KR = S[10], S[11]
+    psi = W[1]
+    for g in range(G[0].size):
+        F[G[0][g]] = G[2][g] * F[G[1][g]] + G[3][g]
+    _psi_all(F, psi)
+    uni = G[10]
+    ka, kb, kc, ic = k[0], k[1], k[2], G[7][0]
+    Ka, Kb, Kc, icap = KR
+    w = c1 - 1
+    c = 0
+    for a in range(a0, a1):
+        for b in range(b0, b1):
+            f0 = a * sa + b * sb + 1
+            if uni and b_const >= 0.0:
+                _row_rate_u(V[f0:f0 + w], U[f0:f0 + w], psi[f0 - 1:f0 + w + 1], psi[f0 + sa:f0 + sa + w],
+                            psi[f0 - sa:f0 - sa + w], psi[f0 + sb:f0 + sb + w], psi[f0 - sb:f0 - sb + w],
+                            F[f0:f0 + w], coef[c:c + w], ka * ic, kb * ic, kc * ic, b_const)
+            else:
+                for j in range(w):
+                    f = f0 + j
+                    if uni:
+                        p2 = 2.0 * psi[f]
+                        lt = ic * (ka * (psi[f + sa] + psi[f - sa] - p2) + kb * (psi[f + sb] + psi[f - sb] - p2)
+                                   + kc * (psi[f + 1] + psi[f - 1] - p2))
+                    else:
+                        lt = icap[f] * _conduction(psi, f, Ka, Kb, Kc, sa, sb, 1)
+                    th = F[f]
+                    if b_const >= 0.0:
+                        lt -= b_const * coef[c + j] * th * math.sqrt(th)
+                    else:
+                        dtt, dr = _local_rates(th, R[c + j] if rot else 0.0, coef[c + j], p)
+                        lt += dtt
+                        if rot:
+                            FR[c + j] = dr
+                    _u_rate(th, lt, U, V, f)
+            c += w
+
+
+@kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _rkc_plain(y0, y1, f0, f1, h):
+    """The one-evaluation error estimate of the step y0 -> y1 of length h with the rates f0, f1 at
+    its ends (Sommeijer, Shampine & Verwer 1998, J. Comput. Appl. Math. 88, 315, Eq. 2.4)."""
+    return (12.0 * (y0 - y1) + 6.0 * h * (f0 + f1)) / 15.0
+
+
+@kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _row_rkc(Y1, U, U1, V, V1, h):
+    """One row's sums (e^2, e, Theta_1^2, Theta_1) of :func:`_rkc_estimate` (row slices)."""
+    e2, e1, y2, y1 = 0.0, 0.0, 0.0, 0.0
+    for j in range(Y1.size):
+        y = Y1[j]
+        e = -2.0 * _rkc_plain(U[j], U1[j], V[j], V1[j], h) * y / U1[j]
+        e2 += e * e
+        e1 += e
+        y2 += y * y
+        y1 += y
+    return e2, e1, y2, y1
+
+
+@kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _rkc_estimate(F1, U, U1, V, V1, R, R1, FR, FR1, h, rows, rot):
+    """max(||e||_2/||Theta_1||_2, |sum e|/sum Theta_1) over the valid cells of the rkc estimate e of
+    Theta_T: :func:`_rkc_plain` taken in U = Theta^{-1/2}, in which the Haff flow is linear (the exact
+    sink step is not counted as an error), mapped back by dTheta = -2 Theta^{3/2} dU; and the same of
+    Theta_R with the plain estimate (where Theta_R is positive at both ends, in Theta_R^{-1/2} too:
+    it follows Theta_T)."""
+    sa, sb, a0, a1, b0, b1, c1 = rows
+    e2, y2, e1, y1 = 0.0, 0.0, 0.0, 0.0
+    for a in range(a0, a1):
+        for b in range(b0, b1):
+            f0 = a * sa + b * sb + 1
+            w = c1 - 1
+            a2, a1_, b2, b1_ = _row_rkc(F1[f0:f0 + w], U[f0:f0 + w], U1[f0:f0 + w], V[f0:f0 + w], V1[f0:f0 + w], h)
+            e2 += a2
+            e1 += a1_
+            y2 += b2
+            y1 += b1_
+    est = max(math.sqrt(e2 / y2), abs(e1) / y1)
+    if rot:
+        e2, y2, e1, y1 = 0.0, 0.0, 0.0, 0.0
+        for c in range(R.size):
+            r0, r1 = R[c], R1[c]
+            if r0 > 0.0 and r1 > 0.0:
+                u0, u1 = 1.0 / math.sqrt(r0), 1.0 / math.sqrt(r1)
+                e = -2.0 * _rkc_plain(u0, u1, -0.5 * u0 * u0 * u0 * FR[c], -0.5 * u1 * u1 * u1 * FR1[c], h) * r1 / u1
+            else:
+                e = _rkc_plain(r0, r1, FR[c], FR1[c], h)
+            e2 += e * e
+            e1 += e
+            y2 += r1 * r1
+            y1 += r1
+        if y2 > 0.0:
+            est = max(est, math.sqrt(e2 / y2), abs(e1) / y1)
+    return est
+
+
 @kernel
 def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, factor, G, S):
     """Steps from t to t_end. Returns (t, steps, rejected, stages, status, F, R) with F, R the
     arrays that hold the final state; status 0 ok, 1 non-positive temperature, 2 too many
     stages, 3 the step fell below 1e-14 t (a stuck adaptive run). ``estimator``: 0 step
-    doubling, 1 the history estimate (step doubling until two earlier rates are known)."""
+    doubling, 1 the history estimate (step doubling until two earlier rates are known), 2 step
+    doubling with local extrapolation, 3 the rkc estimate (module docstring)."""
     n, m = F.size, S[0].size
     vidx, total, rot = S[0], S[3] < 0.0, S[4]
     Y0, F1, F2, F3 = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
@@ -620,6 +785,11 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, fa
     mp1, mp2, nhist = t, t, 0  # midpoints of the two accepted steps before (nhist known)
     since_check = 0  # accepted history steps since the last step-doubling check
     last_ratio = 0.0  # the calibration before the last
+    mr = m if estimator == 3 else 0  # the rates at the ends of the step (the rkc estimate)
+    U, U1 = np.zeros(n if mr else 0), np.zeros(n if mr else 0)
+    V, V1 = np.zeros(n if mr else 0), np.zeros(n if mr else 0)
+    FR, FR1 = np.zeros(R.size if mr else 0), np.zeros(R.size if mr else 0)
+    have_rate = False
     steps, rejected, stages, status = 0, 0, 0, 0
     dt = dt_start
     while t < t_end * (1.0 - 1e-14) and steps < max_steps:
@@ -637,25 +807,41 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, fa
         if h < 1e-14 * max(abs(t), 1e-300):
             status = 3
             break
-        if estimator == 1 and nhist >= 2 and since_check < CHECK_EVERY:
+        if estimator == 3 or (estimator == 1 and nhist >= 2 and since_check < CHECK_EVERY):
+            # the step once, its error from the rates at its ends (rkc) or the accepted steps' history
             st1, s1, rate, _ = _strang(F, R, F1, R1, h, 0.5 * h, 0.5 * h, 0.0, Y0, Rh, W, G, S, D)
             stages += s1
             if st1 != 0:
                 dt = 0.5 * h  # beyond max_stages, or a non-positive value: reject, never clip
                 rejected += 1
                 continue
-            mid = t + 0.5 * h
-            est = factor * _history_estimate(F1, F, R1, R, D, h, mid, mp1, mp2, s1, g, gp1, gp2, q, qp1, qp2,
-                                             vidx, ridx, total, rot)
             r = rate if rate > 0.0 else 1.0
             tol = accuracy * r * h
+            mid = t + 0.5 * h
+            if estimator == 3:
+                if not have_rate:
+                    _full_rate(F, R, U, V, FR, W, G, S)
+                    have_rate = True
+                _full_rate(F1, R1, U1, V1, FR1, W, G, S)
+                stages += 2  # the rate and the estimate: measured about 2 stages' work
+                est = _rkc_estimate(F1, U, U1, V, V1, R, R1, FR, FR1, h, S[9], rot)
+                # no step is refused for an estimate at its round-off level (the rates' round-off,
+                # eps rho Theta, enters as 6 dt f: an initial jump at a thermal wall at accuracy
+                # 1e-8 otherwise drives dt to zero)
+                tol = max(tol, RKC_ROUNDOFF * (1.0 + 0.5 * (s1 * s1 + s1 - 2.0)))
+            else:
+                est = factor * _history_estimate(F1, F, R1, R, D, h, mid, mp1, mp2, s1, g, gp1, gp2, q, qp1, qp2,
+                                                 vidx, ridx, total, rot)
             fac = 4.0 if est <= 0.0 else min(4.0, max(0.2, 0.9 * math.sqrt(tol / est)))
             if est <= tol:
-                since_check += 1
                 F, F1, R, R1 = F1, F, R1, R
-                g, gp1, gp2 = gp2, g, gp1
-                q, qp1, qp2 = qp2, q, qp1
-                mp2, mp1 = mp1, mid
+                if estimator == 3:
+                    U, U1, V, V1, FR, FR1 = U1, U, V1, V, FR1, FR
+                else:
+                    since_check += 1
+                    g, gp1, gp2 = gp2, g, gp1
+                    q, qp1, qp2 = qp2, q, qp1
+                    mp2, mp1 = mp1, mid
                 t += h
                 steps += 1
             else:
@@ -791,25 +977,28 @@ def row_record(grid, G):
 
 class RKL2Solver(FusedSolver):
     """py-pde solver "rkl2": Strang-split RKL2 super-time-stepping with the local sink step,
-    second order in time, step-doubling error control (module docstring; serial).
+    second order in time, error control by the rkc estimate (module docstring; serial).
 
     Parameters: ``accuracy`` (relative error per local cooling time, default 1e-4), ``cfl``
     (fraction of the RKL2 stability interval used, default 0.9), ``adaptive`` (default True;
     False takes the controller's ``dt`` as fixed Strang steps), ``max_stages`` per RKL2 step
-    (default 500), ``max_steps`` per call. ``info``: steps, rejected, stages (RKL2 stages of all
-    attempts, the work measure).
+    (default 500), ``max_steps`` per call, ``estimator`` ("rkc", the default; "doubling",
+    "extrapolated", "history": module docstring). ``info``: steps, rejected, stages (RKL2 stages
+    of all attempts, plus 2 per rkc estimate: the work measure).
 
     The conduction level's default solver (continuum.scene.DEFAULT_SOLVER). Error at the default
-    accuracy 1e-4, against a tight reference: 64^2 hot spot cooled 100-fold mean 1.4e-5, L2 3.0e-5
-    (256^2: 1.5e-5 / 3.1e-5); the scenes at their defaults (final field vs rkl2 at 1e-8, which
-    equals scipy DOP853 at rtol 1e-10 to 8e-9): hot_spot 8.9e-7 / 1.6e-6, steel_cell (Model II)
-    3.8e-5 / 6.8e-5, column 6.2e-8 / 3.3e-7, box_3d 8.8e-5 / 9.8e-5 (mean / L2).
+    accuracy 1e-4, against a tight reference: 64^2 hot spot cooled 100-fold mean 6.8e-6, L2 1.8e-5
+    (256^2: 6.9e-6 / 1.8e-5); the scenes at their defaults (final field vs rkl2 at 1e-8, which
+    equals scipy DOP853 at rtol 1e-10 to 1.3e-8): hot_spot 2.8e-6 / 6.1e-6, steel_cell (Model II)
+    2.7e-5 / 4.5e-5, column 7.7e-8 / 4.1e-7, box_3d 8.1e-5 / 8.4e-5 (mean / L2; with the
+    estimator "doubling", the default before: 8.9e-7 / 1.6e-6, 3.8e-5 / 6.8e-5, 6.2e-8 / 3.3e-7,
+    8.8e-5 / 9.8e-5).
     """
 
     name = "rkl2"
 
     def __init__(self, pde, *, backend="numba", cfl=0.9, accuracy=1e-4, adaptive=True, max_stages=MAX_STAGES,
-                 max_steps=10 ** 9, estimator="doubling", history_factor=HISTORY_FACTOR):
+                 max_steps=10 ** 9, estimator="rkc", history_factor=HISTORY_FACTOR):
         super().__init__(pde, backend=backend, cfl=cfl, accuracy=accuracy, adaptive=adaptive, max_steps=max_steps)
         if estimator not in ESTIMATORS:
             raise ValueError(f"estimator must be one of {sorted(ESTIMATORS)}, got {estimator!r}")

@@ -277,3 +277,80 @@ def test_extrapolated_steps_are_more_accurate_and_positive():
     err = {k: np.linalg.norm(v.final.data - ref) / np.linalg.norm(ref) for k, v in out.items()}
     assert err["extrapolated"] < 0.1 * err["doubling"], err
     assert np.all(out["extrapolated"].final.data > 0)
+
+
+def _rkc_records(eq, st):
+    """(G, vidx, S, F, R, W) of the solver's compiled loop for the state st (as make_stepper)."""
+    from continuum import rkl2 as K
+    p = eq.problem
+    G, vidx = K.grid_record(p, st.grid)
+    coef = np.ascontiguousarray(p.coef, float).ravel()
+    S = (vidx, coef, p.sink, float(p.b_const), bool(p.rotating), K.conduction_bound_hat(p, st.grid),
+         float(p.hottest_wall()), 0.9, K.MAX_STAGES, *K.row_record(st.grid, G))
+    F = np.zeros(int(np.prod([m + 2 for m in st.grid.shape])))
+    F[vidx] = (st.data[0] if p.rotating else st.data).ravel()
+    R = np.array(st.data[1], float).ravel() if p.rotating else np.zeros(vidx.size)
+    return G, vidx, S, F, R, tuple(np.zeros(F.size) for _ in range(6))
+
+
+@pytest.mark.parametrize("case", ["uniform", "varying-phi", "model-II"])
+@pytest.mark.parametrize("dims", [1, 2, 3])
+def test_rkc_rate_equals_the_numpy_rate(dims, case):
+    """The rkc estimate's compiled rate (_full_rate: U = Theta^{-1/2}, V = dU/dt, and dTheta_R/dt)
+    equals the PDE's numpy evolution_rate (an independent implementation of the same equations) to
+    round-off: the vectorised uniform, constant-X row path, the faces' own conductances with a
+    varying phi, and Model II with e(v) (the closures' local rates, Theta_R), with walls."""
+    from continuum import rkl2 as K
+    particles = MONO if dims == 2 else SPHERES
+    model = (ModelII(particles, restitution("vdep"), FRIC) if case == "model-II"
+             else ModelI(particles, restitution("const"), FRIC))
+    walls = [(ThermalWall(2e-3), JohnsonJacksonWall(0.7)), PeriodicBoundary(), (AdiabaticWall(), AdiabaticWall())][:dims]
+    phi = (0.2 if case != "varying-phi" else
+           (lambda *x: 0.15 + 0.1 * np.prod([np.sin(90 * xi + i) ** 2 for i, xi in enumerate(x)], axis=0)))
+    eq, st = build(model, [12, 7, 5][:dims], 0.02, walls, phi,
+                   lambda *x: 1e-3 * np.prod([1 + 0.4 * np.cos(150 * xi + i) for i, xi in enumerate(x)], axis=0),
+                   **({"theta_r": 3e-4} if case == "model-II" else {}))
+    G, vidx, S, F, R, W = _rkc_records(eq, st)
+    assert G[10] == (case != "varying-phi") and (S[3] >= 0.0) == (case != "model-II")  # the paths under test
+    U, V, FR = np.zeros(F.size), np.zeros(F.size), np.zeros(R.size)
+    K._full_rate(F, R, U, V, FR, W, G, S)
+    rate = eq.evolution_rate(st)
+    rt = (rate.data[0] if case == "model-II" else rate.data).ravel()
+    theta = F[vidx]
+    np.testing.assert_allclose(U[vidx], theta ** -0.5, rtol=1e-14)
+    got = -2.0 * V[vidx] / U[vidx] ** 3
+    assert np.max(np.abs(got - rt)) < 1e-11 * np.max(np.abs(rt)), np.max(np.abs(got - rt)) / np.max(np.abs(rt))
+    assert np.max(np.abs(rt + eq.problem.coef.ravel() * 0)) > 0  # a nonzero rate
+    if case == "model-II":
+        rr = rate.data[1].ravel()
+        assert np.max(np.abs(FR - rr)) < 1e-11 * np.max(np.abs(rr))
+
+
+def test_rkc_estimate_does_not_count_the_exact_haff_step():
+    """On a uniform constant-X gas the Strang step is Haff's law exactly: the rkc estimate, taken in
+    Theta^{-1/2} where that flow is linear, is round-off, while the same estimate in Theta itself
+    (the plain RKC form) reads the flow's curvature as an error of ~(r dt)^3; a uniform run of the
+    solver then grows its steps by the cap (4x) and meets Haff's law to round-off."""
+    from continuum import rkl2 as K
+    model = ModelI(MONO, restitution("const"), FRIC)
+    eq, st = build(model, [6, 6], 0.02, PeriodicBoundary(), 0.2, 1e-3)
+    G, vidx, S, F, R, W = _rkc_records(eq, st)
+    m = vidx.size
+    b = float(eq.problem.b_const) * float(np.asarray(eq.problem.coef).flat[0])
+    h = 1.0 / (b * math.sqrt(1e-3))  # one cooling time
+    F1, R1, Y0, Rh = np.zeros(F.size), np.zeros(m), np.zeros(F.size), np.zeros(m)
+    assert K._strang(F, R, F1, R1, h, 0.5 * h, 0.5 * h, 0.0, Y0, Rh, W, G, S, np.zeros(0))[0] == 0
+    np.testing.assert_allclose(F1[vidx], 1e-3 / (1 + 0.5 * b * math.sqrt(1e-3) * h) ** 2, rtol=1e-13)
+    U, V, U1, V1, FR = (np.zeros(F.size) for _ in range(5))
+    K._full_rate(F, R, U, V, FR, W, G, S)
+    K._full_rate(F1, R1, U1, V1, FR, W, G, S)
+    est = K._rkc_estimate(F1, U, U1, V, V1, R, R1, FR, FR, h, S[9], False)
+    assert est < 1e-13, est
+    f0, f1 = -2 * V[vidx] / U[vidx] ** 3, -2 * V1[vidx] / U1[vidx] ** 3
+    plain = np.abs((12 * (F[vidx] - F1[vidx]) + 6 * h * (f0 + f1)) / 15).max() / F1[vidx].max()
+    assert plain > 1e-2, plain
+    times = [0.0, 1e3 * h]
+    out = FieldRun(eq, st, times, solver="rkl2").run()
+    steps = out.info["solver_info"]["steps"]
+    assert steps <= 12, steps  # 0.5 sqrt(1e-4) cooling times, then 4x per step, to 1000
+    np.testing.assert_allclose(out.final.data, 1e-3 / (1 + 0.5 * b * math.sqrt(1e-3) * times[1]) ** 2, rtol=1e-12)
