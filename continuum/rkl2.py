@@ -41,10 +41,13 @@ the single step's true local error (against 16 substeps) by 1.5-4x, the more as 
 out. Measured against step doubling (same settings, same run; stages = the work): 64^2 hot spot
 cooled 100-fold, accuracy 0.1 / 1e-3 / 1e-4 / 1e-6: rkc 115 / 275 / 539 / 3403 stages for L2
 errors 1.1e-3 / 9.9e-5 / 1.8e-5 / 2.8e-7, doubling 226 / 340 / 528 / 2202 for 4.5e-4 / 1.4e-4 /
-3.0e-5 / 7.8e-7 (at equal error rkc is the cheaper at every accuracy); on the scenes at the
-default 1e-4 it takes 0.55-0.85x the time for errors within 0.7-4x of doubling's; its errors bind
-by 5.9-9.4x per decade on the 16^2 hot spot (doubling 4.2-9.6x); with 5 % noise on the 64^2
-hot spot it rejects 3 steps and its errors are those without noise.
+3.0e-5 / 7.8e-7 (at equal error rkc is the cheaper at every accuracy). On the scenes at the
+default 1e-4 (whole runs, shortest of 3) it takes 0.81 / 1.15 / 0.92 / 0.60x the time of
+doubling on hot_spot / steel_cell / column / box_3d for errors 3.8 / 0.67 / 1.2 / 0.86x
+doubling's (steel_cell, Model II: its rate runs cell by cell through the closures' local rates,
+and the Theta_R estimate is not vectorised). Its errors bind by 5.9-9.4x per decade on the 16^2
+hot spot (doubling 4.2-9.6x); with 5 % noise on the 64^2 hot spot it rejects 3 steps and its
+errors are those without noise.
 
 Estimator "doubling" (an option; the default before): every step is taken once with dt and once
 as two steps of dt/2; for a second-order method the difference d of the two results is 3/4 of the
@@ -733,8 +736,8 @@ def _rkc_estimate(F1, U, U1, V, V1, R, R1, FR, FR1, h, rows, rot):
     """max(||e||_2/||Theta_1||_2, |sum e|/sum Theta_1) over the valid cells of the rkc estimate e of
     Theta_T: :func:`_rkc_plain` taken in U = Theta^{-1/2}, in which the Haff flow is linear (the exact
     sink step is not counted as an error), mapped back by dTheta = -2 Theta^{3/2} dU; and the same of
-    Theta_R with the plain estimate (where Theta_R is positive at both ends, in Theta_R^{-1/2} too:
-    it follows Theta_T)."""
+    Theta_R, in Theta_R^{-1/2} where Theta_R is positive at both ends of the step (it follows
+    Theta_T), else in Theta_R itself."""
     sa, sb, a0, a1, b0, b1, c1 = rows
     e2, y2, e1, y1 = 0.0, 0.0, 0.0, 0.0
     for a in range(a0, a1):
