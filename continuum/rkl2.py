@@ -47,7 +47,11 @@ doubling on hot_spot / steel_cell / column / box_3d for errors 3.8 / 0.67 / 1.2 
 doubling's (steel_cell, Model II: its rate runs cell by cell through the closures' local rates,
 and the Theta_R estimate is not vectorised). Its errors bind by 5.9-9.4x per decade on the 16^2
 hot spot (doubling 4.2-9.6x); with 5 % noise on the 64^2 hot spot it rejects 3 steps and its
-errors are those without noise.
+errors are those without noise. Unlike doubling it reads a stiff component that RKL2 leaves
+undamped as an error (through 6 dt f), so a start out of balance (column's jump at its thermal
+wall) is taken with short steps; there, at accuracy 1e-8, the tolerance fell below the estimate's
+round-off and dt went to zero, so a step is accepted once est <= 16 eps (1 + dt rho)
+(RKC_ROUNDOFF; the rates' round-off is eps rho Theta).
 
 Estimator "doubling" (an option; the default before): every step is taken once with dt and once
 as two steps of dt/2; for a second-order method the difference d of the two results is 3/4 of the
