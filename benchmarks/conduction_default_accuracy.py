@@ -1,7 +1,8 @@
 """Default-settings accuracy and cost of the conduction-level solvers on the package's scenes.
 
 For each scene (run at the conduction level on its default grid): the final field of `fused` and
-`rkl2` at their default settings (and rkl2 at looser accuracies) against rkl2 at accuracy 1e-8,
+`rkl2` at their default settings (and rkl2 with step doubling, its estimator before, and at looser
+accuracies) against rkl2 at accuracy 1e-8,
 which equals scipy DOP853 at rtol 1e-10 to 8e-9 on steel_cell (checked by --check-reference).
 Errors: relative error of the mean and relative L2 of every component (Theta_T, and Theta_R for
 Model II); wall time the shortest of two runs after a compile run, all in the same process.
@@ -46,13 +47,15 @@ def main():
         if args.check_reference:
             other = run(name, "scipy", rtol=1e-10, atol=1e-14)[1]
             print(f"{name}: reference vs DOP853 max relative difference {np.abs(ref - other).max() / np.abs(ref).max():.2e}")
-        rows = [("fused", {}), ("rkl2", {}), ("rkl2", {"accuracy": 1e-3}), ("rkl2", {"accuracy": 1e-2})]
+        rows = [("fused", {}), ("rkl2", {}), ("rkl2", {"estimator": "doubling"}), ("rkl2", {"accuracy": 1e-3}),
+                ("rkl2", {"accuracy": 1e-2})]
         base = None
         for solver, opt in rows:
             wall, field = run(name, solver, **opt)
             base = wall if base is None else base
             mean, l2 = errors(field, ref)
-            label = solver + (f" accuracy {opt['accuracy']:g}" if opt else " (default)")
+            label = solver + ("".join(f" {k} {v:g}" if isinstance(v, float) else f" {k} {v}" for k, v in opt.items())
+                              if opt else " (default)")
             print(f"{name:10s} {label:22s} {wall:8.3f} s ({wall / base:5.2f} x fused)  mean {mean:.2e}  L2 {l2:.2e}",
                   flush=True)
 
