@@ -243,6 +243,13 @@ def haff_step(theta_star, sqrt_theta, b, dt):
     return theta_star / (d * d) if d > 0.0 else np.nan
 
 
+@kernel(inline="always")
+def haff_rate(theta, sqrt_theta, b):
+    """dTheta/dt = -b Theta^{3/2} [m^2/s^3] of the constant-X sink that :func:`haff_step` integrates
+    (DESIGN.md section 4; b [1/m], sqrt_theta = sqrt(Theta))."""
+    return -b * theta * sqrt_theta
+
+
 @kernel
 def stiffness_on_arrays(theta_t, theta_r, coef, a, out):
     """Largest decay rate [1/s] of the local sink's Jacobian per cell: (3/2) b sqrt(Theta_T),

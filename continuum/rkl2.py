@@ -145,7 +145,7 @@ import numpy as np
 
 from closures._compile import kernel
 from closures.conductivity import flux_potential
-from closures.kernels import haff_step, homogeneous_rates, local_sink_step
+from closures.kernels import haff_rate, haff_step, homogeneous_rates, local_sink_step
 
 from .field import SolverFailure, controller_dt
 from .fused import (ERROR_MODEL, FASTMATH, INF_BITS, FusedSolver, _bits, _from_bits, _is_uniform,
@@ -662,7 +662,7 @@ def _row_rate_u(V, U, Pc, Pan, Pap, Pbn, Pbp, Y, cf, ka, kb, kc, b_const):
         th = Y[j]
         u = 1.0 / math.sqrt(th)
         V[j] = -0.5 * u * u * u * (ka * (Pan[j] + Pap[j] - p2) + kb * (Pbn[j] + Pbp[j] - p2)
-                                   + kc * (Pc[j + 2] + Pc[j] - p2) - b_const * cf[j] * th * math.sqrt(th))
+                                   + kc * (Pc[j + 2] + Pc[j] - p2) + haff_rate(th, math.sqrt(th), b_const * cf[j]))
     for j in range(U.size):
         U[j] = 1.0 / math.sqrt(Y[j])
 
@@ -704,7 +704,7 @@ def _full_rate(F, R, U, V, FR, W, G, S):
                         lt = icap[f] * _conduction(psi, f, Ka, Kb, Kc, sa, sb, 1)
                     th = F[f]
                     if b_const >= 0.0:
-                        lt -= b_const * coef[c + j] * th * math.sqrt(th)
+                        lt += haff_rate(th, math.sqrt(th), b_const * coef[c + j])
                     else:
                         dtt, dr = _local_rates(th, R[c + j] if rot else 0.0, coef[c + j], p)
                         lt += dtt
@@ -982,6 +982,18 @@ def row_record(grid, G):
             np.int64(full3[2] - 1)), k3, KR
 
 
+def loop_record(problem, grid, cfl=0.9, max_stages=MAX_STAGES):
+    """(G, vidx, S): the grid record (:func:`grid_record`), the valid cells and the sink/stage record
+    S = (vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages, rows, k, KR) that
+    :func:`_loop` and :func:`_strang` read."""
+    G, vidx = grid_record(problem, grid)
+    coef = np.ascontiguousarray(problem.coef, float).ravel()
+    S = (vidx, coef, problem.sink, float(problem.b_const), bool(problem.rotating),
+         conduction_bound_hat(problem, grid), float(problem.hottest_wall()), float(cfl), int(max_stages),
+         *row_record(grid, G))
+    return G, vidx, S
+
+
 class RKL2Solver(FusedSolver):
     """py-pde solver "rkl2": Strang-split RKL2 super-time-stepping with the local sink step,
     second order in time, error control by the rkc estimate (module docstring; serial).
@@ -1030,11 +1042,7 @@ class RKL2Solver(FusedSolver):
                 raise ValueError("the rkl2 solver with adaptive=False needs dt")
             self.info["dt"] = float(dt)
         dt_fixed = 0.0 if self.adaptive else float(dt)
-        G, vidx = grid_record(problem, grid)
-        coef = np.ascontiguousarray(problem.coef, float).ravel()
-        S = (vidx, coef, problem.sink, float(problem.b_const), bool(problem.rotating),
-             conduction_bound_hat(problem, grid), float(problem.hottest_wall()), self.cfl, self.max_stages,
-             *row_record(grid, G))
+        G, vidx, S = loop_record(problem, grid, self.cfl, self.max_stages)
         full_shape = tuple(m + 2 for m in grid.shape)
         valid = tuple(slice(1, -1) for _ in range(n))
         rotating = problem.rotating

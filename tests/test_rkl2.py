@@ -205,16 +205,9 @@ def _row_scene(dims):
     walls = [(ThermalWall(2e-3), JohnsonJacksonWall(0.7)), PeriodicBoundary(), (AdiabaticWall(), AdiabaticWall())][:dims]
     eq, st = build(model, [12, 7, 5][:dims], 0.02, walls, 0.2,
                    lambda *x: 1e-3 * np.prod([1 + 0.4 * np.cos(150 * xi + i) for i, xi in enumerate(x)], axis=0))
-    p = eq.problem
-    G, vidx = K.grid_record(p, st.grid)
-    rows, k, KR = K.row_record(st.grid, G)
-    assert G[10] and p.b_const >= 0.0  # uniform coefficients, constant X: the row sink applies
-    F = np.zeros(int(np.prod([m + 2 for m in st.grid.shape])))
-    F[vidx] = st.data.ravel()
-    coef = np.ascontiguousarray(p.coef, float).ravel()
-    S = (vidx, coef, p.sink, float(p.b_const), False, K.conduction_bound_hat(p, st.grid), float(p.hottest_wall()),
-         0.9, K.MAX_STAGES, rows, k, KR)
-    return eq, st, G, vidx, rows, F, coef, S
+    G, vidx, S, F, _, _ = _rkc_records(eq, st)
+    assert G[10] and eq.problem.b_const >= 0.0  # uniform coefficients, constant X: the row sink applies
+    return eq, st, G, vidx, S[9], F, S[1], S
 
 
 @pytest.mark.parametrize("dims", [1, 2, 3])
@@ -283,10 +276,7 @@ def _rkc_records(eq, st):
     """(G, vidx, S, F, R, W) of the solver's compiled loop for the state st (as make_stepper)."""
     from continuum import rkl2 as K
     p = eq.problem
-    G, vidx = K.grid_record(p, st.grid)
-    coef = np.ascontiguousarray(p.coef, float).ravel()
-    S = (vidx, coef, p.sink, float(p.b_const), bool(p.rotating), K.conduction_bound_hat(p, st.grid),
-         float(p.hottest_wall()), 0.9, K.MAX_STAGES, *K.row_record(st.grid, G))
+    G, vidx, S = K.loop_record(p, st.grid)
     F = np.zeros(int(np.prod([m + 2 for m in st.grid.shape])))
     F[vidx] = (st.data[0] if p.rotating else st.data).ravel()
     R = np.array(st.data[1], float).ravel() if p.rotating else np.zeros(vidx.size)
@@ -320,7 +310,7 @@ def test_rkc_rate_equals_the_numpy_rate(dims, case):
     np.testing.assert_allclose(U[vidx], theta ** -0.5, rtol=1e-14)
     got = -2.0 * V[vidx] / U[vidx] ** 3
     assert np.max(np.abs(got - rt)) < 1e-11 * np.max(np.abs(rt)), np.max(np.abs(got - rt)) / np.max(np.abs(rt))
-    assert np.max(np.abs(rt + eq.problem.coef.ravel() * 0)) > 0  # a nonzero rate
+    assert np.max(np.abs(rt)) > 0  # a nonzero rate
     if case == "model-II":
         rr = rate.data[1].ravel()
         assert np.max(np.abs(FR - rr)) < 1e-11 * np.max(np.abs(rr))
