@@ -3,7 +3,8 @@
 For each scene (run at the conduction level on its default grid): the final field of `fused` and
 `rkl2` at their default settings (and rkl2 with step doubling, its estimator before, and at looser
 accuracies) against rkl2 at accuracy 1e-8,
-which equals scipy DOP853 at rtol 1e-10 to 8e-9 on steel_cell (checked by --check-reference).
+which equals scipy DOP853 at rtol 1e-10 to 4.6e-10 on steel_cell and 5.1e-9 on hot_spot (max relative;
+checked by --check-reference).
 Errors: relative error of the mean and relative L2 of every component (Theta_T, and Theta_R for
 Model II); wall time the shortest of two runs after a compile run, all in the same process.
 

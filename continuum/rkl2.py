@@ -42,7 +42,7 @@ out. Measured against step doubling (same settings, same run; stages = the work)
 cooled 100-fold, accuracy 0.1 / 1e-3 / 1e-4 / 1e-6: rkc 115 / 275 / 539 / 3403 stages for L2
 errors 1.1e-3 / 9.9e-5 / 1.8e-5 / 2.8e-7, doubling 226 / 340 / 528 / 2202 for 4.5e-4 / 1.4e-4 /
 3.0e-5 / 7.8e-7 (at equal error rkc is the cheaper at every accuracy). On the scenes at the
-default 1e-4 (whole runs, shortest of 3) it takes 0.81 / 1.15 / 0.92 / 0.60x the time of
+default 1e-4 (whole runs, shortest of 3; RKL2 steps only, before the DP5 steps below) it takes 0.81 / 1.15 / 0.92 / 0.60x the time of
 doubling on hot_spot / steel_cell / column / box_3d for errors 3.8 / 0.67 / 1.2 / 0.86x
 doubling's (steel_cell, Model II: its rate runs cell by cell through the closures' local rates,
 and the Theta_R estimate is not vectorised). Its errors bind by 5.9-9.4x per decade on the 16^2
@@ -52,6 +52,34 @@ undamped as an error (through 6 dt f), so a start out of balance (column's jump 
 wall) is taken with short steps; there, at accuracy 1e-8, the tolerance fell below the estimate's
 round-off and dt went to zero, so a step is accepted once est <= 16 eps (1 + dt rho)
 (RKC_ROUNDOFF; the rates' round-off is eps rho Theta).
+
+Short steps (``high_order=True``, the default, with the rkc estimate): a second-order step pays
+for a tight setting with many short steps, where super-stepping gains nothing (64^2 hot spot at
+accuracy 1e-8: 8055 RKL2 steps, 14x forward Euler's count, 5x slower than py-pde's adaptive RK).
+So each step is the cheaper per unit time of
+  - the RKL2 step at the rkc controller's dt: cost s(dt) + RKL2_STEP_COST stages, and
+  - a Dormand-Prince 5(4) step (Dormand & Prince 1980; DP_A, DP_E, FSAL) of the whole level
+    unsplit (_full_rate: conduction plus the local sink) at DP5's own controller step, capped at
+    its stability limit cfl DP5_STABILITY/(rho + r): cost DP5_COST stages
+(the costs per cell measured by benchmarks/bench_step_costs.py). DP5 integrates U = Theta^{-1/2}
+(in which the constant-X Haff flow is linear: DP5 is exact on it, as the exact sink step is) and
+Theta_R; Theta = U^{-2} is positive whenever U is, and a stage whose U is not positive and finite
+(or whose Theta_R is negative) rejects the step (halved; nothing is clipped). Its embedded
+estimate (fifth minus fourth order, mapped to Theta as the rkc estimate) is accepted when est <=
+accuracy r dt; its next step is dt 0.9 (tol/est)^{1/4} within [0.2, 4] dt. After a DP5 step the
+rkc estimate over the same step (both ends and their rates are there) gives the RKL2 step the
+trajectory allows (within [0.2, 10] h), so both proposals are known; while RKL2 steps, DP5's last
+proposal grows by 1.2 per step (its stability limit when none is known). On long-step scenes
+(fine grids, loose settings) DP5 never wins; where it does it is at its stability limit, and its
+error lies far below the setting: the setting stays a bound but no longer binds by its factor
+(16^2 hot spot to t = 2 s, L2 errors at accuracy 1e-4 / 1e-5 / 1e-6: 1.7e-5 / 7.7e-7 / 2.5e-10
+with DP5 steps allowed, 1.9e-5 / 2.6e-6 / 3.1e-7 for RKL2 alone, which the accuracy-binds test
+measures with high_order=False). Measured on the hot spot cooled 100-fold (the work-precision
+CSVs of docs/performance): 64^2 at accuracy 1e-8, 317 steps, all DP5, L2 5.1e-11 in 82 ms (RKL2
+alone: 8055 steps, 3.3e-9 in 1.34 s; py-pde's adaptive RK 0.24 s for 1.1e-9); 128^2 at 1e-8,
+1269 steps, 1.9e-9 in 1.16 s (RKL2 alone 5.84 s for 3.1e-9). On 256^2 DP5 enters below accuracy
+1e-6, on 512^2 hardly at all. Not in the choice: estimator "extrapolated", which on 128^2-256^2
+between 1e-5 and 1e-7 is 1.6-2.4x faster at equal error.
 
 Estimator "doubling" (an option; the default before): every step is taken once with dt and once
 as two steps of dt/2; for a second-order method the difference d of the two results is 3/4 of the
@@ -163,6 +191,26 @@ RKC_ROUNDOFF = 16 * 2.220446049250313e-16
 
 #: default most stages of one RKL2 step (dt rho <= cfl (s^2 + s - 2)/2 ~ 1.25e5 cfl at 500 stages)
 MAX_STAGES = 500
+
+#: Dormand-Prince 5(4) (Dormand & Prince 1980, J. Comput. Appl. Math. 6, 19): the stages' matrix (row
+#: 6 holds the fifth-order weights b, FSAL) and the weights of the error estimate b - b_hat
+DP_A = np.array([
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [1 / 5, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3 / 40, 9 / 40, 0.0, 0.0, 0.0, 0.0],
+    [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0, 0.0],
+    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0, 0.0],
+    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0.0],
+    [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84]])
+DP_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
+#: DP5's stability interval on the negative real axis, [-DP5_STABILITY, 0] (its polynomial, computed)
+DP5_STABILITY = 3.3065
+#: the work of one DP5 step in RKL2 stages (six rates of the whole level and the stages' sums), and
+#: that of an RKL2 step beyond its stages (its two sink steps, the rate at its end and the rkc
+#: estimate): medians of 6 runs of benchmarks/bench_step_costs.py on the 64^2-256^2 hot spot
+#: (11-17 and 5-9 stages: the crossover is not sharp)
+DP5_COST = 14.5
+RKL2_STEP_COST = 8.0
 
 
 def stability_bound(stages):
@@ -304,22 +352,35 @@ def _psi_all(Y, psi):
         psi[f] = flux_potential(Y[f])
 
 
+@kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _row_laplace(L, Pc, Pan, Pap, Pbn, Pbp, ka, kb, kc):
+    """One row of the uniform conduction L (row slices as in :func:`_row_combine`; one store array)."""
+    for j in range(L.size):
+        p2 = 2.0 * Pc[j + 1]
+        L[j] = ka * (Pan[j] + Pap[j] - p2) + kb * (Pbn[j] + Pbp[j] - p2) + kc * (Pc[j + 2] + Pc[j] - p2)
+
+
+@kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _row_axpy(tmp, Y0, L, c):
+    for j in range(tmp.size):
+        tmp[j] = Y0[j] + c * L[j]
+
+
 @kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
-def _first_stage_rows(pin, pout, Y0, L0, out, k, ic, rows, mut_dt):
-    """L0 = L(Y0) and Y_1 = Y0 + mu~_1 dt L0 over the valid cells, pout = psi(Y_1)."""
+def _first_stage_rows(pin, pout, Y0, L0, out, k, ic, rows, mut_dt, tmp):
+    """L0 = L(Y0) and Y_1 = Y0 + mu~_1 dt L0 over the valid cells, pout = psi(Y_1) (row by row, one
+    store array per loop, so that LLVM vectorises: the three stores in one loop did not)."""
     sa, sb, a0, a1, b0, b1, c1 = rows
-    ka, kb, kc = k[0], k[1], k[2]
+    ka, kb, kc = k[0] * ic, k[1] * ic, k[2] * ic
+    w = c1 - 1
+    t = tmp[:w]
     for a in range(a0, a1):
         for b in range(b0, b1):
-            base = a * sa + b * sb
-            for f in range(base + 1, base + c1):
-                p2 = 2.0 * pin[f]
-                v = ic * (ka * (pin[f + sa] + pin[f - sa] - p2) + kb * (pin[f + sb] + pin[f - sb] - p2)
-                          + kc * (pin[f + 1] + pin[f - 1] - p2))
-                L0[f] = v
-                y = Y0[f] + mut_dt * v
-                out[f] = y
-                pout[f] = flux_potential(y)
+            f = a * sa + b * sb + 1
+            _row_laplace(L0[f:f + w], pin[f - 1:f + w + 1], pin[f + sa:f + sa + w], pin[f - sa:f - sa + w],
+                         pin[f + sb:f + sb + w], pin[f - sb:f - sb + w], ka, kb, kc)
+            _row_axpy(t, Y0[f:f + w], L0[f:f + w], mut_dt)
+            _row_store(t, out[f:f + w], pout[f:f + w])
 
 
 @kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
@@ -419,7 +480,7 @@ def _rkl2_rows(Y0, dt, s, W, G, rows, k, KR):
     _psi_all(Y0, pa)
     uni = G[10]
     if uni:
-        _first_stage_rows(pa, pb, Y0, L0, bufs[0], k, ic, rows, w1 / 3.0 * dt)
+        _first_stage_rows(pa, pb, Y0, L0, bufs[0], k, ic, rows, w1 / 3.0 * dt, tmp)
     else:
         _first_stage_rows_nu(pa, pb, Y0, L0, bufs[0], KR, rows, w1 / 3.0 * dt)
     for j in range(2, s + 1):
@@ -640,9 +701,11 @@ def _extrapolate(F3, F1, R3, R1, vidx, rot):
 
 @kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
 def _u_rate(th, lt, U, V, f):
-    """U = Theta^{-1/2} and V = dU/dt = -U^3 (dTheta/dt)/2 of cell f (dTheta/dt = lt)."""
+    """U = Theta^{-1/2} and V = dU/dt = -U^3 (dTheta/dt)/2 of cell f (dTheta/dt = lt); U of size 0:
+    V only."""
     u = 1.0 / math.sqrt(th)
-    U[f] = u
+    if U.size:
+        U[f] = u
     V[f] = -0.5 * u * u * u * lt
 
 
@@ -660,9 +723,10 @@ def _row_rate_u(V, U, Pc, Pan, Pap, Pbn, Pbp, Y, cf, ka, kb, kc, b_const):
     for j in range(V.size):
         p2 = 2.0 * Pc[j + 1]
         th = Y[j]
-        u = 1.0 / math.sqrt(th)
+        sq = math.sqrt(th)
+        u = 1.0 / sq
         V[j] = -0.5 * u * u * u * (ka * (Pan[j] + Pap[j] - p2) + kb * (Pbn[j] + Pbp[j] - p2)
-                                   + kc * (Pc[j + 2] + Pc[j] - p2) + haff_rate(th, math.sqrt(th), b_const * cf[j]))
+                                   + kc * (Pc[j + 2] + Pc[j] - p2) + haff_rate(th, sq, b_const * cf[j]))
     for j in range(U.size):
         U[j] = 1.0 / math.sqrt(Y[j])
 
@@ -673,7 +737,8 @@ def _full_rate(F, R, U, V, FR, W, G, S):
     Theta_T^{-1/2}, V = dU/dt (full layout, valid cells) and FR = dTheta_R/dt (compact), with
     dTheta_T/dt = the conduction L(F) (the stages' operator: stencils.py's flux of psi) plus the
     local sink rate (closures.kernels.homogeneous_rates; -b Theta^{3/2} with constant X). Writes
-    F's ghost cells; W[1] is scratch (psi). One pass over the rows of :func:`row_record`."""
+    F's ghost cells; W[1] is scratch (psi). One pass over the rows of :func:`row_record`. U of size
+    0: V and FR only (DP5's stages, which hold their U)."""
     coef, p, b_const, rot = S[1], S[2], S[3], S[4]
     sa, sb, a0, a1, b0, b1, c1 = S[9]
     k, KR = S[10], S[11]
@@ -722,17 +787,82 @@ def _rkc_plain(y0, y1, f0, f1, h):
 
 
 @kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
-def _row_rkc(Y1, U, U1, V, V1, h):
-    """One row's sums (e^2, e, Theta_1^2, Theta_1) of :func:`_rkc_estimate` (row slices)."""
+def _row_rkc(EU, U, U1, V, V1, h):
+    """One row of the rkc estimate of U (:func:`_rkc_plain`; row slices)."""
+    for j in range(EU.size):
+        EU[j] = _rkc_plain(U[j], U1[j], V[j], V1[j], h)
+
+
+@kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _row_dp_e(EU, V, K1, K2, K3, K4, V1, q0, q2, q3, q4, q5, q6):
+    """One row of DP5's embedded estimate of U, h sum_m DP_E[m] k_m (q = h DP_E; DP_E[1] = 0)."""
+    for j in range(EU.size):
+        EU[j] = q0 * V[j] + q2 * K1[j] + q3 * K2[j] + q4 * K3[j] + q5 * K4[j] + q6 * V1[j]
+
+
+@kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _row_u_sums(Y1, U1, EU):
+    """One row's sums (e^2, e, Theta_1^2, Theta_1) of the error EU of U = Theta^{-1/2} mapped back to
+    Theta, e = -2 Theta^{3/2} EU (Theta^{3/2} = Theta_1/U_1)."""
     e2, e1, y2, y1 = 0.0, 0.0, 0.0, 0.0
     for j in range(Y1.size):
         y = Y1[j]
-        e = -2.0 * _rkc_plain(U[j], U1[j], V[j], V1[j], h) * y / U1[j]
+        e = -2.0 * EU[j] * y / U1[j]
         e2 += e * e
         e1 += e
         y2 += y * y
         y1 += y
     return e2, e1, y2, y1
+
+
+@kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _u_error_norm(F1, U, U1, V, V1, K, h, rows, dp):
+    """max(||e||_2/||Theta_1||_2, |sum e|/sum Theta_1) over the valid cells of an error of U =
+    Theta^{-1/2} mapped back to Theta (:func:`_row_u_sums`): the rkc estimate of the step (U, V)
+    -> (U1, V1), or with ``dp`` DP5's embedded estimate (its rates V, K, V1)."""
+    sa, sb, a0, a1, b0, b1, c1 = rows
+    w = c1 - 1
+    E = np.empty(w)
+    q0, q2, q3, q4, q5, q6 = h * DP_E[0], h * DP_E[2], h * DP_E[3], h * DP_E[4], h * DP_E[5], h * DP_E[6]
+    e2, y2, e1, y1 = 0.0, 0.0, 0.0, 0.0
+    for a in range(a0, a1):
+        for b in range(b0, b1):
+            f = a * sa + b * sb + 1
+            if dp:
+                _row_dp_e(E, V[f:f + w], K[1][f:f + w], K[2][f:f + w], K[3][f:f + w], K[4][f:f + w], V1[f:f + w],
+                          q0, q2, q3, q4, q5, q6)
+            else:
+                _row_rkc(E, U[f:f + w], U1[f:f + w], V[f:f + w], V1[f:f + w], h)
+            a2, a1_, b2, b1_ = _row_u_sums(F1[f:f + w], U1[f:f + w], E)
+            e2 += a2
+            e1 += a1_
+            y2 += b2
+            y1 += b1_
+    return max(math.sqrt(e2 / y2), abs(e1) / y1)
+
+
+@kernel(error_model=ERROR_MODEL)
+def _r_error_norm(R, R1, FR, FR1, KR, h, dp):
+    """max(||e||_2/||Theta_R1||_2, |sum e|/sum Theta_R1) of an error e of Theta_R (compact; 0 where
+    Theta_R vanishes): the rkc estimate of the step (R, FR) -> (R1, FR1), in Theta_R^{-1/2} where
+    Theta_R is positive at both ends (it follows Theta_T), else in Theta_R itself; or with ``dp``
+    DP5's embedded estimate h sum_m DP_E[m] k_m (rates FR, KR, FR1) in Theta_R itself."""
+    e2, y2, e1, y1 = 0.0, 0.0, 0.0, 0.0
+    for c in range(R1.size):
+        r0, r1 = R[c], R1[c]
+        if dp:
+            e = h * (DP_E[0] * FR[c] + DP_E[2] * KR[1, c] + DP_E[3] * KR[2, c] + DP_E[4] * KR[3, c]
+                     + DP_E[5] * KR[4, c] + DP_E[6] * FR1[c])
+        elif r0 > 0.0 and r1 > 0.0:
+            u0, u1 = 1.0 / math.sqrt(r0), 1.0 / math.sqrt(r1)
+            e = -2.0 * _rkc_plain(u0, u1, -0.5 * u0 * u0 * u0 * FR[c], -0.5 * u1 * u1 * u1 * FR1[c], h) * r1 / u1
+        else:
+            e = _rkc_plain(r0, r1, FR[c], FR1[c], h)
+        e2 += e * e
+        e1 += e
+        y2 += r1 * r1
+        y1 += r1
+    return max(math.sqrt(e2 / y2), abs(e1) / y1) if y2 > 0.0 else 0.0
 
 
 @kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
@@ -742,43 +872,151 @@ def _rkc_estimate(F1, U, U1, V, V1, R, R1, FR, FR1, h, rows, rot):
     sink step is not counted as an error), mapped back by dTheta = -2 Theta^{3/2} dU; and the same of
     Theta_R, in Theta_R^{-1/2} where Theta_R is positive at both ends of the step (it follows
     Theta_T), else in Theta_R itself."""
-    sa, sb, a0, a1, b0, b1, c1 = rows
-    e2, y2, e1, y1 = 0.0, 0.0, 0.0, 0.0
-    for a in range(a0, a1):
-        for b in range(b0, b1):
-            f0 = a * sa + b * sb + 1
-            w = c1 - 1
-            a2, a1_, b2, b1_ = _row_rkc(F1[f0:f0 + w], U[f0:f0 + w], U1[f0:f0 + w], V[f0:f0 + w], V1[f0:f0 + w], h)
-            e2 += a2
-            e1 += a1_
-            y2 += b2
-            y1 += b1_
-    est = max(math.sqrt(e2 / y2), abs(e1) / y1)
+    est = _u_error_norm(F1, U, U1, V, V1, np.zeros((5, 0)), h, rows, False)
     if rot:
-        e2, y2, e1, y1 = 0.0, 0.0, 0.0, 0.0
-        for c in range(R.size):
-            r0, r1 = R[c], R1[c]
-            if r0 > 0.0 and r1 > 0.0:
-                u0, u1 = 1.0 / math.sqrt(r0), 1.0 / math.sqrt(r1)
-                e = -2.0 * _rkc_plain(u0, u1, -0.5 * u0 * u0 * u0 * FR[c], -0.5 * u1 * u1 * u1 * FR1[c], h) * r1 / u1
-            else:
-                e = _rkc_plain(r0, r1, FR[c], FR1[c], h)
-            e2 += e * e
-            e1 += e
-            y2 += r1 * r1
-            y1 += r1
-        if y2 > 0.0:
-            est = max(est, math.sqrt(e2 / y2), abs(e1) / y1)
+        est = max(est, _r_error_norm(R, R1, FR, FR1, np.zeros((5, 0)), h, False))
     return est
 
 
+@kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _row_dp_sum(Us, U0, V, K0, K1, K2, K3, K4, q0, q1, q2, q3, q4, q5):
+    """One row of :func:`_dp_stage`'s sum (row slices; one store array, so that LLVM vectorises)."""
+    for j in range(Us.size):
+        Us[j] = U0[j] + q0 * V[j] + q1 * K0[j] + q2 * K1[j] + q3 * K2[j] + q4 * K3[j] + q5 * K4[j]
+
+
+@kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _row_theta(Fs, Us, lo, hi):
+    """One row of Theta = U^{-2} and the bit-pattern extrema (fused._bits) of U."""
+    for j in range(Us.size):
+        u = Us[j]
+        Fs[j] = 1.0 / (u * u)
+        bu = _bits(u)
+        lo, hi = min(lo, bu), max(hi, bu)
+    return lo, hi
+
+
+@kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _dp_stage(Fst, Ust, U0, V, K, i, h, rows):
+    """Theta = U^{-2} of DP5 stage i's argument U = U0 + h sum_m DP_A[i, m] k_m over the valid cells
+    (rows of :func:`row_record`; k_0 = V, k_m = K[m - 1]) into Fst (Ust: the U). Returns whether
+    every U is positive and finite (bit-pattern extrema: branch-free). All six terms in one loop
+    (the unused ones have weight 0), over row slices: 3.5 ns per cell at 64^2, 6-8 indexed."""
+    sa, sb, a0, a1, b0, b1, c1 = rows
+    w = c1 - 1
+    lo, hi = np.int64(INF_BITS), np.int64(0)
+    q0, q1, q2, q3, q4, q5 = h * DP_A[i, 0], h * DP_A[i, 1], h * DP_A[i, 2], h * DP_A[i, 3], h * DP_A[i, 4], h * DP_A[i, 5]
+    K0, K1, K2, K3, K4 = K[0], K[1], K[2], K[3], K[4]
+    for a in range(a0, a1):
+        for b in range(b0, b1):
+            f = a * sa + b * sb + 1
+            _row_dp_sum(Ust[f:f + w], U0[f:f + w], V[f:f + w], K0[f:f + w], K1[f:f + w], K2[f:f + w], K3[f:f + w],
+                        K4[f:f + w], q0, q1, q2, q3, q4, q5)
+            lo, hi = _row_theta(Fst[f:f + w], Ust[f:f + w], lo, hi)
+    return lo > 0 and hi < INF_BITS
+
+
+@kernel(error_model=ERROR_MODEL)
+def _dp_stage_r(Rst, R0, FR, KR, i, h):
+    """Theta_R of DP5 stage i's argument (Theta_R itself, compact: R0 + h sum_m DP_A[i, m] k_m with
+    k_0 = FR, k_m = KR[m - 1]). Returns whether every value is non-negative and finite."""
+    ok = True
+    for c in range(R0.size):
+        r = R0[c] + h * DP_A[i, 0] * FR[c]
+        for m in range(1, i):
+            r += h * DP_A[i, m] * KR[m - 1, c]
+        Rst[c] = r
+        if not (r >= 0.0 and r < np.inf):
+            ok = False
+    return ok
+
+
+@kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _dp_error(F1, U1, V, K, V1, R1, FR, KR, FR1, h, rows, rot):
+    """max(||e||_2/||Theta_1||_2, |sum e|/sum Theta_1) of DP5's embedded estimate e = h sum_m DP_E[m] k_m
+    (fifth minus fourth order), taken in U = Theta^{-1/2} and mapped back, dTheta = -2 Theta^{3/2} dU
+    (the rates k: V, K[0..4], V1 at the end, FSAL); the same of Theta_R (in Theta_R itself)."""
+    est = _u_error_norm(F1, V, U1, V, V1, K, h, rows, True)  # (U: not read by DP5's estimate)
+    if rot:
+        est = max(est, _r_error_norm(R1, R1, FR, FR1, KR, h, True))
+    return est
+
+
+@kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _row_max(Y, cf, tmax, smax):
+    """One row of :func:`_row_extrema` (bit-pattern maxima of positive values: fused._bits)."""
+    for j in range(Y.size):
+        th = Y[j]
+        tmax = max(tmax, _bits(th))
+        smax = max(smax, _bits(cf[j] * math.sqrt(th)))
+    return tmax, smax
+
+
+@kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)
+def _row_extrema(F, coef, rows):
+    """(max Theta, max coef sqrt(Theta)) over the valid cells (rows of :func:`row_record`; F positive)."""
+    sa, sb, a0, a1, b0, b1, c1 = rows
+    w = c1 - 1
+    tmax, smax = np.int64(0), np.int64(0)
+    c = 0
+    for a in range(a0, a1):
+        for b in range(b0, b1):
+            f = a * sa + b * sb + 1
+            tmax, smax = _row_max(F[f:f + w], coef[c:c + w], tmax, smax)
+            c += w
+    return _from_bits(tmax), _from_bits(smax)
+
+
 @kernel
-def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, factor, G, S):
-    """Steps from t to t_end. Returns (t, steps, rejected, stages, status, F, R) with F, R the
-    arrays that hold the final state; status 0 ok, 1 non-positive temperature, 2 too many
+def _state_rates(F, R, vidx, coef, p, b_const, rot, rows):
+    """(largest Theta_T, fastest local relaxation rate [1/s]) of the valid cells: what :func:`_sink`
+    reports, for a step that does not start with a sink step (DP5)."""
+    if b_const >= 0.0:
+        tmax, smax = _row_extrema(F, coef, rows)
+        return tmax, b_const * smax
+    tmax, rmax = 0.0, 0.0
+    for c in range(vidx.size):
+        th = F[vidx[c]]
+        if b_const >= 0.0:
+            rate = b_const * coef[c] * math.sqrt(th)
+        else:
+            rate = local_sink_step(th, R[c] if rot else 0.0, coef[c], p, 0.0)[2]
+        tmax, rmax = max(tmax, th), max(rmax, rate)
+    return tmax, rmax
+
+
+@kernel
+def _dp5(F, R, U, V, FR, F1, R1, U1, V1, FR1, K, KR, Fst, Rst, Ust, h, W, G, S):
+    """One Dormand-Prince 5(4) step of length h of the whole conduction level (conduction and the
+    local sink unsplit: :func:`_full_rate`) in U = Theta_T^{-1/2} (in which the constant-X Haff flow is
+    linear, integrated exactly) and Theta_R, from (F, R) with its rates (U, V, FR) to (F1, R1) with
+    theirs (U1, V1, FR1; the last stage, FSAL). Returns (ok, embedded estimate of :func:`_dp_error`);
+    ok False: a stage's U was not positive and finite or its Theta_R negative (the step is rejected)."""
+    rows, rot = S[9], S[4]
+    for i in range(1, 7):
+        last = i == 6
+        Ft = F1 if last else Fst
+        Rt = R1 if last else Rst
+        if not _dp_stage(Ft, Ust, U, V, K, i, h, rows):
+            return False, 0.0
+        if rot and not _dp_stage_r(Rt, R, FR, KR, i, h):
+            return False, 0.0
+        if last:
+            _full_rate(F1, R1, U1, V1, FR1, W, G, S)
+        else:
+            _full_rate(Fst, Rst, Ust[:0], K[i - 1], KR[i - 1], W, G, S)
+    return True, _dp_error(F1, U1, V, K, V1, R1, FR, KR, FR1, h, rows, rot)
+
+
+@kernel
+def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, factor, high_order, G, S):
+    """Steps from t to t_end. Returns (t, steps, rejected, stages, status, F, R, dp5_steps) with F, R
+    the arrays that hold the final state; status 0 ok, 1 non-positive temperature, 2 too many
     stages, 3 the step fell below 1e-14 t (a stuck adaptive run). ``estimator``: 0 step
     doubling, 1 the history estimate (step doubling until two earlier rates are known), 2 step
-    doubling with local extrapolation, 3 the rkc estimate (module docstring)."""
+    doubling with local extrapolation, 3 the rkc estimate (module docstring). ``high_order``
+    (with the rkc estimate): each step is the cheaper per unit time of the RKL2 step and a DP5
+    step (module docstring)."""
     n, m = F.size, S[0].size
     vidx, total, rot = S[0], S[3] < 0.0, S[4]
     Y0, F1, F2, F3 = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
@@ -797,7 +1035,15 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, fa
     V, V1 = np.zeros(n if mr else 0), np.zeros(n if mr else 0)
     FR, FR1 = np.zeros(R.size if mr else 0), np.zeros(R.size if mr else 0)
     have_rate = False
-    steps, rejected, stages, status = 0, 0, 0, 0
+    ho = high_order and estimator == 3 and dt_fixed <= 0.0
+    nk, nr = (n, R.size) if ho else (0, 0)
+    K, KD = np.zeros((5, nk)), np.zeros((5, nr))  # DP5's stage rates 2-6 (U; Theta_R)
+    Fst, Ust, Rst = np.zeros(nk), np.zeros(nk), np.zeros(nr)
+    coef, p, b_const = S[1], S[2], S[3]
+    lam_hat, theta_wall, cfl, max_stages = S[5], S[6], S[7], S[8]
+    tcur, rcur = _state_rates(F, R, vidx, coef, p, b_const, rot, S[9]) if ho else (0.0, 0.0)
+    dt5 = np.inf  # DP5's step proposal (none yet: its stability limit)
+    steps, rejected, stages, status, hsteps = 0, 0, 0, 0, 0
     dt = dt_start
     while t < t_end * (1.0 - 1e-14) and steps < max_steps:
         if dt_fixed > 0.0:
@@ -814,9 +1060,46 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, fa
         if h < 1e-14 * max(abs(t), 1e-300):
             status = 3
             break
+        if ho:
+            # the cheaper step per unit time: RKL2 (its stages + 2 for the estimate) at its proposal
+            # dt, or DP5 at its own (at most its stability limit; none known yet: that limit)
+            if not have_rate:
+                _full_rate(F, R, U, V, FR, W, G, S)
+                have_rate = True
+            rho = lam_hat * math.sqrt(max(tcur, theta_wall))
+            stab5 = cfl * DP5_STABILITY / (rho + rcur) if rho + rcur > 0.0 else np.inf
+            h5 = min(dt5, stab5)
+            if DP5_COST * dt < (stages_for(dt * rho, cfl, max_stages) + RKL2_STEP_COST) * h5:
+                h = min(h5, t_end - t)
+                if h < 1e-14 * max(abs(t), 1e-300):
+                    status = 3
+                    break
+                tcur, rcur = _state_rates(F, R, vidx, coef, p, b_const, rot, S[9])
+                ok, est5 = _dp5(F, R, U, V, FR, F1, R1, U1, V1, FR1, K, KD, Fst, Rst, Ust, h, W, G, S)
+                stages += int(DP5_COST)
+                if not ok:
+                    dt5 = 0.5 * h  # a stage left the positive range: reject, never clip
+                    rejected += 1
+                    continue
+                r = rcur if rcur > 0.0 else 1.0
+                tol = max(accuracy * r * h, RKC_ROUNDOFF * (1.0 + h * rho))
+                if est5 <= tol:
+                    # the RKL2 step this trajectory would allow (its rkc estimate over the same step)
+                    est2 = _rkc_estimate(F1, U, U1, V, V1, R, R1, FR, FR1, h, S[9], rot)
+                    dt = h * (10.0 if est2 <= 0.0 else min(10.0, max(0.2, 0.9 * math.sqrt(tol / est2))))
+                    F, F1, R, R1 = F1, F, R1, R
+                    U, U1, V, V1, FR, FR1 = U1, U, V1, V, FR1, FR
+                    t += h
+                    steps += 1
+                    hsteps += 1
+                else:
+                    rejected += 1
+                # local error ~ h^5 against a tolerance ~ h: the exponent 1/4
+                dt5 = h * (4.0 if est5 <= 0.0 else min(4.0, max(0.2, 0.9 * (tol / est5) ** 0.25)))
+                continue
         if estimator == 3 or (estimator == 1 and nhist >= 2 and since_check < CHECK_EVERY):
             # the step once, its error from the rates at its ends (rkc) or the accepted steps' history
-            st1, s1, rate, _ = _strang(F, R, F1, R1, h, 0.5 * h, 0.5 * h, 0.0, Y0, Rh, W, G, S, D)
+            st1, s1, rate, tm1 = _strang(F, R, F1, R1, h, 0.5 * h, 0.5 * h, 0.0, Y0, Rh, W, G, S, D)
             stages += s1
             if st1 != 0:
                 dt = 0.5 * h  # beyond max_stages, or a non-positive value: reject, never clip
@@ -844,6 +1127,8 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, fa
                 F, F1, R, R1 = F1, F, R1, R
                 if estimator == 3:
                     U, U1, V, V1, FR, FR1 = U1, U, V1, V, FR1, FR
+                    tcur, rcur = tm1, rate
+                    dt5 *= 1.2  # DP5's last proposal, let grow again while RKL2 steps
                 else:
                     since_check += 1
                     g, gp1, gp2 = gp2, g, gp1
@@ -908,7 +1193,7 @@ def _loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, fa
         else:
             rejected += 1
         dt = h * fac
-    return t, steps, rejected, stages, status, F, R
+    return t, steps, rejected, stages, status, F, R, hsteps
 
 
 def grid_record(problem, grid):
@@ -996,32 +1281,38 @@ def loop_record(problem, grid, cfl=0.9, max_stages=MAX_STAGES):
 
 class RKL2Solver(FusedSolver):
     """py-pde solver "rkl2": Strang-split RKL2 super-time-stepping with the local sink step,
-    second order in time, error control by the rkc estimate (module docstring; serial).
+    second order in time, error control by the rkc estimate, and DP5 steps where they are
+    cheaper (module docstring; serial).
 
     Parameters: ``accuracy`` (relative error per local cooling time, default 1e-4), ``cfl``
     (fraction of the RKL2 stability interval used, default 0.9), ``adaptive`` (default True;
     False takes the controller's ``dt`` as fixed Strang steps), ``max_stages`` per RKL2 step
     (default 500), ``max_steps`` per call, ``estimator`` ("rkc", the default; "doubling",
-    "extrapolated", "history": module docstring). ``info``: steps, rejected, stages (RKL2 stages
-    of all attempts, plus 2 per rkc estimate: the work measure).
+    "extrapolated", "history": module docstring), ``high_order`` (default True: with the rkc
+    estimate each step is the cheaper of the RKL2 step and a DP5 step; module docstring).
+    ``info``: steps, rejected, stages (RKL2 stages of all attempts, plus 2 per rkc estimate, plus
+    DP5_COST per DP5 attempt: the work measure), dp5_steps (accepted DP5 steps).
 
     The conduction level's default solver (continuum.scene.DEFAULT_SOLVER). Error at the default
     accuracy 1e-4, against a tight reference: 64^2 hot spot cooled 100-fold mean 6.8e-6, L2 1.8e-5
-    (256^2: 6.9e-6 / 1.8e-5); the scenes at their defaults (final field vs rkl2 at 1e-8, which
-    equals scipy DOP853 at rtol 1e-10 to 1.3e-8): hot_spot 2.8e-6 / 6.1e-6, steel_cell (Model II)
-    2.7e-5 / 4.5e-5, column 7.7e-8 / 4.1e-7, box_3d 8.1e-5 / 8.4e-5 (mean / L2; with the
-    estimator "doubling", the default before: 8.9e-7 / 1.6e-6, 3.8e-5 / 6.8e-5, 6.2e-8 / 3.3e-7,
-    8.8e-5 / 9.8e-5).
+    (256^2: 6.9e-6 / 1.8e-5); the scenes at their defaults, --level conduction (final field vs rkl2
+    at 1e-8, which equals scipy DOP853 at rtol 1e-10 to 4.6e-10 on steel_cell and 5.1e-9 on
+    hot_spot, max relative): hot_spot 3.1e-6 / 5.0e-6, steel_cell (Model II) 6.0e-7 / 9.1e-7, column
+    2.3e-11 / 1.7e-11, box_3d 1.1e-5 / 9.8e-6 (mean / L2), in 0.88 / 0.84 / 0.096 / 0.61x the time
+    of the estimator "doubling", the default before (its errors 8.9e-7 / 1.6e-6, 3.8e-5 / 6.8e-5,
+    6.2e-8 / 3.3e-7, 8.8e-5 / 9.8e-5; benchmarks/conduction_default_accuracy.py). On these small
+    grids DP5 takes many of the steps: the errors lie below the setting.
     """
 
     name = "rkl2"
 
     def __init__(self, pde, *, backend="numba", cfl=0.9, accuracy=1e-4, adaptive=True, max_stages=MAX_STAGES,
-                 max_steps=10 ** 9, estimator="rkc", history_factor=HISTORY_FACTOR):
+                 max_steps=10 ** 9, estimator="rkc", history_factor=HISTORY_FACTOR, high_order=True):
         super().__init__(pde, backend=backend, cfl=cfl, accuracy=accuracy, adaptive=adaptive, max_steps=max_steps)
         if estimator not in ESTIMATORS:
             raise ValueError(f"estimator must be one of {sorted(ESTIMATORS)}, got {estimator!r}")
         self.estimator = estimator
+        self.high_order = bool(high_order)
         self.history_factor = float(history_factor)
         if int(max_stages) < 2:
             raise ValueError(f"max_stages must be >= 2, got {max_stages!r}")
@@ -1035,7 +1326,7 @@ class RKL2Solver(FusedSolver):
         problem = self.pde.problem
         grid = state.grid
         n = grid.num_axes
-        self.info.update({"steps": 0, "rejected": 0, "stages": 0, "dt_adaptive": self.adaptive, "cfl": self.cfl,
+        self.info.update({"steps": 0, "rejected": 0, "stages": 0, "dp5_steps": 0, "dt_adaptive": self.adaptive, "cfl": self.cfl,
                           "accuracy": self.accuracy, "max_stages": self.max_stages})
         if not self.adaptive:
             if dt is None:
@@ -1055,10 +1346,11 @@ class RKL2Solver(FusedSolver):
             # error of a step ~ (r dt)^3 against the tolerance accuracy r dt gives dt ~ sqrt(accuracy)/r
             r0 = start_rate(problem, state.data[0] if rotating else state.data, R)
             dt0 = 0.5 * math.sqrt(solver.accuracy) / r0 if r0 > 0 else float(t_end - t_start)
-            t, steps, rejected, stages, status, F_out, R_out = _loop(
+            t, steps, rejected, stages, status, F_out, R_out, dp5 = _loop(
                 F.ravel(), R, float(t_start), float(t_end), dt0, dt_fixed, solver.accuracy, solver.max_steps,
-                ESTIMATORS[solver.estimator], solver.history_factor, G, S)
+                ESTIMATORS[solver.estimator], solver.history_factor, solver.high_order, G, S)
             solver.info["steps"] += int(steps)
+            solver.info["dp5_steps"] += int(dp5)
             solver.info["rejected"] += int(rejected)
             solver.info["stages"] += int(stages)
             solver.info["dt"] = controller_dt(t_start, t, steps, dt_fixed)

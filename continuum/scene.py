@@ -50,9 +50,9 @@ LEVELS = ("homogeneous", "conduction", "hydrodynamic")
 #: The default solver of each field level. Conduction: rkl2 (second order, error-controlled), not
 #: fused (first order, stability-limited): at their default settings on the scenes run at the
 #: conduction level, fused's final mean Theta_T is off by 1.6 % (Theta_R 8.6 %) on steel_cell and
-#: 2.9 % on box_3d, rkl2's by 3.8e-5 and 8.8e-5 (against rkl2 at 1e-8, which equals scipy DOP853 at
-#: rtol 1e-10 to 8e-9), at 3-5x fused's wall time on these small grids (0.1-1.5 s) and less from
-#: 128^2 up (README, performance table).
+#: 2.9 % on box_3d, rkl2's by 6.0e-7 and 1.1e-5 (against rkl2 at 1e-8, which equals scipy DOP853 at
+#: rtol 1e-10 to 4.6e-10 on steel_cell), at 2-4x fused's wall time on these small grids (0.06-0.7
+#: s) and far less from 128^2 up (README, performance table).
 DEFAULT_SOLVER = {"conduction": "rkl2", "hydrodynamic": "hydro"}
 #: The field backends: py-pde grids (every level) and FEniCSx meshes (the conduction level,
 #: continuum.fenicsx; gmsh bodies through ``mesh``, continuum.fenicsx_meshes).

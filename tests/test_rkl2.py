@@ -12,7 +12,7 @@ from continuum.errors import ParameterError
 from continuum.field import SolverFailure
 from continuum.fieldrun import FieldRun, RunInterrupted
 from continuum.homogeneous import cool
-from continuum.rkl2 import rkl2_coefficients, stability_bound, stages_for
+from continuum.rkl2 import DP5_STABILITY, DP_A, DP_E, rkl2_coefficients, stability_bound, stages_for
 
 from field_helpers import FRIC, MONO, SPHERES, build, restitution
 
@@ -68,14 +68,17 @@ def test_second_order_in_time_on_a_hot_spot():
 
 def test_accuracy_binds_by_the_expected_factor():
     """The error per cooling time is the setting: 10x tighter gives ~10x smaller errors (mean and
-    L2), and the error stays below accuracy x the cooling times elapsed."""
+    L2), and the error stays below accuracy x the cooling times elapsed (the RKL2 steps' rkc estimate)."""
     model = ModelI(MONO, restitution("vdep"), FRIC)
     times = [0.0, 2.0]
     ref = _reference(model, times)
     errs = []
     for acc in (1e-4, 1e-5, 1e-6):
         eq, st = _hot_spot(model)
-        out = FieldRun(eq, st, times, solver="rkl2", solver_options={"accuracy": acc}).run().final.data
+        # the RKL2 steps alone (high_order=False): with DP5 steps allowed, the tight settings here
+        # are taken by DP5 at its stability limit, far below the setting (test_dp5_steps_...)
+        out = FieldRun(eq, st, times, solver="rkl2",
+                       solver_options={"accuracy": acc, "high_order": False}).run().final.data
         errs.append((abs(out.mean() / ref.mean() - 1), np.linalg.norm(out - ref) / np.linalg.norm(ref)))
     errs = np.array(errs)
     ratios = errs[:-1] / errs[1:]
@@ -84,9 +87,12 @@ def test_accuracy_binds_by_the_expected_factor():
     assert np.all(errs[:, 1] < np.array([1e-4, 1e-5, 1e-6]) * 2 * math.log(10)), errs
 
 
+@pytest.mark.parametrize("high_order", [True, False], ids=["dp5", "rkl2-only"])
 @pytest.mark.parametrize("dims", [1, 3])
-def test_walls_in_1d_and_3d_agree_with_the_reference(dims):
-    """The flat, ghost-padded loop on 1D and 3D grids with thermal, Johnson-Jackson and adiabatic walls."""
+def test_walls_in_1d_and_3d_agree_with_the_reference(dims, high_order):
+    """The flat, ghost-padded loop on 1D and 3D grids with thermal, Johnson-Jackson and adiabatic
+    walls, a varying phi: the RKL2 steps alone, and with DP5 steps allowed (which take all of
+    them here: 43 of 43 in 1D, 55 of 55 in 3D)."""
     particles = SPHERES
     model = ModelI(particles, restitution("const"), FRIC)
     walls = [(ThermalWall(2e-3), JohnsonJacksonWall(0.7)), PeriodicBoundary(), (AdiabaticWall(), AdiabaticWall())][:dims]
@@ -99,9 +105,11 @@ def test_walls_in_1d_and_3d_agree_with_the_reference(dims):
     ref = FieldRun(eq, st, times, solver="scipy",
                    solver_options={"method": "DOP853", "rtol": 1e-11, "backend": "numpy"}).run().final.data
     eq, st = make()
-    out = FieldRun(eq, st, times, solver="rkl2", solver_options={"accuracy": 1e-5}).run()
+    out = FieldRun(eq, st, times, solver="rkl2", solver_options={"accuracy": 1e-5, "high_order": high_order}).run()
     err = np.linalg.norm(out.final.data - ref) / np.linalg.norm(ref)
     assert err < 3e-6, err
+    dp5 = out.info["solver_info"]["dp5_steps"]
+    assert (dp5 > 0.5 * out.info["solver_info"]["steps"]) if high_order else dp5 == 0
 
 
 def test_positive_over_six_decades_of_cooling():
@@ -344,3 +352,96 @@ def test_rkc_estimate_does_not_count_the_exact_haff_step():
     steps = out.info["solver_info"]["steps"]
     assert steps <= 12, steps  # 0.5 sqrt(1e-4) cooling times, then 4x per step, to 1000
     np.testing.assert_allclose(out.final.data, 1e-3 / (1 + 0.5 * b * math.sqrt(1e-3) * times[1]) ** 2, rtol=1e-12)
+
+
+def _dp5_amplification(z, weights):
+    """DP5's step of y' = z y from y = 1 with the given weights (row 6 of DP_A: fifth order)."""
+    k = np.zeros(7, complex)
+    for i in range(7):
+        k[i] = z * (1.0 + (DP_A[i, :i] @ k[:i] if i else 0.0))
+    return 1.0 + np.asarray(weights) @ k
+
+
+def test_dp5_coefficients_are_fifth_order_with_a_fourth_order_estimate():
+    """The Dormand-Prince tableau as written: local error O(z^6) of the fifth-order weights,
+    O(z^5) of the embedded difference (DP_E), and |R(z)| <= 1 on [-DP5_STABILITY, 0] but not
+    beyond (the stability limit that caps its steps)."""
+    b = np.append(DP_A[6], 0.0)
+    err = [abs(_dp5_amplification(z, b) - np.exp(z)) for z in (-0.1, -0.2)]
+    assert abs(math.log2(err[1] / err[0]) - 6) < 0.1
+    est = [abs(_dp5_amplification(z, DP_E) - 1.0) for z in (-0.05, -0.1)]  # the weights sum to 0
+    assert abs(math.log2(est[1] / est[0]) - 5) < 0.1
+    zs = -np.linspace(0.0, DP5_STABILITY, 2001)
+    assert max(abs(_dp5_amplification(z, b)) for z in zs) <= 1 + 1e-9
+    assert abs(_dp5_amplification(-1.002 * DP5_STABILITY, b)) > 1
+
+
+def test_dp5_steps_where_they_are_cheaper_and_stay_within_the_setting():
+    """With high_order (the default) each step is the cheaper per unit time of the RKL2 step and a
+    DP5 step (at most its stability limit). At a loose setting the RKL2 super-steps are long and
+    take most of the time (measured: 1 DP5 step of 12 at 1e-2, the error that of RKL2 alone); at a
+    tight one on the 16^2 hot spot DP5 takes the steps (47 of 47 at 1e-6), for 5x less work and a
+    1000x smaller error than RKL2 alone, within the setting's bound (accuracy x the cooling times
+    elapsed), positive."""
+    model = ModelI(MONO, restitution("vdep"), FRIC)
+    times = [0.0, 2.0]
+    ref = _reference(model, times)
+    runs = {}
+    for acc in (1e-2, 1e-6):
+        for ho in (True, False):
+            eq, st = _hot_spot(model)
+            runs[acc, ho] = FieldRun(eq, st, times, solver="rkl2",
+                                     solver_options={"accuracy": acc, "high_order": ho}).run()
+    info = {k: v.info["solver_info"] for k, v in runs.items()}
+    err = {k: np.linalg.norm(v.final.data - ref) / np.linalg.norm(ref) for k, v in runs.items()}
+    assert info[1e-2, True]["dp5_steps"] <= 0.25 * info[1e-2, True]["steps"], info[1e-2, True]
+    assert abs(err[1e-2, True] / err[1e-2, False] - 1) < 0.2, err
+    assert info[1e-6, False]["dp5_steps"] == 0 == info[1e-2, False]["dp5_steps"]
+    assert info[1e-6, True]["dp5_steps"] > 0.5 * info[1e-6, True]["steps"], info[1e-6, True]
+    assert info[1e-6, True]["stages"] < info[1e-6, False]["stages"], info
+    assert err[1e-6, True] < err[1e-6, False] and err[1e-6, True] < 1e-6 * 2 * math.log(10), err
+    assert np.all(runs[1e-6, True].final.data > 0)
+
+
+@pytest.mark.parametrize("dims", [1, 2, 3])
+def test_dp5_step_is_fifth_order_on_the_hot_spot_and_exact_for_haff(dims):
+    """One DP5 step of the compiled loop (_dp5, in U = Theta^{-1/2}) on a field with walls in 1D, 2D
+    and 3D: halving h divides its error against 64 substeps by ~2^6 (local error O(h^6)), and its
+    embedded estimate is O(h^5); on a uniform constant-X gas it is Haff's law to round-off (the
+    flow is linear in U)."""
+    from continuum import rkl2 as K
+    model = ModelI(MONO if dims == 2 else SPHERES, restitution("const"), FRIC)
+    walls = [(ThermalWall(2e-3), JohnsonJacksonWall(0.7)), PeriodicBoundary(), (AdiabaticWall(), AdiabaticWall())][:dims]
+
+    def step(eq, st, h, n=1):
+        G, vidx, S, F, R, W = _rkc_records(eq, st)
+        z = lambda: np.zeros(F.size)  # noqa: E731
+        U, V, U1, V1, Fst, Ust = z(), z(), z(), z(), z(), z()
+        FR, FR1, Rst, R1 = (np.zeros(R.size) for _ in range(4))
+        K2, KD = np.zeros((5, F.size)), np.zeros((5, R.size))
+        F1, est = np.zeros(F.size), 0.0
+        for _ in range(n):
+            K._full_rate(F, R, U, V, FR, W, G, S)
+            ok, est = K._dp5(F, R, U, V, FR, F1, R1, U1, V1, FR1, K2, KD, Fst, Rst, Ust, h / n, W, G, S)
+            assert ok
+            F, F1 = F1.copy(), F
+        return F[vidx], est
+
+    eq, st = build(model, [12, 8, 5][:dims], 0.02, walls, 0.2,
+                   lambda *x: 1e-3 * (1 + 0.5 * np.cos(150 * x[0])
+                                      * np.prod([1 + 0.3 * np.cos(200 * xi) for xi in x[1:]] or [1.0], axis=0)))
+    rho = eq.explicit_rate_bound(1.5e-3, sink=False)
+    errs, ests = [], []
+    for h in (0.3 / rho, 0.15 / rho):
+        one, est = step(eq, st, h)
+        many, _ = step(eq, st, h, 64)
+        errs.append(np.max(np.abs(one / many - 1)))
+        ests.append(est)
+    assert abs(math.log2(errs[0] / errs[1]) - 6) < 0.7, errs
+    assert abs(math.log2(ests[0] / ests[1]) - 5) < 0.7, ests
+    eq, st = build(model, [6, 6, 4][:dims], 0.02, PeriodicBoundary(), 0.2, 1e-3)
+    b = float(eq.problem.b_const) * float(np.asarray(eq.problem.coef).flat[0])
+    h = 3.0 / (b * math.sqrt(1e-3))
+    one, est = step(eq, st, h)
+    np.testing.assert_allclose(one, 1e-3 / (1 + 0.5 * b * math.sqrt(1e-3) * h) ** 2, rtol=1e-13)
+    assert est < 1e-13
