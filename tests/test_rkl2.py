@@ -125,8 +125,10 @@ def test_positive_over_six_decades_of_cooling():
     assert np.all(res.stats["theta_r_mean_m2_s2"] > 0)
 
 
-def test_homogeneous_limit_equals_the_ode():
-    """Uniform Model II with e(v) on a periodic box: the field run is the homogeneous ODE to 1e-6."""
+@pytest.mark.parametrize("high_order", [True, False], ids=["dp5", "rkl2-only"])
+def test_homogeneous_limit_equals_the_ode(high_order):
+    """Uniform Model II with e(v) on a periodic box: the field run is the homogeneous ODE to 1e-6,
+    with DP5 steps allowed (they take all 114 steps here; measured 1e-10) and with RKL2 alone."""
     model = ModelII(MONO, restitution("vdep"), FRIC)
     phi, theta0 = 0.25, 1e-3
     ref = cool(model, phi, theta0, 1e3, theta_r0="equilibrium", t_eval=np.geomspace(1e-3, 1e3, 200))
@@ -134,7 +136,7 @@ def test_homogeneous_limit_equals_the_ode():
     times = np.concatenate(([0.0], np.geomspace(1e-3 * t_end, t_end, 8)))
     hom = cool(model, phi, theta0, t_end, theta_r0="equilibrium", t_eval=times)
     eq, st = build(model, [4, 4], 0.02, PeriodicBoundary(), phi, theta0, theta_r=hom.theta_r[0])
-    res = FieldRun(eq, st, times, solver="rkl2", solver_options={"accuracy": 1e-8}).run()
+    res = FieldRun(eq, st, times, solver="rkl2", solver_options={"accuracy": 1e-8, "high_order": high_order}).run()
     np.testing.assert_allclose(res.stats["theta_t_mean_m2_s2"], hom.theta_t, rtol=1e-6)
     np.testing.assert_allclose(res.stats["theta_t_max_m2_s2"], hom.theta_t, rtol=1e-6)
     np.testing.assert_allclose(res.stats["theta_r_mean_m2_s2"], hom.theta_r, rtol=1e-6)
