@@ -42,16 +42,16 @@ out. Measured against step doubling (same settings, same run; stages = the work)
 cooled 100-fold, accuracy 0.1 / 1e-3 / 1e-4 / 1e-6: rkc 115 / 275 / 539 / 3403 stages for L2
 errors 1.1e-3 / 9.9e-5 / 1.8e-5 / 2.8e-7, doubling 226 / 340 / 528 / 2202 for 4.5e-4 / 1.4e-4 /
 3.0e-5 / 7.8e-7 (at equal error rkc is the cheaper at every accuracy). On the scenes at the
-default 1e-4 (whole runs, shortest of 3; RKL2 steps only, before the DP5 steps below) it takes 0.81 / 1.15 / 0.92 / 0.60x the time of
-doubling on hot_spot / steel_cell / column / box_3d for errors 3.8 / 0.67 / 1.2 / 0.86x
-doubling's (steel_cell, Model II: its rate runs cell by cell through the closures' local rates,
-and the Theta_R estimate is not vectorised). Its errors bind by 5.9-9.4x per decade on the 16^2
-hot spot (doubling 4.2-9.6x); with 5 % noise on the 64^2 hot spot it rejects 3 steps and its
-errors are those without noise. Unlike doubling it reads a stiff component that RKL2 leaves
-undamped as an error (through 6 dt f), so a start out of balance (column's jump at its thermal
-wall) is taken with short steps; there, at accuracy 1e-8, the tolerance fell below the estimate's
-round-off and dt went to zero, so a step is accepted once est <= 16 eps (1 + dt rho)
-(RKC_ROUNDOFF; the rates' round-off is eps rho Theta).
+default 1e-4 (whole runs, shortest of 3; RKL2 steps only, before the DP5 steps below) it took
+0.81 / 1.15 / 0.92 / 0.60x the time of doubling on hot_spot / steel_cell / column / box_3d for
+errors 3.8 / 0.67 / 1.2 / 0.86x doubling's (steel_cell, Model II: its rate runs cell by cell
+through the closures' local rates, and the Theta_R estimate is not vectorised). Its errors bind
+by 5.9-9.4x per decade on the 16^2 hot spot (doubling 4.2-9.6x); with 5 % noise on the 64^2 hot
+spot it rejects 3 steps and its errors are those without noise. Unlike doubling it reads a
+stiff component that RKL2 leaves undamped as an error (through 6 dt f), so a start out of
+balance (column's jump at its thermal wall) is taken with short steps; there, at accuracy 1e-8,
+the tolerance fell below the estimate's round-off and dt went to zero, so a step is accepted
+once est <= 16 eps (1 + dt rho) (RKC_ROUNDOFF; the rates' round-off is eps rho Theta).
 
 Short steps (``high_order=True``, the default, with the rkc estimate): a second-order step pays
 for a tight setting with many short steps, where super-stepping gains nothing (64^2 hot spot at
@@ -207,7 +207,7 @@ DP_E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 
 DP5_STABILITY = 3.3065
 #: the work of one DP5 step in RKL2 stages (six rates of the whole level and the stages' sums), and
 #: that of an RKL2 step beyond its stages (its two sink steps, the rate at its end and the rkc
-#: estimate): medians of 6 runs of benchmarks/bench_step_costs.py on the 64^2-256^2 hot spot
+#: estimate): middles of 6 measurements of benchmarks/bench_step_costs.py (64^2-256^2 hot spot)
 #: (11-17 and 5-9 stages: the crossover is not sharp)
 DP5_COST = 14.5
 RKL2_STEP_COST = 8.0
@@ -905,7 +905,8 @@ def _dp_stage(Fst, Ust, U0, V, K, i, h, rows):
     sa, sb, a0, a1, b0, b1, c1 = rows
     w = c1 - 1
     lo, hi = np.int64(INF_BITS), np.int64(0)
-    q0, q1, q2, q3, q4, q5 = h * DP_A[i, 0], h * DP_A[i, 1], h * DP_A[i, 2], h * DP_A[i, 3], h * DP_A[i, 4], h * DP_A[i, 5]
+    q0, q1, q2 = h * DP_A[i, 0], h * DP_A[i, 1], h * DP_A[i, 2]
+    q3, q4, q5 = h * DP_A[i, 3], h * DP_A[i, 4], h * DP_A[i, 5]
     K0, K1, K2, K3, K4 = K[0], K[1], K[2], K[3], K[4]
     for a in range(a0, a1):
         for b in range(b0, b1):
@@ -1291,7 +1292,7 @@ class RKL2Solver(FusedSolver):
     "extrapolated", "history": module docstring), ``high_order`` (default True: with the rkc
     estimate each step is the cheaper of the RKL2 step and a DP5 step; module docstring).
     ``info``: steps, rejected, stages (RKL2 stages of all attempts, plus 2 per rkc estimate, plus
-    DP5_COST per DP5 attempt: the work measure), dp5_steps (accepted DP5 steps).
+    int(DP5_COST) per DP5 attempt: the work measure), dp5_steps (accepted DP5 steps).
 
     The conduction level's default solver (continuum.scene.DEFAULT_SOLVER). Error at the default
     accuracy 1e-4, against a tight reference: 64^2 hot spot cooled 100-fold mean 6.8e-6, L2 1.8e-5
@@ -1326,8 +1327,8 @@ class RKL2Solver(FusedSolver):
         problem = self.pde.problem
         grid = state.grid
         n = grid.num_axes
-        self.info.update({"steps": 0, "rejected": 0, "stages": 0, "dp5_steps": 0, "dt_adaptive": self.adaptive, "cfl": self.cfl,
-                          "accuracy": self.accuracy, "max_stages": self.max_stages})
+        self.info.update({"steps": 0, "rejected": 0, "stages": 0, "dp5_steps": 0, "dt_adaptive": self.adaptive,
+                          "cfl": self.cfl, "accuracy": self.accuracy, "max_stages": self.max_stages})
         if not self.adaptive:
             if dt is None:
                 raise ValueError("the rkl2 solver with adaptive=False needs dt")
