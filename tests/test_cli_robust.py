@@ -325,14 +325,15 @@ def test_dt_and_accuracy_reach_the_solver(tmp_path):
                      "--output", str(out), "--no-progress"]) == 0
     run = json.loads((out / "params.json").read_text())["run"]["solver_info"]
     assert run["dt_adaptive"] is False and run["steps"] == 20  # a fixed step of 1 ms, not the adaptive one
+    # to 0.5 s (0.4 Haff times): to 0.02 s every setting takes one DP5 step per frame
     out = tmp_path / "accurate"
-    assert cli.main(["run", "hot_slab", "--cells", "16", "--t-end", "0.02", "--frames", "3", "--accuracy", "1e-6",
+    assert cli.main(["run", "hot_slab", "--cells", "16", "--t-end", "0.5", "--frames", "3", "--accuracy", "1e-6",
                      "--level", "conduction", "--output", str(out), "--no-progress"]) == 0
     info = json.loads((out / "params.json").read_text())["run"]["solver_info"]
     assert info["accuracy"] == 1e-6
-    # and it changes the stepping: rkl2's default accuracy 1e-4 takes fewer steps than 1e-6
+    # and it changes the stepping: rkl2's default accuracy 1e-4 takes fewer steps than 1e-6 (measured 6 and 15)
     out = tmp_path / "default"
-    assert cli.main(["run", "hot_slab", "--cells", "16", "--t-end", "0.02", "--frames", "3",
+    assert cli.main(["run", "hot_slab", "--cells", "16", "--t-end", "0.5", "--frames", "3",
                      "--level", "conduction", "--output", str(out), "--no-progress"]) == 0
     assert info["steps"] > json.loads((out / "params.json").read_text())["run"]["solver_info"]["steps"]
 
