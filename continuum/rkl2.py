@@ -75,9 +75,10 @@ error lies far below the setting: the setting stays a bound but no longer binds 
 (16^2 hot spot to t = 2 s, L2 errors at accuracy 1e-4 / 1e-5 / 1e-6: 1.7e-5 / 7.7e-7 / 2.5e-10
 with DP5 steps allowed, 1.9e-5 / 2.6e-6 / 3.1e-7 for RKL2 alone, which the accuracy-binds test
 measures with high_order=False). Measured on the hot spot cooled 100-fold (the work-precision
-CSVs of docs/performance): 64^2 at accuracy 1e-8, 317 steps, all DP5, L2 5.1e-11 in 82 ms (RKL2
-alone: 8055 steps, 3.3e-9 in 1.34 s; py-pde's adaptive RK 0.24 s for 1.1e-9); 128^2 at 1e-8,
-1269 steps, 1.9e-9 in 1.16 s (RKL2 alone 5.84 s for 3.1e-9). On 256^2 DP5 enters below accuracy
+CSVs of docs/performance, a core alone): 64^2 at accuracy 1e-8, 317 steps, all DP5, L2 2.6e-11 in
+14 ms (py-pde's adaptive RK 0.113 s for 5.6e-9; with another benchmark on the other core: 82 ms,
+and RKL2 alone 8055 steps, 3.3e-9 in 1.34 s); 128^2 at 1e-8, 1269 steps, 1.9e-9 in 0.21 s (loaded:
+1.16 s, RKL2 alone 5.84 s for 3.1e-9). On 256^2 DP5 enters below accuracy
 1e-6, on 512^2 hardly at all. Not in the choice: estimator "extrapolated", which on 128^2-256^2
 between 1e-5 and 1e-7 is 1.6-2.4x faster at equal error.
 
