@@ -21,6 +21,23 @@ temperature of the step's start or of a thermal wall), and s is the least number
 dt rho <= cfl (s^2 + s - 2)/2, chosen anew every step (so s grows like sqrt(dt) and, as the gas
 cools, shrinks like Theta^{1/4}).
 
+The conduction's time (``haff_conduction=True``, the default; constant X only): D runs over
+    dt_c = dt haff_conduction_time(y),   y = c_m dt,   c_m = b_const max(coef) sqrt(Theta_max)/2,
+with Theta_max the largest temperature of D's start (the state after the first half sink:
+the step's midpoint in cooling) and closures.kernels.haff_conduction_time(y) = 2 artanh(y/2)/y
+= 1 + y^2/12 + ... the mean of sqrt(Theta) over a Haff interval in units of its midpoint value.
+Plain Strang freezes the conductivity kappa_hat sqrt(Theta) at its midpoint value while the gas
+cools through the step; a mode on a uniform background then decays by the exact sink factor
+(the two half sinks) but by exp(-lambda sqrt(Theta_m) dt) instead of exp(-lambda int sqrt(Theta)
+dt); with dt_c the splitting error of the linearised step vanishes (sink and conduction are
+then multiples of sqrt(Theta(t)) and commute). dt_c - dt = O(dt^3): the step stays second order, conservative (one
+factor for every face) and positive (the stages are chosen for dt_c). Measured on the 64^2 hot
+spot (benchmarks/bench_error_budget.py): the steps after the mean fell 100-fold, a few cooling
+times each, made 65 % of the final L2 error with plain Strang, 85 % of it this splitting error and
+99 % in the |k| = 1 mode; with dt_c the L2 error falls 1.5-4.5x at every accuracy (the same steps)
+(cooled 1000-fold, accuracy 0.01: 7.5e-5 against 2.1e-4). With a varying X (Model II, e(v)) the
+sink is not Haff's flow and dt_c = dt.
+
 Error control (``adaptive=True``, the default), estimator "rkc" (the default): the step is taken
 once, and its local error estimated from the rates at its two ends, the one-evaluation estimate of
 the Runge-Kutta-Chebyshev codes (Sommeijer, Shampine & Verwer 1998, J. Comput. Appl. Math. 88,
@@ -76,11 +93,11 @@ error lies far below the setting: the setting stays a bound but no longer binds 
 with DP5 steps allowed, 1.9e-5 / 2.6e-6 / 3.1e-7 for RKL2 alone, which the accuracy-binds test
 measures with high_order=False). Measured on the hot spot cooled 100-fold (the work-precision
 CSVs of docs/performance, a core alone): 64^2 at accuracy 1e-8, 317 steps, all DP5, L2 2.6e-11 in
-14 ms (py-pde's adaptive RK 0.113 s for 5.6e-9; with another benchmark on the other core: 82 ms,
-and RKL2 alone 8055 steps, 3.3e-9 in 1.34 s); 128^2 at 1e-8, 1269 steps, 1.9e-9 in 0.21 s (loaded:
-1.16 s, RKL2 alone 5.84 s for 3.1e-9). On 256^2 DP5 enters below accuracy
+15 ms (py-pde's adaptive RK 0.111 s for 5.6e-9; with another benchmark on the other core: 82 ms,
+and RKL2 alone 8055 steps, 3.3e-9 in 1.34 s); 128^2 at 1e-8, 1261 steps, 8.6e-10 in 0.21 s (loaded,
+plain Strang: 1.16 s, RKL2 alone 5.84 s for 3.1e-9). On 256^2 DP5 enters below accuracy
 1e-6, on 512^2 hardly at all. Not in the choice: estimator "extrapolated", which on 128^2-256^2
-between 1e-5 and 1e-7 is 1.6-2.4x faster at equal error.
+between 1e-6 and 1e-8 is 1.0-1.9x faster at equal error (1.6-2.9x before haff_conduction).
 
 Estimator "doubling" (an option; the default before): every step is taken once with dt and once
 as two steps of dt/2; for a second-order method the difference d of the two results is 3/4 of the
@@ -174,7 +191,7 @@ import numpy as np
 
 from closures._compile import kernel
 from closures.conductivity import flux_potential
-from closures.kernels import haff_rate, haff_step, homogeneous_rates, local_sink_step
+from closures.kernels import haff_conduction_time, haff_rate, haff_step, homogeneous_rates, local_sink_step
 
 from .field import SolverFailure, controller_dt
 from .fused import (ERROR_MODEL, FASTMATH, INF_BITS, FusedSolver, _bits, _from_bits, _is_uniform,
@@ -585,11 +602,12 @@ def _strang(Fin, Rin, Fout, Rout, dt, pre, post, tmax_in, Y0, Rh, W, G, S, D):
     the previous step's ``post``: S(a) S(b) = S(a + b), exact for the constant-X Haff step, second
     order otherwise) with ``tmax_in`` its largest Theta_T (the previous call's returned value).
 
-    S = (vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages, rows, k, KR).
+    S = (vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages, rows, k, KR, cmax)
+    (cmax: :func:`loop_record`'s Haff-conduction coefficient, <= 0 for none).
     D (size 0: not wanted) receives the conduction's increment (the history estimate).
     Returns (status, stages, rate at the start, max Theta' ): status 0 ok, 1 a non-positive or
     non-finite temperature, 2 more stages needed than max_stages."""
-    vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages, rows, k, KR = S
+    vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages, rows, k, KR, cmax = S
     fast = G[10] and b_const >= 0.0
     rate = 0.0
     if pre > 0.0:
@@ -599,11 +617,14 @@ def _strang(Fin, Rin, Fout, Rout, dt, pre, post, tmax_in, Y0, Rh, W, G, S, D):
         Yin, Rmid = Y0, Rh
     else:
         tmax, Yin, Rmid = tmax_in, Fin, Rin
+    # the conduction over dt at the midpoint state, for a gas whose conductivity falls by Haff's law
+    # meanwhile: dt times the mean of sqrt(Theta) over the step / its midpoint value (module docstring)
+    dtc = dt * haff_conduction_time(cmax * math.sqrt(tmax) * dt) if cmax > 0.0 else dt
     rho = lam_hat * math.sqrt(max(tmax, theta_wall))
-    s = stages_for(dt * rho, cfl, max_stages)
+    s = stages_for(dtc * rho, cfl, max_stages)
     if s > max_stages:
         return 2, s, rate, tmax
-    Ys = _rkl2_rows(Yin, dt, s, W, G, rows, k, KR)
+    Ys = _rkl2_rows(Yin, dtc, s, W, G, rows, k, KR)
     if D.size > 0:
         for c in range(vidx.size):
             D[c] = Ys[vidx[c]] - Yin[vidx[c]]
@@ -1269,15 +1290,19 @@ def row_record(grid, G):
             np.int64(full3[2] - 1)), k3, KR
 
 
-def loop_record(problem, grid, cfl=0.9, max_stages=MAX_STAGES):
+def loop_record(problem, grid, cfl=0.9, max_stages=MAX_STAGES, haff_conduction=True):
     """(G, vidx, S): the grid record (:func:`grid_record`), the valid cells and the sink/stage record
-    S = (vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages, rows, k, KR) that
-    :func:`_loop` and :func:`_strang` read."""
+    S = (vidx, coef, p, b_const, rot, lam_hat, theta_wall, cfl, max_stages, rows, k, KR, cmax) that
+    :func:`_loop` and :func:`_strang` read. cmax = b_const max(coef)/2 [m^{-1}], the Haff cooling
+    rate per sqrt(Theta) of the fastest-cooling cell, with ``haff_conduction`` and constant X
+    (else -1: the conduction step takes dt itself; module docstring)."""
     G, vidx = grid_record(problem, grid)
     coef = np.ascontiguousarray(problem.coef, float).ravel()
-    S = (vidx, coef, problem.sink, float(problem.b_const), bool(problem.rotating),
+    b_const = float(problem.b_const)
+    cmax = 0.5 * b_const * float(coef.max()) if haff_conduction and b_const >= 0.0 and coef.size else -1.0
+    S = (vidx, coef, problem.sink, b_const, bool(problem.rotating),
          conduction_bound_hat(problem, grid), float(problem.hottest_wall()), float(cfl), int(max_stages),
-         *row_record(grid, G))
+         *row_record(grid, G), cmax)
     return G, vidx, S
 
 
@@ -1291,30 +1316,37 @@ class RKL2Solver(FusedSolver):
     False takes the controller's ``dt`` as fixed Strang steps), ``max_stages`` per RKL2 step
     (default 500), ``max_steps`` per call, ``estimator`` ("rkc", the default; "doubling",
     "extrapolated", "history": module docstring), ``high_order`` (default True: with the rkc
-    estimate each step is the cheaper of the RKL2 step and a DP5 step; module docstring).
+    estimate each step is the cheaper of the RKL2 step and a DP5 step; module docstring),
+    ``haff_conduction`` (default True: with constant X the conduction step runs over dt
+    closures.kernels.haff_conduction_time, the conductivity's mean over the cooling step; False:
+    plain Strang; module docstring).
     ``info``: steps, rejected, stages (RKL2 stages of all attempts, plus 2 per rkc estimate, plus
     int(DP5_COST) per DP5 attempt: the work measure), dp5_steps (accepted DP5 steps).
 
     The conduction level's default solver (continuum.scene.DEFAULT_SOLVER). Error at the default
-    accuracy 1e-4, against a tight reference: 64^2 hot spot cooled 100-fold mean 6.8e-6, L2 1.8e-5
-    (256^2: 6.9e-6 / 1.8e-5); the scenes at their defaults, --level conduction (final field vs rkl2
-    at 1e-8, which equals scipy DOP853 at rtol 1e-10 to 4.6e-10 on steel_cell and 5.1e-9 on
-    hot_spot, max relative): hot_spot 3.1e-6 / 5.0e-6, steel_cell (Model II) 6.0e-7 / 9.1e-7, column
-    2.3e-11 / 1.7e-11, box_3d 1.1e-5 / 9.8e-6 (mean / L2), in 0.88 / 0.84 / 0.096 / 0.61x the time
-    of the estimator "doubling", the default before (its errors 8.9e-7 / 1.6e-6, 3.8e-5 / 6.8e-5,
-    6.2e-8 / 3.3e-7, 8.8e-5 / 9.8e-5; benchmarks/conduction_default_accuracy.py). On these small
-    grids DP5 takes many of the steps: the errors lie below the setting.
+    accuracy 1e-4, against a tight reference: 64^2 hot spot cooled 100-fold mean 6.6e-6, L2 8.1e-6
+    (plain Strang, haff_conduction=False: 6.8e-6 / 1.8e-5); the scenes at their defaults, --level
+    conduction (final field vs rkl2 at 1e-8, which equals scipy DOP853 at rtol 1e-10 to 4.6e-10 on
+    steel_cell and 5.1e-9 on hot_spot, max relative): hot_spot 2.6e-6 / 2.8e-6 (plain Strang 3.1e-6
+    / 5.0e-6), steel_cell (Model II) 6.0e-7 / 9.1e-7, column 2.3e-11 / 1.7e-11, box_3d 1.1e-5 /
+    9.8e-6 (mean / L2), in 0.80 / 0.84 / 0.084 / 0.61x the time of the estimator "doubling", the
+    default before (its errors 7.5e-7 / 8.3e-7, 3.8e-5 / 6.8e-5, 6.2e-8 / 3.3e-7, 8.8e-5 / 9.8e-5;
+    benchmarks/conduction_default_accuracy.py; steel_cell and box_3d are Model II, which
+    haff_conduction does not touch). On these small grids DP5 takes many of the steps: the errors
+    lie below the setting.
     """
 
     name = "rkl2"
 
     def __init__(self, pde, *, backend="numba", cfl=0.9, accuracy=1e-4, adaptive=True, max_stages=MAX_STAGES,
-                 max_steps=10 ** 9, estimator="rkc", history_factor=HISTORY_FACTOR, high_order=True):
+                 max_steps=10 ** 9, estimator="rkc", history_factor=HISTORY_FACTOR, high_order=True,
+                 haff_conduction=True):
         super().__init__(pde, backend=backend, cfl=cfl, accuracy=accuracy, adaptive=adaptive, max_steps=max_steps)
         if estimator not in ESTIMATORS:
             raise ValueError(f"estimator must be one of {sorted(ESTIMATORS)}, got {estimator!r}")
         self.estimator = estimator
         self.high_order = bool(high_order)
+        self.haff_conduction = bool(haff_conduction)
         self.history_factor = float(history_factor)
         if int(max_stages) < 2:
             raise ValueError(f"max_stages must be >= 2, got {max_stages!r}")
@@ -1335,7 +1367,7 @@ class RKL2Solver(FusedSolver):
                 raise ValueError("the rkl2 solver with adaptive=False needs dt")
             self.info["dt"] = float(dt)
         dt_fixed = 0.0 if self.adaptive else float(dt)
-        G, vidx, S = loop_record(problem, grid, self.cfl, self.max_stages)
+        G, vidx, S = loop_record(problem, grid, self.cfl, self.max_stages, self.haff_conduction)
         full_shape = tuple(m + 2 for m in grid.shape)
         valid = tuple(slice(1, -1) for _ in range(n))
         rotating = problem.rotating

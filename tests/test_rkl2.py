@@ -66,6 +66,50 @@ def test_second_order_in_time_on_a_hot_spot():
     assert np.all((orders > 1.8) & (orders < 2.2)), (errs, orders)
 
 
+def test_haff_conduction_time_is_the_mean_conductivity_of_a_haff_interval():
+    """closures.kernels.haff_conduction_time(y) = (1/h) int_0^h sqrt(Theta) dt / sqrt(Theta(h/2)) for
+    Haff's law Theta = Theta_0/(1 + c0 t)^2, y = h c0/(1 + c0 h/2) (the midpoint's rate c times h):
+    against quadrature from a tenth of a cooling time to 100 per interval, and its series below 1e-3."""
+    from scipy.integrate import quad
+
+    from closures.kernels import haff_conduction_time
+    for x in (1e-4, 1e-3, 0.1, 1.0, 3.0, 100.0):  # x = c0 h
+        h, c0 = 1.0, x
+        sq = lambda t: 1.0 / (1.0 + c0 * t)  # noqa: E731  (sqrt(Theta/Theta_0))
+        want = quad(sq, 0.0, h, epsabs=0, epsrel=1e-13)[0] / h / sq(0.5 * h)
+        y = h * c0 / (1.0 + 0.5 * c0 * h)
+        assert haff_conduction_time(y) == pytest.approx(want, rel=1e-12), x
+    assert haff_conduction_time(0.0) == 1.0 and haff_conduction_time(5.0) == haff_conduction_time(1.99) < 3.1
+
+
+def test_haff_conduction_removes_the_splitting_error_of_a_slow_mode():
+    """A large-scale mode (5 %, k = 2 pi/0.2 m) on a gas cooling by Haff's law (constant e): Strang's
+    conduction step at the midpoint state misses how the conductivity falls during the step; taking
+    it over dt x haff_conduction_time (haff_conduction=True, the default) makes the split step exact on
+    the linearised mode. Fixed steps of 1 / 2 / 4 cooling times: L2 error against DOP853 8x smaller
+    than with haff_conduction=False, second order in both, the same stages."""
+    model = ModelI(MONO, restitution("const"), FRIC)
+    mode = lambda x, y: 1e-3 * (1 + 0.05 * np.cos(2 * np.pi * x / 0.2))  # noqa: E731
+    times = [0.0, 0.5]
+    eq, st = build(model, [32, 4], 0.2, PeriodicBoundary(), 0.2, mode)
+    ref = FieldRun(eq, st, times, solver="scipy",
+                   solver_options={"method": "DOP853", "rtol": 1e-12, "backend": "numpy"}).run().final.data
+    errs = {}
+    for haff_conduction in (False, True):
+        for n in (2, 4, 8):
+            eq, st = build(model, [32, 4], 0.2, PeriodicBoundary(), 0.2, mode)
+            out = FieldRun(eq, st, times, solver="rkl2",
+                           solver_options={"adaptive": False, "dt": 0.5 / n, "haff_conduction": haff_conduction}).run()
+            errs[haff_conduction, n] = (np.linalg.norm(out.final.data - ref) / np.linalg.norm(ref),
+                                  out.info["solver_info"]["stages"])
+    for n in (2, 4, 8):
+        assert errs[False, n][0] > 5 * errs[True, n][0], errs
+        assert errs[False, n][1] == errs[True, n][1], errs
+    for ht in (False, True):
+        orders = [math.log2(errs[ht, n][0] / errs[ht, 2 * n][0]) for n in (2, 4)]
+        assert all(1.8 < o < 2.2 for o in orders), (ht, orders, errs)
+
+
 def test_accuracy_binds_by_the_expected_factor():
     """The error per cooling time is the setting: 10x tighter gives ~10x smaller errors (mean and
     L2), and the error stays below accuracy x the cooling times elapsed (the RKL2 steps' rkc estimate)."""
