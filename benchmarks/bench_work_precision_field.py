@@ -125,6 +125,8 @@ def solver_options(name, opts, state):
 
 
 _SCIPY: dict = {}
+#: the rtol ladder of the "scipy DOP853" family (--dop853-rtols: on 512^2 each run takes about 20 min)
+DOP853_RTOLS = [1e-5, 1e-7, 1e-9]
 
 
 def prepare(eq, state, name, opts=None, dt=None):
@@ -262,7 +264,7 @@ def methods(eq, state, quick=False, t_end=T_100):
                     exact_dt(f * e_lim, t_end)))
     for r in ([1e-6] if quick else [1e-4, 1e-6, 1e-8]):
         out.append(("scipy RK45", f"RK45 rtol{r:g}", "scipy", {"method": "RK45", "rtol": r}, None))
-    for r in ([1e-7] if quick else [1e-5, 1e-7, 1e-9]):
+    for r in ([1e-7] if quick else DOP853_RTOLS):
         out.append(("scipy DOP853", f"DOP853 rtol{r:g}", "scipy", {"method": "DOP853", "rtol": r}, None))
     for r in ([1e-4, 1e-6] if quick else [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8]):
         out.append(("scipy BDF + sparse J", f"BDF rtol{r:g}", "scipy",
@@ -654,10 +656,13 @@ def main(argv=None):
                     help="work-precision reference: rkl2 at this accuracy instead of DOP853 rtol 1e-10 (512^2 and up)")
     ap.add_argument("--replot", default=None, metavar="CSV[,CSV...]",
                     help="only draw OUTPUT/work_precision_field.png from these CSVs (each panel from one run)")
+    ap.add_argument("--dop853-rtols", default=None, help="comma-separated rtols of the DOP853 family (1e-5,1e-7,1e-9)")
     ap.add_argument("--families", default=None,
                     help="comma-separated method families to run (e.g. 'rkl2,fused,scipy DOP853'; default all)")
     args = ap.parse_args(argv)
     pde.config["backend.numba.multithreading"] = "never"  # serial: P9 of the probe
+    if args.dop853_rtols:
+        DOP853_RTOLS[:] = [float(r) for r in args.dop853_rtols.split(",")]
     sizes = [int(s) for s in args.sizes.split(",")] if args.sizes else ([32] if args.quick else [32, 64, 128])
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
