@@ -14,6 +14,8 @@ the fused solver's to 1e-12 (the same scheme). Measured (2026-12-16, quiet 2-cor
 session): before the 1D/3D rows were vectorised 3.53 / 1.66 / 4.38 ns (1D 262144 cells / 2D 512^2 /
 3D 64^3), after 1.53 / 1.72 / 2.17 ns; bench_kernels.py's 2D hand-fused kernel ran at 1.46 ns.
 2026-12-20, shared box at load 3.5, two runs: fused/hand 1.05, 0.95 (1D) and 0.99, 1.00 (3D).
+2026-12-21, a core alone (taskset -c 0, the other idle): 1D 0.52 vs hand 0.47 ns (1.12), 2D 0.55, 3D
+0.97 vs hand 0.89 (1.09).
 """
 import math
 import sys
