@@ -247,9 +247,10 @@ def haff_step(theta_star, sqrt_theta, b, dt):
 def haff_conduction_time(y):
     """The time integral of sqrt(Theta) over an interval h of Haff cooling, in units of h times its
     value at the interval's midpoint (dimensionless):
-        (1/h) int_0^h sqrt(Theta(t)) dt / sqrt(Theta(h/2)) = 2 artanh(y/2) / y = 1 + y^2/12 + y^4/80 + ...,
-    y = c h, c = b sqrt(Theta(h/2))/2 [1/s] (Haff's law sqrt(Theta(t)) = sqrt(Theta_m)/(1 + c (t - h/2)),
-    DESIGN.md section 4; y < 2 for any h, since y = x/(1 + x/2) with x = h b sqrt(Theta(0))/2).
+        (1/h) int_0^h sqrt(Theta(t)) dt / sqrt(Theta(h/2)) = 2 artanh(y/2)/y = 1 + y^2/12 + y^4/80 + ...,
+    y = c h, c = b sqrt(Theta(h/2))/2 [1/s] (Haff's law, DESIGN.md section 4: sqrt(Theta(t)) =
+    sqrt(Theta(h/2))/(1 + c (t - h/2)); y < 2 for any h, since y = x/(1 + x/2) with x = h b
+    sqrt(Theta(0))/2). Used by continuum.rkl2's conduction step (haff_conduction).
     The conductivity kappa_hat sqrt(Theta) of a gas that cools by Haff's law transports this factor
     more heat over h than at its midpoint value. y is capped at 1.99 (factor 3.0, a step of about
     400 cooling times) so that an over-estimated c cannot reach the pole at y = 2."""

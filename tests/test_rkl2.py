@@ -85,9 +85,10 @@ def test_haff_conduction_time_is_the_mean_conductivity_of_a_haff_interval():
 def test_haff_conduction_removes_the_splitting_error_of_a_slow_mode():
     """A large-scale mode (5 %, k = 2 pi/0.2 m) on a gas cooling by Haff's law (constant e): Strang's
     conduction step at the midpoint state misses how the conductivity falls during the step; taking
-    it over dt x haff_conduction_time (haff_conduction=True, the default) makes the split step exact on
-    the linearised mode. Fixed steps of 1 / 2 / 4 cooling times: L2 error against DOP853 8x smaller
-    than with haff_conduction=False, second order in both, the same stages."""
+    it over dt x haff_conduction_time (haff_conduction=True, the default) removes the splitting
+    error of the linearised mode. Fixed steps of 1, 1/2 and 1/4 local cooling times 1/(b sqrt
+    Theta): L2 error against DOP853 8.5x smaller than with haff_conduction=False (asserted: 5x),
+    second order in both, the same stages."""
     model = ModelI(MONO, restitution("const"), FRIC)
     mode = lambda x, y: 1e-3 * (1 + 0.05 * np.cos(2 * np.pi * x / 0.2))  # noqa: E731
     times = [0.0, 0.5]
@@ -98,10 +99,10 @@ def test_haff_conduction_removes_the_splitting_error_of_a_slow_mode():
     for haff_conduction in (False, True):
         for n in (2, 4, 8):
             eq, st = build(model, [32, 4], 0.2, PeriodicBoundary(), 0.2, mode)
-            out = FieldRun(eq, st, times, solver="rkl2",
-                           solver_options={"adaptive": False, "dt": 0.5 / n, "haff_conduction": haff_conduction}).run()
+            opts = {"adaptive": False, "dt": 0.5 / n, "haff_conduction": haff_conduction}
+            out = FieldRun(eq, st, times, solver="rkl2", solver_options=opts).run()
             errs[haff_conduction, n] = (np.linalg.norm(out.final.data - ref) / np.linalg.norm(ref),
-                                  out.info["solver_info"]["stages"])
+                                        out.info["solver_info"]["stages"])
     for n in (2, 4, 8):
         assert errs[False, n][0] > 5 * errs[True, n][0], errs
         assert errs[False, n][1] == errs[True, n][1], errs
