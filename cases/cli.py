@@ -102,8 +102,8 @@ def _add_run_options(p):
                         "level on unstructured meshes, the default of round_cell and cylinder_3d; a box scene without "
                         "periodic axes runs on it with --level conduction; pip install \".[fenicsx]\", Python >= 3.12)")
     g.add_argument("--solver", choices=solver_names(), metavar="NAME",
-                   help="field solver: fused (conduction level) or hydro (hydrodynamic level), the defaults; rkl2 "
-                        "(conduction level, second order, long steps); or a py-pde solver ("
+                   help="field solver: rkl2 (conduction level: second order, long steps) or hydro (hydrodynamic "
+                        "level), the defaults; fused (conduction level: explicit, first order); or a py-pde solver ("
                         + ", ".join(n for n in solver_names() if n not in ("fused", "rkl2", "hydro")) + ")")
     g.add_argument("--dt", type=dt.parse, metavar="S",
                    help="fixed time step [s] (fused, rkl2, hydro and py-pde's explicit solvers; with --adaptive the "
