@@ -30,12 +30,12 @@ Plain Strang freezes the conductivity kappa_hat sqrt(Theta) at its midpoint valu
 cools through the step; a mode on a uniform background then decays by the exact sink factor
 (the two half sinks) but by exp(-lambda sqrt(Theta_m) dt) instead of exp(-lambda int sqrt(Theta)
 dt); with dt_c the splitting error of the linearised step vanishes (sink and conduction are
-then multiples of sqrt(Theta(t)) and commute). dt_c - dt = O(dt^3): the step stays second order, conservative (one
-factor for every face) and positive (the stages are chosen for dt_c). Measured on the 64^2 hot
-spot (benchmarks/bench_error_budget.py): the steps after the mean fell 100-fold, a few cooling
-times each, made 65 % of the final L2 error with plain Strang, 85 % of it this splitting error and
-99 % in the |k| = 1 mode; with dt_c the L2 error falls 1.5-4.5x at every accuracy (the same steps)
-(cooled 1000-fold, accuracy 0.01: 7.5e-5 against 2.1e-4). With a varying X (Model II, e(v)) the
+then multiples of sqrt(Theta(t)) and commute). dt_c - dt = O(dt^3): the step stays second order,
+conservative (one factor for every face) and positive (the stages are chosen for dt_c). Measured
+on the 64^2 hot spot (benchmarks/bench_error_budget.py): the steps after the mean fell 100-fold,
+a few cooling times each, made 65 % of the final L2 error with plain Strang, 85 % of it this
+splitting error and 99 % in the |k| = 1 mode; with dt_c the L2 error falls 1.5-4.5x at every
+accuracy for the same steps (cooled 1000-fold, accuracy 0.01: 7.5e-5 against 2.1e-4). With a varying X (Model II, e(v)) the
 sink is not Haff's flow and dt_c = dt.
 
 Error control (``adaptive=True``, the default), estimator "rkc" (the default): the step is taken
@@ -1000,10 +1000,7 @@ def _state_rates(F, R, vidx, coef, p, b_const, rot, rows):
     tmax, rmax = 0.0, 0.0
     for c in range(vidx.size):
         th = F[vidx[c]]
-        if b_const >= 0.0:
-            rate = b_const * coef[c] * math.sqrt(th)
-        else:
-            rate = local_sink_step(th, R[c] if rot else 0.0, coef[c], p, 0.0)[2]
+        rate = local_sink_step(th, R[c] if rot else 0.0, coef[c], p, 0.0)[2]
         tmax, rmax = max(tmax, th), max(rmax, rate)
     return tmax, rmax
 
