@@ -24,13 +24,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from continuum.output import write_csv  # noqa: E402
+from continuum.io.files import write_csv  # noqa: E402
 
 
 def run_once(scene, cells, solver, cache_dir, out_dir, t_end):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_dir), OMP_WAIT_POLICY="passive",
                PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    cmd = [sys.executable, "-m", "cases.cli", "run", scene, "--cells", str(cells), "--solver", solver,
+    cmd = [sys.executable, "-m", "cases.cli", "run", scene, "--level", "conduction", "--cells", str(cells), "--solver", solver,
            "--output", str(out_dir), "--no-progress", "--frames", "5"] + (["--t-end", str(t_end)] if t_end else [])
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True, env=env, capture_output=True, text=True)

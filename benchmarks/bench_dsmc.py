@@ -39,7 +39,7 @@ from closures import (ConstantRestitution, CoulombFriction, Particles,  # noqa: 
                       VelocityDependentRestitution)
 from closures.kinetic.dsmc_formulas import enskog_collision_frequency  # noqa: E402
 from continuum.dsmc import simulate  # noqa: E402
-from continuum.output import write_csv  # noqa: E402
+from continuum.io.files import write_csv  # noqa: E402
 
 COLUMNS = ("dim", "restitution", "n_particles", "collisions_per_particle", "collisions", "candidates",
            "acceptance", "draws_per_candidate", "best_wall_s", "best_collisions_per_s",

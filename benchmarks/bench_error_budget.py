@@ -17,7 +17,7 @@ time dt_c (haff_conduction, the solver's default).
 Printed: wall time (shortest of 5), steps, errors, the shells' shares of the difference's energy.
 ``--plain``: rkl2 with haff_conduction=False (plain Strang: the conduction step at the midpoint state's
 conductivity), the solver before that factor; its late steps' error was 85 % splitting
-error in the |k| = 1 mode, which the factor removes (continuum/rkl2.py's docstring).
+error in the |k| = 1 mode, which the factor removes (continuum/steppers/rkl2/sink.py's docstring).
 """
 
 from __future__ import annotations
@@ -35,7 +35,8 @@ import pde  # noqa: E402
 
 import bench_work_precision_field as B  # noqa: E402
 from closures.kernels import haff_conduction_time  # noqa: E402
-from continuum import rkl2 as K  # noqa: E402
+from continuum.steppers import rkl2 as K  # noqa: E402
+from continuum.steppers.rkl2 import sink as K_sink, stages as K_stages  # noqa: E402
 
 SHELLS = (0, 1, 2, 4, 8, 16, 1e9)
 
@@ -114,13 +115,13 @@ def late_steps(eq, state, grid, t_mid, t_end):
     def step(F, h, sub, haff):
         W = tuple(np.zeros(size) for _ in range(6))
         Y, out = np.zeros(size), np.zeros(size)
-        assert K._sink_rows(F, Y, coef, b, 0.5 * h, rows)[0]
+        assert K_sink.sink_rows(F, Y, coef, b, 0.5 * h, rows)[0]
         y = 0.5 * b * coef.max() * np.sqrt(Y[vidx].max()) * h
         hc = h * haff_conduction_time(y) if haff else h
         for _ in range(sub):
             stages = K.stages_for(hc / sub * S[5] * np.sqrt(Y[vidx].max()), S[7], 10 ** 6)
-            Y = K._rkl2_rows(Y, hc / sub, stages, W, G, rows, k, KR).copy()
-        assert K._sink_rows(Y, out, coef, b, 0.5 * h, rows)[0]
+            Y = K_stages.rkl2_rows(Y, hc / sub, stages, W, G, rows, k, KR).copy()
+        assert K_sink.sink_rows(Y, out, coef, b, 0.5 * h, rows)[0]
         return out
 
     for steps in (1, 2, 4, 8):

@@ -12,9 +12,9 @@ the cooling of each run is printed).
 Each family is measured against a tight reference OF ITS OWN spatial discretisation, so the errors
 are the time integration's (the columns ``space_diff_*`` give the FEM-FV difference of the two
 references at the cell centres, the spatial discretisation's scale):
-* finite volumes (``fused``, ``rkl2``: continuum.fused, continuum.rkl2, through the shared driver
+* finite volumes (``fused``, ``rkl2``: continuum.steppers.fused, continuum.steppers.rkl2, through the shared driver
   bench_work_precision_field.prepare/timed/errors; reference: its ``reference``, DOP853 rtol 1e-10);
-* FEniCSx (continuum.fenicsx: backward Euler and BDF2 with fixed steps, BDF2 adaptive at
+* FEniCSx (continuum.backends.fenicsx: backward Euler and BDF2 with fixed steps, BDF2 adaptive at
   accuracies 1e-2..1e-4, Newton + MUMPS LU, or GMRES + GAMG with ``--iterative``); reference: BDF2
   adaptive at accuracy 1e-6 (``--ref-accuracy``).
 Errors (as bench_work_precision_field.errors): err_mean = |<Theta> - <Theta>_ref| / <Theta>_ref,
@@ -64,7 +64,7 @@ def scene(cells):
 
 
 def fenicsx_solver(sc, problem, scheme="bdf2", accuracy=None, iterative=False):
-    from continuum import fenicsx as fx
+    from continuum.backends import fenicsx as fx
 
     opts = ({"ksp_type": "gmres", "pc_type": "gamg", "ksp_rtol": 1e-10, "ksp_atol": 0.0} if iterative else None)
     return fx.FenicsxConduction(problem.model, fx.box_domain(sc.box, sc.cells, sc.walls), sc.phi, sc.theta_t0,
@@ -208,7 +208,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     import pde
 
-    from continuum.output import write_csv
+    from continuum.io.files import write_csv
 
     pde.config["backend.numba.multithreading"] = "never"
     sizes = [32] if args.quick else [int(s) for s in args.sizes.split(",")]

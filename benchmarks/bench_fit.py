@@ -32,7 +32,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from closures import Particles  # noqa: E402
 from continuum.fit import CoolingProblem, ModelSetup, fit_problem, simulate  # noqa: E402
 from continuum.fit.problem import model_curves  # noqa: E402
-from continuum.output import save_figure, write_csv  # noqa: E402
+from continuum.io.files import save_figure, write_csv  # noqa: E402
 
 TRUTH = {"e0": 0.9, "A": 0.4, "Va": 0.02 ** 0.5, "mu": 0.6, "beta0": 0.1, "phi": 0.2, "theta_t0": 2.5e-2,
          "theta_r0": 1e-2}

@@ -28,10 +28,11 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from closures import ConstantRestitution, CoulombFriction, ModelI, Particles  # noqa: E402
 from closures.walls import PeriodicBoundary  # noqa: E402
-from continuum.fused import FusedSolver, conduction_bound_hat  # noqa: E402
+from continuum.steppers.fused import FusedSolver  # noqa: E402
+from continuum.steppers.base import conduction_bound_hat
 from continuum.scene import Scene  # noqa: E402
 
-FASTMATH = {"reassoc", "contract", "arcp"}  # as continuum.fused
+FASTMATH = {"reassoc", "contract", "arcp"}  # as continuum.steppers.fused
 BLOCK = 1024
 
 

@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from closures import (ClassicalKT, ConstantRestitution, CoulombFriction, ModelI, ModelII,  # noqa: E402
                       Particles, VelocityDependentRestitution)
 from continuum.homogeneous import cool  # noqa: E402
-from continuum.output import write_csv  # noqa: E402
+from continuum.io.files import write_csv  # noqa: E402
 
 PHI, THETA0 = 0.2, 2.5e-3
 

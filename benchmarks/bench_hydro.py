@@ -4,10 +4,10 @@
 
 1. **Step cost** (ns per cell per step, 2D, the scene ``cases.scenes.clustering_2d``, default model:
    Model I, constant e, Enskog disks) of
-   * ``hydro``: the package's solver "hydro" (continuum.hydro_kernels.advance with a fixed dt: the
+   * ``hydro``: the package's solver "hydro" (continuum.discretisation.hydro_kernels.advance with a fixed dt: the
      two half sink steps, two SSP-RK2 transport stages, the state checks and copies), as a run calls it;
    * ``hydro_<REV>`` (``--baseline REV``, full mode default: d6acfc8, the kernels before this
-     benchmark's optimisation): the same stepper with continuum/hydro_kernels.py of that commit,
+     benchmark's optimisation): the same stepper with continuum/discretisation/hydro_kernels.py of that commit,
      loaded from git, in the same run;
    * ``fused``: the conduction level's solver "fused" on the same grid (the same scene at
      level="conduction", at rest);
@@ -66,10 +66,11 @@ from cases.scenes import clustering_2d  # noqa: E402
 from closures.conductivity import flux_potential  # noqa: E402
 from closures.kernels import collision_coefficient_kernel, haff_step, sink_coefficients  # noqa: E402
 from closures.transport import transport_hats  # noqa: E402
-from continuum import hydro_kernels as hk  # noqa: E402
-from continuum.fused import FusedSolver  # noqa: E402
-from continuum.hydro import HydroPDE, HydroSolver  # noqa: E402
-from continuum.output import save_figure, write_csv  # noqa: E402
+from continuum.discretisation import hydro_kernels as hk  # noqa: E402
+from continuum.steppers.fused import FusedSolver  # noqa: E402
+from continuum.equations.hydro import HydroPDE  # noqa: E402
+from continuum.steppers.hydro import HydroSolver
+from continuum.io.files import save_figure, write_csv  # noqa: E402
 
 COMMAND = "OMP_WAIT_POLICY=passive python benchmarks/bench_hydro.py"
 BASELINE = "d6acfc8"
@@ -329,9 +330,9 @@ def hand_vs_package(problem, data, dt):
 # 1. step cost
 # ---------------------------------------------------------------------------------------------
 def load_baseline(rev):
-    """continuum/hydro_kernels.py at git revision ``rev`` as a module (None if git cannot give it)."""
+    """continuum/discretisation/hydro_kernels.py at git revision ``rev`` as a module (None if git cannot give it)."""
     try:
-        src = subprocess.run(["git", "-C", str(REPO), "show", f"{rev}:continuum/hydro_kernels.py"],
+        src = subprocess.run(["git", "-C", str(REPO), "show", f"{rev}:continuum/discretisation/hydro_kernels.py"],
                              capture_output=True, text=True, check=True).stdout
     except (OSError, subprocess.CalledProcessError) as exc:
         print(f"baseline {rev}: not available ({exc})")
@@ -532,7 +533,7 @@ def shock_tube(dim, n):
     """(L1 density error / rho_L, wall s, steps) of the shock tube of tests/test_hydro.py."""
     from closures import ClassicalKT, ConstantRestitution, Particles
     from closures.walls import SpecularWall
-    from continuum.hydro import build_hydro_problem
+    from continuum.equations.hydro import build_hydro_problem
     from riemann_exact import sample
 
     model = ClassicalKT(Particles(dim, 1e-11, 1.0), ConstantRestitution(1.0))
@@ -560,7 +561,7 @@ def shear_mode(n, cfl, ratio=0.6):
     n x 4 grid with acoustic Courant number cfl."""
     import test_hydro_linear as tl
     from closures.stability import critical_wavenumbers, shear_mode_rate
-    from continuum.hydro import build_hydro_problem
+    from continuum.equations.hydro import build_hydro_problem
 
     k_s, _ = critical_wavenumbers(tl.MODEL, tl.TRANSPORT, tl.PHI)
     k = ratio * k_s
@@ -646,7 +647,7 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="32^2 only, few sizes and repeats (CI smoke run)")
     ap.add_argument("--output", default="output/benchmarks")
     ap.add_argument("--baseline", default=None,
-                    help=f"git revision of continuum/hydro_kernels.py to time beside (full default {BASELINE}; "
+                    help=f"git revision of continuum/discretisation/hydro_kernels.py to time beside (full default {BASELINE}; "
                          "'none' to skip)")
     args = ap.parse_args(argv)
     pde.config["backend.numba.multithreading"] = "never"  # serial everywhere: P9 of the probe

@@ -11,7 +11,7 @@ constant e) on n x n grids. Candidates, all advancing the same PDE with a fixed 
   (psi = (2/3) Theta^1.5 once per cell: one sqrt, one division). Like the fused solver it compiles
   with error_model="numpy", so the stencil loop vectorises (ymm vsqrtpd/vdivpd): ~3.7 cycles per
   cell, the throughput of one vector sqrt plus one vector division on the shared divider.
-* ``fused``: the package's solver "fused" (continuum.fused), stepping inside numba with its own
+* ``fused``: the package's solver "fused" (continuum.steppers.fused), stepping inside numba with its own
   ghost cells, as a run uses it.
 * ``pypde``: py-pde's EulerSolver on the package's compiled rate (make_evolution_rate).
 * ``string``: the same PDE as a py-pde expression string,
@@ -40,11 +40,11 @@ import pde  # noqa: E402
 
 from benchmarks._bench import measure  # noqa: E402
 from cases.scenes import hot_spot  # noqa: E402
-from continuum.fused import FusedSolver  # noqa: E402
-from continuum.output import save_figure, write_csv  # noqa: E402
+from continuum.steppers.fused import FusedSolver  # noqa: E402
+from continuum.io.files import save_figure, write_csv  # noqa: E402
 
 
-FASTMATH = {"reassoc", "contract", "arcp"}  # as continuum.fused: the fastest legal code
+FASTMATH = {"reassoc", "contract", "arcp"}  # as continuum.steppers.fused: the fastest legal code
 
 
 @nb.njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
@@ -59,7 +59,7 @@ def _fill(src, P, S):
     P[0], P[ny + 1] = P[ny], P[1]
 
 
-# error_model="numpy" as continuum.fused: the default ("python") puts a ZeroDivisionError branch
+# error_model="numpy" as continuum.steppers.fused: the default ("python") puts a ZeroDivisionError branch
 # on the division, which alone keeps LLVM from vectorising the stencil loop
 @nb.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def hand_steps(T, Tn, k, icap, b, dt, nsteps):

@@ -20,7 +20,7 @@ tolerance; it is at round-off):
            interval, atol = 1e-6 rtol max Theta_T0 as the field runner sets it) on 4^2,
            16^2 and 64^2 cells, rtol from 1e-5 ... 1e-10;
   level 2  ``scene.run_field()`` with the scenes' default field solver "fused"
-           (continuum/fused.py), accuracy from 0.05 (its default) ... 1e-6 (cfl 0.9). On
+           (continuum/steppers/fused.py), accuracy from 0.05 (its default) ... 1e-6 (cfl 0.9). On
            scene A its step is Haff's exact step (round-off at the default accuracy); on
            scene B the e(v) sink is frozen over a step (first order: E ~ 0.36 accuracy), so
            the target needs accuracy 2e-6 (~3.5 million steps): there it runs on 4^2 only
@@ -60,9 +60,9 @@ import pde  # noqa: E402
 
 from _bench import measure, time_call  # noqa: E402
 from cases.scenes import uniform_box  # noqa: E402
-from continuum.fieldrun import FieldRun  # noqa: E402
+from continuum.run.loop import FieldRun  # noqa: E402
 from continuum.homogeneous import cool  # noqa: E402
-from continuum.output import save_figure, write_csv  # noqa: E402
+from continuum.io.files import save_figure, write_csv  # noqa: E402
 
 TARGET = 1e-6
 ODE_RTOLS = tuple(10.0 ** -k for k in range(3, 13))

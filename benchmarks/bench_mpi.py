@@ -11,14 +11,14 @@ process (``--worker MODE``):
   mpi1         mpirun -n 1, explicit_mpi (the MPI solver's own overhead)
   mpiN         mpirun -n RANKS, explicit_mpi, py-pde's default threading policy
   mpiN_never   the same with multithreading "never"
-  fused        serial 'fused' stepper (continuum/fused.py) at the same fixed dt, for reference
+  fused        serial 'fused' stepper (continuum/steppers/fused.py) at the same fixed dt, for reference
                (a different, cheaper step; not an MPI path)
 Timing (rank 0, time.perf_counter): after a warm-up segment (compilation: explicit_mpi
 compiles lazily inside its first step), a tracker stamps the wall clock at the end of
 alternating segments of SHORT and LONG steps; per step = (T_long - T_short) / (LONG -
 SHORT), which removes the per-segment cost (py-pde scatters and gathers the full field
 at every stepper call under MPI, and runs the trackers), median over REPEAT pairs. Every
-process runs with OMP_WAIT_POLICY=passive (DESIGN.md section 5, probe P9). The load
+process runs with OMP_WAIT_POLICY=passive (docs/design.md section 5, probe P9). The load
 average (os.getloadavg) is recorded before and after each mode: on a shared machine a
 second rank without a free core cannot speed anything up. The list of modes is run
 ROUNDS times, one round after the other, so that a change of the machine's load hits all
@@ -76,7 +76,7 @@ def worker(mode, cells, short, long, repeat):
     log.addHandler(_Catch())
 
     from cases.scenes import hot_spot
-    importlib.import_module("continuum.fused")  # registers the 'fused' solver with py-pde
+    importlib.import_module("continuum.steppers.fused")  # registers the 'fused' solver with py-pde
 
     eq, state = hot_spot(cells=cells, level="conduction").field_pde()
     dt = 0.8 / eq.explicit_rate_bound(float(state.data.max()))
@@ -210,7 +210,7 @@ def main(argv=None):
             print(f"speed-up {par} over {base}: {med[base] / med[par]:.2f}x")
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
-    from continuum.output import write_csv
+    from continuum.io.files import write_csv
 
     cols = ["round", "mode", "cells", "ranks", "decomposition", "multithreading", "us_per_step", "us_per_step_min",
             "us_per_step_max", "us_per_step_long_only", "setup_and_warmup_s", "parallel_compiles", "dt_s",

@@ -35,8 +35,8 @@ from benchmarks.bench_work_precision_field import build, euler_limit, prepare  #
 from cases._common import DEFAULT_PHI  # noqa: E402
 from cases.scenes import hot_spot, make_model, steel_spheres  # noqa: E402
 from closures.walls import PeriodicBoundary  # noqa: E402
-from continuum.fused import FusedSolver  # noqa: E402
-from continuum.output import save_figure, write_csv  # noqa: E402
+from continuum.steppers.fused import FusedSolver  # noqa: E402
+from continuum.io.files import save_figure, write_csv  # noqa: E402
 from continuum.scene import Scene  # noqa: E402
 
 T0_HAFF = 0.755  # s, from the 100-fold (6.78 s) and 1000-fold (23.2 s) times of the hot spot

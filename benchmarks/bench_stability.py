@@ -29,7 +29,7 @@ step from the backward-Euler estimate of the previous state, as py-pde does) and
 loops for implicit / crank-nicolson (maxiter 100, RMS increment < maxerror = 1e-4 m^2/s^2, the
 defaults, raising ConvergenceError). The fused stepper runs itself (numba-cached, dt is an
 argument). Then every py-pde stepper is run for real through ``FieldRun`` (refusal bypassed with
-``run._check_fixed_step = lambda *a: None``) at the first failing multiple and just below the
+``run.driver.check = lambda *a: None``) at the first failing multiple and just below the
 found limit, and HOW it ends is recorded: SolverFailure (PositivityGuard at frames / fused),
 ConvergenceError, or a wrong answer without any error.
 """
@@ -51,10 +51,10 @@ from pde.solvers.base import ConvergenceError  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
 from cases.scenes import hot_spot  # noqa: E402
-from continuum.field import SolverFailure  # noqa: E402
-from continuum.fieldrun import FieldRun  # noqa: E402
-from continuum.fused import FusedSolver  # noqa: E402
-from continuum.output import save_figure, write_csv  # noqa: E402
+from continuum.errors import SolverFailure  # noqa: E402
+from continuum.run.loop import FieldRun  # noqa: E402
+from continuum.steppers.fused import FusedSolver  # noqa: E402
+from continuum.io.files import save_figure, write_csv  # noqa: E402
 
 STEPPERS = ["fused", "euler", "runge-kutta", "adams-bashforth", "implicit", "crank-nicolson"]
 T_END = 2.0
@@ -241,7 +241,7 @@ def real_run(eq, state, name, dt, ref):
     if name == "fused":
         opts["adaptive"] = False
     run = FieldRun(eq, state, ft, solver=name, solver_options=opts)
-    run._check_fixed_step = lambda *a: None
+    run.driver.check = lambda *a: None
 
     def go():
         res = run.run()

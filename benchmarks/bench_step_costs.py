@@ -2,14 +2,15 @@
 
     OMP_WAIT_POLICY=passive python benchmarks/bench_step_costs.py [--sizes 64,128,256] [--output output/benchmarks]
 
-continuum.rkl2 takes each step as the cheaper per unit time of an RKL2 step (s stages) and a DP5
+continuum.steppers.rkl2 takes each step as the cheaper per unit time of an RKL2 step (s stages) and a DP5
 step; its constants DP5_COST and RKL2_STEP_COST are these measurements in units of one RKL2
 stage. On the hot spot of bench_work_precision_field (2D periodic, uniform, constant X) the
 compiled kernels of the loop are timed on the initial state (interleaved repeats, the shortest):
-``_strang`` with dt for s = 2 and s = 10 stages (stage = the difference / 8; the step's overhead
-= the s = 2 time - 2 stages: the two sink steps, the ghosts, the first psi pass), ``_full_rate``
-plus ``_rkc_estimate`` (the rkc estimate's rate at the step's end and the estimate), ``_dp5``
-plus ``_state_rates`` (one DP5 step). Printed: ns per valid cell and the two costs in stages,
+``sink.strang`` with dt for s = 2 and s = 10 stages (stage = the difference / 8; the step's
+overhead = the s = 2 time - 2 stages: the two sink steps, the ghosts, the first psi pass),
+``rate.full_rate`` plus ``estimators.rkc_estimate`` (the rkc estimate's rate at the step's end and
+the estimate), ``dp5.dp5`` plus ``rate.state_rates`` (one DP5 step; the modules of
+continuum.steppers.rkl2). Printed: ns per valid cell and the two costs in stages,
     RKL2 step = s + (overhead + rate + estimate)/stage,   DP5 step = (dp5 + rates)/stage.
 Ratios are the point (the same run, a shared machine).
 """
@@ -27,8 +28,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 import numpy as np  # noqa: E402
 
 import bench_work_precision_field as B  # noqa: E402
-from continuum import rkl2 as K  # noqa: E402
-from continuum.output import write_csv  # noqa: E402
+from continuum.steppers import rkl2 as K  # noqa: E402
+from continuum.steppers.rkl2 import dp5 as K_dp5, estimators as K_est, rate as K_rate, sink as K_sink  # noqa: E402
+from continuum.io.files import write_csv  # noqa: E402
 
 
 def kernels(cells):
@@ -46,22 +48,22 @@ def kernels(cells):
     W = tuple(z() for _ in range(6))
     D = np.zeros(0)
     rho = S[5] * np.sqrt(max(F[vidx].max(), S[6]))
-    K._full_rate(F, R, U, V, FR, W, G, S)
+    K_rate.full_rate(F, R, U, V, FR, W, G, S)
 
     def strang(s):
         dt = 0.999 * S[7] * (s * s + s - 2) / 2 / rho
-        assert K._strang(F, R, F1, R1, dt, 0.5 * dt, 0.5 * dt, 0.0, Y0, Rh, W, G, S, D)[1] == s
-        return lambda: K._strang(F, R, F1, R1, dt, 0.5 * dt, 0.5 * dt, 0.0, Y0, Rh, W, G, S, D)
+        assert K_sink.strang(F, R, F1, R1, dt, 0.5 * dt, 0.5 * dt, 0.0, Y0, Rh, W, G, S, D)[1] == s
+        return lambda: K_sink.strang(F, R, F1, R1, dt, 0.5 * dt, 0.5 * dt, 0.0, Y0, Rh, W, G, S, D)
 
     h = 0.5 * S[7] * K.DP5_STABILITY / rho
 
     def rate_estimate():
-        K._full_rate(F1, R1, U1, V1, FR1, W, G, S)
-        return K._rkc_estimate(F1, U, U1, V, V1, R, R1, FR, FR1, h, S[9], False)
+        K_rate.full_rate(F1, R1, U1, V1, FR1, W, G, S)
+        return K_est.rkc_estimate(F1, U, U1, V, V1, R, R1, FR, FR1, h, S[9], False)
 
     def dp5():
-        K._state_rates(F, R, vidx, S[1], S[2], S[3], False, S[9])
-        return K._dp5(F, R, U, V, FR, F1, R1, U1, V1, FR1, Kd, KD, Fst, Rst, Ust, h, W, G, S)
+        K_rate.state_rates(F, R, vidx, S[1], S[2], S[3], False, S[9])
+        return K_dp5.dp5(F, R, U, V, FR, F1, R1, U1, V1, FR1, Kd, KD, Fst, Rst, Ust, h, W, G, S)
 
     return {"strang s=2": strang(2), "strang s=10": strang(10), "rate+estimate": rate_estimate, "dp5": dp5}, vidx.size
 
@@ -98,7 +100,7 @@ def main(argv=None):
                "rkl2_step_cost_stages": round(over / stage, 2), "dp5_cost_stages": round(t["dp5"] / stage, 2)}
         rows.append(row)
         print(f"{n}^2: " + ", ".join(f"{k} {v}" for k, v in row.items()), flush=True)
-    print(f"in continuum.rkl2: RKL2_STEP_COST = {K.RKL2_STEP_COST}, DP5_COST = {K.DP5_COST}")
+    print(f"in continuum.steppers.rkl2: RKL2_STEP_COST = {K.RKL2_STEP_COST}, DP5_COST = {K.DP5_COST}")
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     cmd = "OMP_WAIT_POLICY=passive python benchmarks/bench_step_costs.py " + " ".join(argv or sys.argv[1:])

@@ -6,7 +6,7 @@
 Scene: ``cases.scenes.hot_spot`` (2D periodic steel monolayer, Model I, constant e, uniform phi,
 a Gaussian hot spot 10x the background). Every stepper py-pde offers that can run it, plus the
 package's ``fused`` solver, integrates from t = 0 to T_100 = 6.78 s, when the mean temperature
-has fallen 100-fold (printed and checked on every grid). ``rkl2`` (continuum.rkl2, second order,
+has fallen 100-fold (printed and checked on every grid). ``rkl2`` (continuum.steppers.rkl2, second order,
 super-time-stepping with the rkc error estimate, its default) runs at accuracies 1e-2 to 1e-8,
 and as ``rkl2 doubling`` / ``rkl2 extrapolated`` / ``rkl2 history`` with its other estimators. Errors, against a converged reference on
 the same grid (scipy DOP853 at rtol 1e-10; its distance to rtol 1e-9 is printed and written as
@@ -20,7 +20,7 @@ Wall time EXCLUDES compilation by warm-up: each configured solver builds its ste
 compile lands), and only then is the stepper timed on the full interval from a fresh copy of the
 initial state (the shortest of ``--repeat`` calls for runs under 1 s). The fused solver is numba-cached
 on disk; the same warm-up applies. The driver (:func:`prepare`) calls the steppers the way
-``continuum.fieldrun.FieldRun`` does (same solver options, same scipy atol rule), without frames.
+``continuum.run.loop.FieldRun`` does (same solver options, same scipy atol rule), without frames.
 Fixed steps are chosen to divide T exactly (py-pde rounds the step count, P5 of the probe).
 
 Failed runs (py-pde ConvergenceError of the Picard iterations, NaN, SolverFailure) are kept in
@@ -52,18 +52,20 @@ import pde  # noqa: E402
 import scipy.sparse as sp  # noqa: E402
 
 from cases.scenes import hot_spot  # noqa: E402
-from continuum.field import SolverFailure  # noqa: E402
-from continuum.fieldrun import ADAPTIVE_RTOL, FieldRun  # noqa: E402
-from continuum.output import read_csv, save_figure, write_csv  # noqa: E402
+from continuum.errors import SolverFailure  # noqa: E402
+from continuum.backends.pypde import ADAPTIVE_RTOL  # noqa: E402
+from continuum.run.loop import FieldRun  # noqa: E402
+from continuum.steppers import solver_names, traits
+from continuum.io.files import read_csv, save_figure, write_csv  # noqa: E402
 
-importlib.import_module("continuum.fused")  # registers the "fused" solver with py-pde
-importlib.import_module("continuum.rkl2")  # registers the "rkl2" solver with py-pde
+importlib.import_module("continuum.steppers.fused")  # registers the "fused" solver with py-pde
+importlib.import_module("continuum.steppers.rkl2")  # registers the "rkl2" solver with py-pde
 
 #: time [s] at which the mean temperature of the hot spot has fallen 100-fold / 1000-fold
 T_100 = 6.78
 T_1000 = 23.2
-#: largest dt * spectral radius on the negative real axis, as FieldRun.STABILITY
-STABILITY = FieldRun.STABILITY
+#: largest dt * spectral radius on the negative real axis: the steppers' stability traits
+STABILITY = {name: traits(name).stability for name in solver_names() if traits(name).stability}
 
 
 # -- shared driver (also used by bench_stability and bench_scaling) ----------------------

@@ -54,7 +54,7 @@ sys.path.insert(0, str(_HERE))
 from _bench import measure  # noqa: E402
 from cases.scenes import make_model, monolayer  # noqa: E402
 from continuum.homogeneous import cool  # noqa: E402
-from continuum.output import save_figure, write_csv  # noqa: E402
+from continuum.io.files import save_figure, write_csv  # noqa: E402
 
 PHI, THETA0 = 0.2, 2.5e-3
 METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")

@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 from cases.scenes import SCENES
-from continuum import fenicsx_scene
+from continuum.backends.fenicsx import bridge as fenicsx_scene
 
 DEFAULT_FRACTION = fenicsx_scene.DT_HAFF_FRACTION
 

@@ -34,8 +34,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from continuum.output import output_folder, save_figure, write_csv, write_json
-from continuum.provenance import PACKAGE, REPO_ROOT, package_version, versions  # noqa: F401
+from continuum.io.files import output_folder, save_figure, write_csv, write_json
+from continuum.io.provenance import PACKAGE, REPO_ROOT, package_version, versions  # noqa: F401
 
 # ---------------------------------------------------------------------------------------
 # The paper's experiment (Grasselli, Bossis & Goutallier 2009, as used by Duan & Feng):

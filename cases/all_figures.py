@@ -15,7 +15,7 @@ from pathlib import Path
 
 from cases import CASES
 from cases._common import cli, versions
-from continuum.output import prepare_output_dir, write_json
+from continuum.io.files import prepare_output_dir, write_json
 
 
 def main(argv=None) -> dict:

@@ -87,8 +87,8 @@ def build_parser():
 
 def _add_run_options(p):
     from cases._scene_params import Quantity
-    from continuum.fieldrun import solver_names
     from continuum.scene import BACKENDS, MAX_FRAMES
+    from continuum.steppers import solver_names, traits
 
     frames = Quantity("output frames", lo=2, hi=MAX_FRAMES, kind=int)
     dt = Quantity("time step", unit="s", lo=0.0, lo_open=True)
@@ -101,20 +101,22 @@ def _add_run_options(p):
                    help="py-pde (grids, every level; the default of the box scenes) or fenicsx (DOLFINx: the conduction "
                         "level on unstructured meshes, the default of round_cell and cylinder_3d; a box scene without "
                         "periodic axes runs on it with --level conduction; pip install \".[fenicsx]\", Python >= 3.12)")
+    native = [n for n in solver_names() if traits(n).native]
     g.add_argument("--solver", choices=solver_names(), metavar="NAME",
-                   help="field solver: rkl2 (conduction level: second order, long steps) or hydro (hydrodynamic "
-                        "level), the defaults; fused (conduction level: explicit, first order); or a py-pde solver ("
-                        + ", ".join(n for n in solver_names() if n not in ("fused", "rkl2", "hydro")) + ")")
+                   help="field solver: " + "; ".join(
+                       f"{n} ({traits(n).summary}" + (", the default" if traits(n).default_for else "") + ")"
+                       for n in native) + "; or a py-pde solver ("
+                        + ", ".join(n for n in solver_names() if n not in native) + ")")
     g.add_argument("--dt", type=dt.parse, metavar="S",
-                   help="fixed time step [s] (fused, rkl2, hydro and py-pde's explicit solvers; with --adaptive the "
+                   help=f"fixed time step [s] ({', '.join(native)} and py-pde's explicit solvers; with --adaptive the "
                         "first step of py-pde's adaptive explicit solvers); refused if it cannot be stable")
     g.add_argument("--adaptive", action="store_true",
-                   help="adaptive steps for py-pde's explicit solvers (fused, rkl2, hydro and scipy always adapt)")
+                   help="adaptive steps for py-pde's explicit solvers ("
+                        + ", ".join(n for n in solver_names() if traits(n).adaptive_default) + " always adapt)")
     g.add_argument("--accuracy", type=accuracy.parse, metavar="A",
-                   help="solver accuracy in (0, 1]: fused/hydro: the largest fraction of the local cooling time per "
-                        "step (default 0.05); rkl2: the relative error per local cooling time (default 1e-4); scipy: "
-                        "rtol (default 1e-6); py-pde's adaptive steppers and implicit solvers: their tolerance relative "
-                        "to the initial maximum of Theta_T (default 1e-6)")
+                   help="solver accuracy in (0, 1]: " + "; ".join(f"{n}: {traits(n).accuracy_help}" for n in native)
+                        + "; scipy: rtol (default 1e-6); py-pde's adaptive steppers and implicit solvers: their "
+                        "tolerance relative to the initial maximum of Theta_T (default 1e-6)")
     g.add_argument("--decomposition", help="explicit_mpi: MPI processes per axis, e.g. 2,4 (default: py-pde's choice)")
     g.add_argument("--field", action="store_true", help="force a field solver on a homogeneous scene")
     g.add_argument("--force", action="store_true",
@@ -145,7 +147,7 @@ def make_scene(args):
     """The Scene of ``args``: the scene function called with the scene parameters given, then the
     run options; UsageError for options that do not apply."""
     from cases.scenes import SCENES
-    from continuum.fieldrun import solver_class
+    from continuum.steppers import solver_names, traits
 
     factory = SCENES[args.scene]
     kw = {k[len(_SCENE_PARAM):]: v for k, v in vars(args).items() if k.startswith(_SCENE_PARAM)}
@@ -160,8 +162,8 @@ def make_scene(args):
         scene.n_frames = args.frames
     if args.backend is not None:
         scene.backend = args.backend
-    if scene.backend_name() == "fenicsx":
-        _fenicsx_options(scene, args)
+    if scene.backend_impl().own_stepper is not None:
+        _own_stepper_options(scene, args)
         scene.validate()
         return scene
     if args.solver is not None:
@@ -169,13 +171,14 @@ def make_scene(args):
         if args.solver != "scipy":
             scene.solver_options = {}
     solver = scene.field_solver()
-    params = inspect.signature(solver_class(solver)).parameters
-    ours = solver in ("fused", "rkl2", "hydro")
-    can_adapt = "adaptive" in params or solver == "explicit"
-    if args.adaptive and not can_adapt:
-        raise UsageError("--adaptive", f"--adaptive applies to py-pde's explicit solvers (euler, runge-kutta, "
-                                       f"explicit, explicit_mpi); the {solver} solver "
-                                       + ("always adapts its steps" if solver == "scipy" else "takes fixed steps"))
+    fits = traits(solver)
+    ours = fits.native
+    can_adapt = fits.adaptive_flag
+    if args.adaptive and not can_adapt and not ours:
+        raise UsageError("--adaptive", "--adaptive applies to py-pde's explicit solvers ("
+                                       + ", ".join(n for n in solver_names() if traits(n).adaptive_flag)
+                                       + f"); the {solver} solver "
+                                       + ("always adapts its steps" if fits.adaptive_default else "takes fixed steps"))
     if args.adaptive and ours:
         raise UsageError("--adaptive", f"the {solver} solver adapts its steps by default: drop --adaptive")
     if args.dt is not None:
@@ -184,7 +187,7 @@ def make_scene(args):
             scene.solver_options["adaptive"] = False  # --dt means a fixed step
     if args.adaptive:
         scene.solver_options["adaptive"] = True
-    fixed = not ours and not args.adaptive and solver != "scipy"
+    fixed = not fits.adaptive_default and not args.adaptive
     if fixed and args.dt is None:
         raise UsageError("--dt", f"--solver {solver} takes fixed steps: give --dt S"
                                  + (" or --adaptive" if can_adapt else ""))
@@ -192,13 +195,14 @@ def make_scene(args):
         if ours and args.dt is not None:
             raise UsageError("--accuracy", f"--accuracy sets the adaptive step of the {solver} solver; with a fixed "
                                            "--dt it has no effect: give one of them")
-        if fixed and "maxerror" not in params:
+        if fixed and not fits.fixed_accuracy:
             raise UsageError("--accuracy", f"the fixed-step {solver} solver has no accuracy control: give "
                                            "--adaptive, or choose the step with --dt")
-        scene.solver_options["accuracy" if ours else "rtol"] = args.accuracy
+        scene.solver_options[fits.accuracy_option] = args.accuracy
     if args.decomposition is not None:
-        if solver != "explicit_mpi":
-            raise UsageError("--decomposition", "--decomposition applies to --solver explicit_mpi only")
+        if not fits.mpi:
+            raise UsageError("--decomposition", "--decomposition applies to the MPI solvers only (--solver "
+                                                + ", ".join(n for n in solver_names() if traits(n).mpi) + ")")
         try:
             parts = [int(v) for v in args.decomposition.split(",")]
         except ValueError:
@@ -212,27 +216,24 @@ def make_scene(args):
     return scene
 
 
-def _fenicsx_options(scene, args):
-    """The run options of the FEniCSx backend: --dt is its largest step, --accuracy where its solver
-    takes one; py-pde's solver options do not apply."""
-    import inspect as _inspect
-
-    from continuum import fenicsx
-
+def _own_stepper_options(scene, args):
+    """The run options of a backend with its own stepper (fenicsx): --dt is its largest step,
+    --accuracy where its stepper takes one; the registry's solver options do not apply."""
+    backend = scene.backend_impl()
     for flag, given in (("--solver", args.solver is not None), ("--adaptive", args.adaptive),
                         ("--decomposition", args.decomposition is not None)):
         if given:
-            raise UsageError(flag, f"{flag} applies to the py-pde backend; --backend fenicsx has its own solver "
-                                   "(P1, BDF2, Newton; --dt sets its largest step)")
+            raise UsageError(flag, f"{flag} applies to the py-pde backend; --backend {backend.name} has its own solver "
+                                   f"({backend.own_stepper_summary}; --dt sets its largest step)")
     if args.dt is not None:
         scene.solver_options["dt"] = args.dt
     if args.accuracy is not None:
-        if "accuracy" not in _inspect.signature(fenicsx.FenicsxConduction).parameters:
-            raise UsageError("--accuracy", "--accuracy: the FEniCSx solver takes fixed steps here; choose its largest "
-                                           "step with --dt S")
+        if not backend.own_stepper_accuracy:
+            raise UsageError("--accuracy", f"--accuracy: the {backend.name} solver takes fixed steps here; choose its "
+                                           "largest step with --dt S")
         if args.dt is not None:
-            raise UsageError("--accuracy", "--accuracy sets the FEniCSx solver's adaptive step, --dt a fixed largest "
-                                           "step: give one of them")
+            raise UsageError("--accuracy", f"--accuracy sets the {backend.name} solver's adaptive step, --dt a fixed "
+                                           "largest step: give one of them")
         scene.solver_options["accuracy"] = args.accuracy
 
 
@@ -257,8 +258,11 @@ def run(args, comm=None):
 
 
 def _check_mpi_solver(scene, comm):
-    if comm is not None and scene.solver != "explicit_mpi":
-        raise UsageError("--solver", f"started as {comm.size} MPI processes, but only --solver explicit_mpi runs "
+    from continuum.steppers import solver_names, traits
+
+    if comm is not None and (scene.solver is None or not traits(scene.solver).mpi):
+        mpi = " or ".join(f"--solver {n}" for n in solver_names() if traits(n).mpi)
+        raise UsageError("--solver", f"started as {comm.size} MPI processes, but only {mpi} runs "
                                      f"in parallel (got {scene.solver!r}); see docs/mpi.md")
 
 
@@ -271,6 +275,11 @@ def _fail(comm, message, code):
         sys.stdout.flush()
         comm.Abort(code)
     return code
+
+
+def _flag_of_name(name, args):
+    """The command-line flag of a Python parameter name (``--name-with-dashes`` if none is known)."""
+    return _FLAGS.get(name) or "--" + name.replace("_", "-")
 
 
 def _flag_of(err, args):
@@ -311,8 +320,9 @@ def _main(argv):
             print(f"{name:14s} {doc}")
         return 0
     from closures.errors import ComputationError
-    from continuum.field import SolverFailure
-    from continuum.fieldrun import RunInterrupted, mpi_comm
+    from continuum.errors import SolverFailure
+    from continuum.errors import RunInterrupted
+    from continuum.run.mpi import mpi_comm
 
     try:
         comm = mpi_comm()
@@ -326,7 +336,8 @@ def _main(argv):
         return run(args, comm)
     except ValueError as err:  # bad input: a scene parameter, an option, the output folder, a checkpoint
         flag = _flag_of(err, args)
-        return _fail(comm, f"error: argument {flag}: {err}" if flag else f"error: {err}", 2)
+        text = err.for_flags(lambda name: _flag_of_name(name, args)) if hasattr(err, "for_flags") else str(err)
+        return _fail(comm, f"error: argument {flag}: {text}" if flag else f"error: {text}", 2)
     except (FileExistsError, FileNotFoundError) as err:
         return _fail(comm, f"error: {err}", 2)
     except (SolverFailure, RunInterrupted) as err:

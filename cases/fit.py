@@ -36,7 +36,7 @@ from continuum.fit import plots
 from continuum.fit.compare import candidate_setups, compare
 from continuum.fit.data import TIME_COLUMN, SERIES
 from continuum.fit.estimate import PROFILE_MODES, fit_problem
-from continuum.output import prepare_output_dir, write_csv, write_json
+from continuum.io.files import prepare_output_dir, write_csv, write_json
 
 #: the value flags: parameter name -> (flag, default)
 VALUE_FLAGS = {"e": ("--e", STEEL_E0), "e0": ("--e0", STEEL_E0), "A": ("--A", STEEL_A),

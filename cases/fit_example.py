@@ -24,7 +24,7 @@ from cases._common import (DEFAULT_PHI, STEEL_A, STEEL_BETA0, STEEL_DENSITY_KG_M
                            STEEL_MU, STEEL_VA2_M2_S2, cli, param, run_case)
 from closures import Particles
 from continuum.fit import ModelSetup, simulate, write_cooling_csv
-from continuum.output import write_json
+from continuum.io.files import write_json
 
 NAME = "fit_example"
 

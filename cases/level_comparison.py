@@ -5,7 +5,7 @@ time span, model); the table and the chart give, at the end of the run and over 
 difference of the mass-weighted mean Theta_T and the largest pointwise relative difference of
 Theta_T, with the hydrodynamic run's density contrast (max/min phi) and largest Mach number. A
 difference of a few per cent or more means the frozen-phi model is not the right level for the
-scene (DESIGN.md section 2).
+scene (docs/design.md section 2).
 
     python -m cases.level_comparison [--output output/level_comparison] [--scenes hot_spot column ...]
 """
@@ -22,7 +22,7 @@ from matplotlib.figure import Figure
 
 from cases._common import versions
 from cases.scenes import SCENES
-from continuum.output import prepare_output_dir, save_figure, write_csv, write_json
+from continuum.io.files import prepare_output_dir, save_figure, write_csv, write_json
 
 NAME = "level_comparison"
 DEFAULT_SCENES = ("hot_spot", "steel_cell", "column", "box_3d", "hot_slab")

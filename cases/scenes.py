@@ -213,7 +213,7 @@ def hot_slab(model: Model = "classical", restitution: Restitution = "constant", 
 
     The slab (``slab_fraction`` of the box, ``hot_factor`` times hotter) starts at the pressure of
     its temperature: it expands, compresses the cold gas, which then cools faster. The box is
-    ``mean_free_paths`` Enskog mean free paths long (70: the particle simulation of DESIGN.md
+    ``mean_free_paths`` Enskog mean free paths long (70: the particle simulation of docs/design.md
     section 2); ``t_end`` defaults to 1.5 Haff times t0 of the cold gas.
     """
     particles = steel_spheres()
@@ -251,13 +251,13 @@ def round_cell(model: Model = "model-i", restitution: Restitution = "velocity", 
     and faster next to the rim, and heat flows outwards from the centre.
 
     Conduction level on the FEniCSx backend (P1 triangles of size ``h`` from gmsh): phi is frozen.
-    That holds while sound has not crossed the cell (DESIGN.md section 2): the default R = 2 cm
+    That holds while sound has not crossed the cell (docs/design.md section 2): the default R = 2 cm
     (10 mean free paths) and t_end = 0.2 s (about one Haff time) keep the distance sound travels
     by t_end to 0.7 R (the command line prints it); in a square box of the same size with the same
     walls the hydrodynamic level differs from the conduction level by 1.3 % in the mean Theta_T
     and 3.4 % pointwise at 0.2 s (phi itself then varies by 25 %), and by more at longer times.
     """
-    from continuum.fenicsx_meshes import DiskMesh
+    from continuum.backends.fenicsx.meshes import DiskMesh
 
     return Scene(
         conductivity=conductivity, name="round_cell", description=__doc_line(round_cell),
@@ -292,7 +292,7 @@ def cylinder_3d(model: Model = "model-i", restitution: Restitution = "constant",
     7.360e-4 m^2/s^2, observed order 1.6, extrapolated 7.324e-4; at R/4 the error was 4.6 %); the
     time step's share is 1.2e-4 (benchmarks/fenicsx_default_accuracy.py cylinder_3d).
     """
-    from continuum.fenicsx_meshes import CylinderMesh
+    from continuum.backends.fenicsx.meshes import CylinderMesh
 
     return Scene(
         conductivity=conductivity, name="cylinder_3d", description=__doc_line(cylinder_3d),

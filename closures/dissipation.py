@@ -1,6 +1,6 @@
 """Collisional dissipation rates Gamma_T and Gamma_R of a homogeneous Maxwellian state.
 
-Convention (DESIGN.md section 3): Theta_T per translational degree of freedom, Theta_R
+Convention (docs/design.md section 3): Theta_T per translational degree of freedom, Theta_R
 per rotational degree of freedom, lam = Theta_R / (q Theta_T), and
     K(Theta_T) = rho phi^2 g0 Theta_T^{3/2} / (d sqrt(pi))                     (Eq. 21)
     Gamma_T = -[c_n F_n(Theta_T) + c_t B_T(lam)] K,   Gamma_R = -c_t B_R(lam) K

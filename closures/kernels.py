@@ -87,7 +87,7 @@ def _x_normal(theta_t, a):
 def sink_coefficients(theta_t, theta_r, coef, a):
     """(b, dTheta_R/dt) with dTheta_T/dt = -b Theta_T^{3/2} [b in 1/m, rate in m^2/s^3].
 
-    b = (2/N) c_n X coef; the same equations as ``Model.rates`` (Eqs. 19-27, DESIGN.md
+    b = (2/N) c_n X coef; the same equations as ``Model.rates`` (Eqs. 19-27, docs/design.md
     section 3). For physical states (Theta >= 0) the rates equal ``Model.rates``. A negative
     trial value (a rejected stage of an adaptive integrator, never a state this package keeps)
     is evaluated at |Theta_T| and, for Theta_R < 0, at lam = 0, so that the caller's rates stay
@@ -235,7 +235,7 @@ def relaxation_on_arrays(theta_t, theta_r, coef, a, out):
 @kernel(inline="always", error_model="numpy")
 def haff_step(theta_star, sqrt_theta, b, dt):
     """Theta after the exact local dissipation step of dTheta/dt = -b sqrt(Theta_0) Theta
-    (DESIGN.md section 4) applied to Theta* (the state after the other terms of the step):
+    (docs/design.md section 4) applied to Theta* (the state after the other terms of the step):
         Theta* / (1 + b sqrt(Theta_0) dt / 2)^2,
     with sqrt(Theta_0) frozen at the start of the step. For a uniform state this is Haff's law
     exactly; it is positive for any dt (NaN if b < 0 made the denominator vanish)."""
@@ -248,9 +248,9 @@ def haff_conduction_time(y):
     """The time integral of sqrt(Theta) over an interval h of Haff cooling, in units of h times its
     value at the interval's midpoint (dimensionless):
         (1/h) int_0^h sqrt(Theta(t)) dt / sqrt(Theta(h/2)) = 2 artanh(y/2)/y = 1 + y^2/12 + y^4/80 + ...,
-    y = c h, c = b sqrt(Theta(h/2))/2 [1/s] (Haff's law, DESIGN.md section 4: sqrt(Theta(t)) =
+    y = c h, c = b sqrt(Theta(h/2))/2 [1/s] (Haff's law, docs/design.md section 4: sqrt(Theta(t)) =
     sqrt(Theta(h/2))/(1 + c (t - h/2)); y < 2 for any h, since y = x/(1 + x/2) with x = h b
-    sqrt(Theta(0))/2). Used by continuum.rkl2's conduction step (haff_conduction).
+    sqrt(Theta(0))/2). Used by continuum.steppers.rkl2's conduction step (haff_conduction).
     The conductivity kappa_hat sqrt(Theta) of a gas that cools by Haff's law transports this factor
     more heat over h than at its midpoint value. y is capped at 1.99 (factor 3.0, a step of about
     400 cooling times) so that an over-estimated c cannot reach the pole at y = 2."""
@@ -263,7 +263,7 @@ def haff_conduction_time(y):
 @kernel(inline="always")
 def haff_rate(theta, sqrt_theta, b):
     """dTheta/dt = -b Theta^{3/2} [m^2/s^3] of the constant-X sink that :func:`haff_step` integrates
-    (DESIGN.md section 4; b [1/m], sqrt_theta = sqrt(Theta))."""
+    (docs/design.md section 4; b [1/m], sqrt_theta = sqrt(Theta))."""
     return -b * theta * sqrt_theta
 
 

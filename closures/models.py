@@ -2,7 +2,7 @@
 
 Every model maps (phi, Theta_T, Theta_R) to (dTheta_T/dt, dTheta_R/dt) in SI via
     dTheta_T/dt = 2 Gamma_T / (N rho phi),   dTheta_R/dt = 2 Gamma_R / (N_r rho phi)
-(DESIGN.md section 3), with Gamma_T = -c_n X K and X = 1 - e_eff^2 (the "dissipation
+(docs/design.md section 3), with Gamma_T = -c_n X K and X = 1 - e_eff^2 (the "dissipation
 coefficient" of the model), c_n = 12 (3D) or 4 (2D):
 
 * :class:`ClassicalKT`: X = [1 - e^2]_M, no friction (Eqs. 17, 26/27 normal part).
@@ -331,7 +331,7 @@ class ModelII(_Model):
 
         With Theta_R = q lam Theta_T, dlam/dt = 0 when
         (2/N_r) c_t B_R(lam) = q lam (2/N) (c_n F_n + c_t B_T(lam)).
-        Not Model I's lam (DESIGN.md section 3). Uses the high-temperature F_n (1 - e0^2).
+        Not Model I's lam (docs/design.md section 3). Uses the high-temperature F_n (1 - e0^2).
         """
         if self._eta0 == 0.0:
             return 0.0

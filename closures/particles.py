@@ -26,7 +26,7 @@ Q_MAX = {2: 1.0, 3: 2.0 / 3.0}
 class Particles:
     """Identical particles of diameter ``d`` [m] in ``dim`` = 2 or 3 translational dimensions.
 
-    ``density`` is the rho of DESIGN.md section 3 (the one in K, Eq. 21): the material
+    ``density`` is the rho of docs/design.md section 3 (the one in K, Eq. 21): the material
     density in kg/m^3 in 3D, the mass per unit particle area in kg/m^2 in 2D. Use
     :meth:`monolayer_spheres` for a monolayer of spheres given their material density.
     ``q = 4 I / (m d^2)`` defaults to 0.4 (solid sphere, 3D) or 0.5 (uniform disk, 2D).
@@ -67,7 +67,7 @@ class Particles:
     def energy_density(self, phi, theta_t, theta_r=0.0):
         """Fluctuation kinetic energy per unit volume (3D, J/m^3) or area (2D, J/m^2).
 
-        E = rho phi (N/2 Theta_T + (N_r/2) Theta_R), the E_T + E_R of DESIGN.md section 3
+        E = rho phi (N/2 Theta_T + (N_r/2) Theta_R), the E_T + E_R of docs/design.md section 3
         (closures.dissipation: dE_T/dt = Gamma_T); temperatures in m^2/s^2, arrays broadcast.
         """
         return self.density * np.asarray(phi) * (0.5 * self.dim * np.asarray(theta_t)

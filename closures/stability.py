@@ -1,4 +1,4 @@
-"""Linear theory of the homogeneous cooling state (HCS) of the level-3 equations (DESIGN.md section 4).
+"""Linear theory of the homogeneous cooling state (HCS) of the level-3 equations (docs/design.md section 4).
 
 Equations (m = rho phi the mass density, rho the material density 3D or mass per particle area 2D,
 N = 2 or 3, Theta = Theta_T [m^2/s^2]):

@@ -1,4 +1,4 @@
-"""The transport closures of the level-3 (hydrodynamic) equations, chosen per model (DESIGN.md section 4).
+"""The transport closures of the level-3 (hydrodynamic) equations, chosen per model (docs/design.md section 4).
 
     p = p_hat(phi) Theta,  eta = eta_hat(phi) sqrt(Theta),  zeta_b = zeta_hat(phi) sqrt(Theta),
     kappa = kappa_hat(phi) sqrt(Theta),  c^2 = sound_factor(phi) Theta

@@ -1,6 +1,6 @@
 """Homogeneous cooling: Haff's closed form (level 0) or an ODE through scipy (level 1).
 
-DESIGN.md section 2: a model whose dissipation is dTheta/dt = -B Theta^{3/2} with a fixed B
+docs/design.md section 2: a model whose dissipation is dTheta/dt = -B Theta^{3/2} with a fixed B
 (classical KT, Model I or a fit, constant e) is evaluated in closed form,
     Theta(t) = Theta_0 / (1 + B sqrt(Theta_0) t / 2)^2                        (Haff's law);
 anything else (e(v), Model II) is integrated by ``scipy.integrate.solve_ivp``.

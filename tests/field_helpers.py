@@ -5,9 +5,9 @@ import pde
 
 from closures import (ClassicalKT, ConstantRestitution, CoulombFriction, ModelI, ModelII,
                       Particles, VelocityDependentRestitution)
-from continuum import boundaries
-from continuum.field import GranularEnergyPDE
-from continuum.problem import build_problem
+from continuum.equations import boundaries
+from continuum.equations.conduction_pde import GranularEnergyPDE
+from continuum.equations.conduction import build_problem
 
 D, RHO = 2e-3, 7800.0
 MONO = Particles.monolayer_spheres(D, RHO)
@@ -21,7 +21,7 @@ def restitution(kind):
 
 
 def build(model, cells, length, walls, phi, theta_t, theta_r=None, forcing=None):
-    """(pde, state) on a box [0, length]^n, through continuum.problem.build_problem (as scenes)."""
+    """(pde, state) on a box [0, length]^n, through continuum.equations.conduction.build_problem (as scenes)."""
     n = len(cells)
     walls = boundaries.normalise(walls, n)
     grid = pde.CartesianGrid([[0.0, length]] * n, cells, periodic=boundaries.periodic_flags(walls))

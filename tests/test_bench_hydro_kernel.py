@@ -17,7 +17,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from benchmarks.bench_hydro import (_first_dt, hand_arguments, hand_steps, hand_vs_package,  # noqa: E402
                                     package_one_step, perturbed_state)
 from cases.scenes import clustering_2d, hot_slab  # noqa: E402
-from continuum.hydro import HydroPDE  # noqa: E402
+from continuum.equations.hydro import HydroPDE  # noqa: E402
 
 
 @pytest.fixture(scope="module")

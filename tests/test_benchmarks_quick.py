@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from continuum.output import read_csv
+from continuum.io.files import read_csv
 
 BENCH = Path(__file__).resolve().parent.parent / "benchmarks"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from continuum.output import read_csv
+from continuum.io.files import read_csv
 
 CASE_FILES = {
     "fig1_restitution": ["fig1_restitution.png", "fig1_restitution.csv"],

@@ -22,9 +22,10 @@ import pytest
 from cases import cli
 from cases.scenes import SCENES, column, hot_slab, hot_spot, make_model, monolayer, steel_spheres
 from closures.walls import PeriodicBoundary, ThermalWall, AdiabaticWall
-from continuum.fieldrun import RunInterrupted
-from continuum.output import read_csv
-from continuum.scene import DEFAULT_SOLVER, Scene, SceneParameterError
+from continuum.errors import RunInterrupted
+from continuum.io.files import read_csv
+from continuum.scene import Scene, SceneParameterError
+from continuum.steppers import default_solver
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -175,7 +176,7 @@ def test_bad_input_is_one_line_exit_2_nothing_written(args, named, workdir, caps
         raise AssertionError("a solver ran for a bad input")
 
     monkeypatch.setattr(pde.Controller, "run", no_solver)
-    monkeypatch.setattr("continuum.scene.cool", no_solver)
+    monkeypatch.setattr("continuum.scene.scene.cool", no_solver)
     before = _tree(workdir)
     code = cli.main(["run"] + args)
     err = capsys.readouterr().err
@@ -285,7 +286,7 @@ def test_any_end_time_runs_to_its_last_frame(level, t_end):
     scene = hot_slab(cells=16, t_end=t_end, level=level)
     scene.n_frames = 4
     res, _ = scene.run_field()
-    assert res.info["solver"] == DEFAULT_SOLVER[level]
+    assert res.info["solver"] == default_solver(level)
     np.testing.assert_allclose(res.t, scene.frame_times(), rtol=1e-12)
     assert res.t[-1] == pytest.approx(t_end, rel=1e-12) and res.info["t_final"] == pytest.approx(t_end, rel=1e-12)
     assert res.info["solver_info"]["dt"] > 0 and np.all(res.stats["theta_t_min_m2_s2"] > 0)
@@ -356,7 +357,7 @@ QUICK = ["--cells", "16", "--t-end", "0.01", "--level", "conduction", "--no-prog
 def test_a_run_that_fails_before_its_first_frame_leaves_no_folder(tmp_path, capsys, monkeypatch):
     import pde
 
-    from continuum.field import SolverFailure
+    from continuum.errors import SolverFailure
 
     def fails(*a, **k):
         raise SolverFailure("the field solver met garbage (test)")
@@ -370,17 +371,17 @@ def test_a_run_that_fails_before_its_first_frame_leaves_no_folder(tmp_path, caps
 
 
 def test_a_run_that_fails_later_keeps_its_frames_and_says_so(tmp_path, capsys, monkeypatch):
-    from continuum.field import SolverFailure
-    from continuum.fieldrun import FieldRun
+    from continuum.errors import SolverFailure
+    from continuum.run.loop import FieldRun
 
-    frame = FieldRun._on_frame
+    frame = FieldRun.on_frame
 
     def fails_at_frame_2(self, state, t):
         if self.next_frame == 2:
             raise SolverFailure("phi reached random close packing (test)")
         frame(self, state, t)
 
-    monkeypatch.setattr(FieldRun, "_on_frame", fails_at_frame_2)
+    monkeypatch.setattr(FieldRun, "on_frame", fails_at_frame_2)
     out = tmp_path / "run"
     assert cli.main(["run", "hot_slab", "--output", str(out), "--frames", "4"] + QUICK) == 1
     err = capsys.readouterr().err.strip().splitlines()
@@ -487,10 +488,10 @@ def test_model_i_and_model_ii_energies_both_count_rotation(level):
 def test_progress_line_ends_once():
     import io
 
-    from continuum.fieldrun import _ProgressLine
+    from continuum.run.progress import ProgressLine
 
     buf = io.StringIO()
-    line = _ProgressLine(np.array([0.0, 1.0, 2.0]), stream=buf)
+    line = ProgressLine(np.array([0.0, 1.0, 2.0]), stream=buf)
     for t in (0.0, 1.0, 2.0):
         line.handle(None, t)
     line.finalize()

@@ -1,4 +1,4 @@
-"""Properties of the corrected collision map (DESIGN.md section 3; paper Eqs. 2-12).
+"""Properties of the corrected collision map (docs/design.md section 3; paper Eqs. 2-12).
 
 Every check runs on ~1000 seeded random approaching pairs, with tolerances at round-off.
 Units: m = 1 kg (it cancels), d in m, velocities m/s, spins rad/s.

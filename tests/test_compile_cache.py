@@ -130,7 +130,7 @@ def exact():
 
 
 def kernels():
-    from continuum import stencils
+    from continuum.discretisation import stencils
     m = ClassicalKT(P3, ConstantRestitution(0.9))
     n, th0 = 4, 1e-3
     coef = np.full(n, float(m.collision_coefficient(PHI)))
@@ -393,7 +393,7 @@ def test_exact_closure_edit(runs):
 
 
 def test_kernels_edit(runs):
-    """The sink doubled in closures/kernels.py: continuum/stencils.py's rate (a uniform field:
+    """The sink doubled in closures/kernels.py: continuum/discretisation/stencils.py's rate (a uniform field:
     the sink alone) and cool(), now Haff's law with 2b."""
     base, new = runs["base"]["kernels"], runs["kernels"]["kernels"]
     _same(new["stencil"], 2 * np.array(base["stencil"]))

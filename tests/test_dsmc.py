@@ -8,7 +8,8 @@ import pytest
 
 from closures import (ClassicalKT, ConstantRestitution, CoulombFriction, ModelII, Particles,
                       VelocityDependentRestitution)
-from continuum.dsmc import (enskog_collision_frequency, simulate, sonine_a2_van_noije_ernst)
+from closures.kinetic.dsmc_formulas import enskog_collision_frequency, sonine_a2_van_noije_ernst
+from continuum.dsmc import simulate
 
 TH0 = 2.5e-3
 PHI = 0.2

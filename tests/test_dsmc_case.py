@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from continuum.output import read_csv
+from continuum.io.files import read_csv
 
 SCENES = ("2d_constant_e", "2d_e_of_v", "3d_constant_e", "3d_e_of_v")
 

@@ -9,7 +9,7 @@ import pytest
 
 from closures import ConstantRestitution, CoulombFriction, Particles, VelocityDependentRestitution
 from closures.kinetic.dsmc_formulas import enskog_collision_frequency
-from continuum._random import seed_state, uniform
+from continuum.dsmc.rng import seed_state, uniform
 from continuum.dsmc import simulate
 
 MASK = (1 << 64) - 1

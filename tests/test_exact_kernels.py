@@ -20,7 +20,7 @@ from closures.kernels import collision_coefficient, rates_on_arrays
 from kinetic_helpers import brackets_exact
 from closures.radial_distribution import g0_formula
 from closures.walls import AdiabaticWall, PeriodicBoundary
-from continuum.fieldrun import FieldRun
+from continuum.run.loop import FieldRun
 from continuum.homogeneous import cool
 
 from field_helpers import FRIC, MONO, SPHERES, build
@@ -152,7 +152,7 @@ def test_scene_cli_runs_the_exact_closure(tmp_path):
         outs[closure] = out
     params = json.loads((outs["exact"] / "params.json").read_text())
     assert "closure='exact'" in params["model"]
-    from continuum.output import read_csv
+    from continuum.io.files import read_csv
     a = read_csv(outs["paper"] / "statistics.csv")[0]["theta_t_mean_m2_s2"]
     b = read_csv(outs["exact"] / "statistics.csv")[0]["theta_t_mean_m2_s2"]
     assert a[0] == b[0] and abs(b[-1] / a[-1] - 1) > 1e-4

@@ -1,4 +1,4 @@
-"""The FEniCSx prototype (continuum.fenicsx): homogeneous limit, agreement with py-pde, output.
+"""The FEniCSx prototype (continuum.backends.fenicsx): homogeneous limit, agreement with py-pde, output.
 
 Skipped where DOLFINx is not importable (the package itself imports without it; the first test
 holds that). Meshes are tiny: a JIT compile of the forms is the main cost (a few seconds once per
@@ -14,7 +14,7 @@ import pytest
 
 from closures import ConstantRestitution, ModelI, VelocityDependentRestitution
 from closures.walls import AdiabaticWall, JohnsonJacksonWall, ThermalWall
-from continuum import fenicsx as fx
+from continuum.backends import fenicsx as fx
 from continuum.homogeneous import cool
 from fenicsx_helpers import serial_and_two_ranks
 
@@ -29,7 +29,7 @@ PHI, THETA0, T_COOL = 0.2, 2.5e-3, 0.3  # T_COOL ~ one Haff time 2/(b sqrt(Theta
 def test_the_package_imports_without_dolfinx():
     code = ("import sys; sys.modules['dolfinx'] = None; sys.modules['dolfinx_solver'] = None\n"
             "import continuum, continuum.scene, cases.cli\n"
-            "from continuum import fenicsx\n"
+            "from continuum.backends import fenicsx\n"
             "assert not fenicsx.available()\n"
             "assert 'dolfinx' not in [m for m in sys.modules if sys.modules[m] is not None]\n")
     subprocess.run([sys.executable, "-c", code], check=True)
@@ -77,8 +77,8 @@ def test_agrees_with_the_py_pde_conduction_solver():
     difference at the cell centres falls at second order (measured at this t_end = 0.5 s: 3.60 % of
     max Theta at 16^2, 1.01 % at 32^2, order 1.83, with the prototype's and the present quadrature
     alike; 3.49 %, 0.88 % at t_end = 1 s)."""
-    from continuum.field import GranularEnergyPDE
-    from continuum.fieldrun import FieldRun
+    from continuum.equations.conduction_pde import GranularEnergyPDE
+    from continuum.run.loop import FieldRun
 
     t_end = 0.5
     diffs = []
@@ -125,7 +125,7 @@ import json, sys
 sys.path.insert(0, {tests!r})
 from mpi4py import MPI
 from test_fenicsx import _hot_spot
-from continuum import fenicsx as fx
+from continuum.backends import fenicsx as fx
 scene = _hot_spot(16)
 problem = scene.build()
 s = fx.FenicsxConduction(problem.model, fx.box_domain(scene.box, scene.cells, scene.walls), scene.phi,

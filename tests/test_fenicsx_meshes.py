@@ -1,4 +1,4 @@
-"""gmsh meshes of the FEniCSx backend (continuum.fenicsx_meshes): measure, tags, errors, MPI.
+"""gmsh meshes of the FEniCSx backend (continuum.backends.fenicsx.meshes): measure, tags, errors, MPI.
 
 Skipped without DOLFINx/gmsh. Meshes are small (a few hundred to a few thousand cells).
 """
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from closures.walls import AdiabaticWall, JohnsonJacksonWall, PeriodicBoundary, ThermalWall
-from continuum import fenicsx as fx
+from continuum.backends import fenicsx as fx
 from continuum.errors import ParameterError
 
 from fenicsx_helpers import serial_and_two_ranks
@@ -44,7 +44,7 @@ def test_disk_area_and_rim_converge_at_second_order():
     """The triangulation is the polygon inscribed in the circle: with n rim facets its area is
     (n/2) R^2 sin(2 pi/n) and its rim n 2R sin(pi/n) exactly, and both converge to pi R^2 and
     2 pi R at order 2 in h."""
-    from continuum.fenicsx_meshes import disk_domain
+    from continuum.backends.fenicsx.meshes import disk_domain
 
     hs = [R / 4, R / 8, R / 16]
     area_err, rim_err = [], []
@@ -64,7 +64,7 @@ def test_disk_area_and_rim_converge_at_second_order():
 
 
 def test_cylinder_volume_and_boundary_converge_at_second_order():
-    from continuum.fenicsx_meshes import CYLINDER_TAGS, cylinder_domain
+    from continuum.backends.fenicsx.meshes import CYLINDER_TAGS, cylinder_domain
 
     hs = [0.01, 0.0075, 0.005]  # R/3 .. R/6 (R/2 is not yet asymptotic)
     errs = {"volume": [], "side": [], "bottom": [], "top": []}
@@ -97,7 +97,7 @@ def _check_tags_cover_boundary_once(dom, tags):
 
 
 def test_tags_cover_the_boundary_exactly_once():
-    from continuum.fenicsx_meshes import CYLINDER_TAGS, cylinder_domain, disk_domain
+    from continuum.backends.fenicsx.meshes import CYLINDER_TAGS, cylinder_domain, disk_domain
 
     _check_tags_cover_boundary_once(disk_domain(R, R / 6, JJ), [1])
     walls = {"side": JJ, "bottom": ThermalWall(1e-3), "top": AdiabaticWall()}
@@ -120,7 +120,7 @@ def test_gmsh_state_is_left_as_found():
     left initialised with the caller's model current."""
     import gmsh
 
-    from continuum.fenicsx_meshes import disk_domain
+    from continuum.backends.fenicsx.meshes import disk_domain
 
     a = disk_domain(R, R / 5, JJ)
     assert not gmsh.isInitialized()
@@ -136,7 +136,7 @@ def test_gmsh_state_is_left_as_found():
 
 
 def test_meshing_prints_nothing(capfd):
-    from continuum.fenicsx_meshes import disk_domain
+    from continuum.backends.fenicsx.meshes import disk_domain
 
     disk_domain(R, R / 5, JJ)
     out, err = capfd.readouterr()
@@ -157,7 +157,7 @@ def test_meshing_prints_nothing(capfd):
     (lambda m: m.cylinder_domain(0.05, 0.05, 0.01, {"side": JJ}), "walls"),
 ])
 def test_bad_input_names_the_parameter(call, param):
-    from continuum import fenicsx_meshes as m
+    from continuum.backends.fenicsx import meshes as m
 
     with pytest.raises(ParameterError) as err:
         call(m)
@@ -170,7 +170,7 @@ import json, sys
 sys.path.insert(0, {tests!r})
 from test_fenicsx_meshes import _measures, _check_tags_cover_boundary_once
 from closures.walls import AdiabaticWall, JohnsonJacksonWall
-from continuum.fenicsx_meshes import disk_domain, cylinder_domain
+from continuum.backends.fenicsx.meshes import disk_domain, cylinder_domain
 from mpi4py import MPI
 d = disk_domain(0.05, 0.05 / 8, JohnsonJacksonWall(0.9))
 c = cylinder_domain(0.02, 0.03, 0.01, AdiabaticWall())

@@ -1,4 +1,4 @@
-"""Scenes on the FEniCSx backend (continuum.fenicsx_scene): output read back, resume, refusals.
+"""Scenes on the FEniCSx backend (continuum.backends.fenicsx.bridge): output read back, resume, refusals.
 
 Skipped without DOLFINx (except the test of the one-line error without it). Coarse meshes and few
 frames: the forms' JIT compile (cached by FFCx) and gmsh are most of the cost.
@@ -17,9 +17,10 @@ import pytest
 from cases import cli
 from cases.scenes import column, cylinder_3d, make_model, monolayer, round_cell, steel_spheres
 from closures.walls import AdiabaticWall, JohnsonJacksonWall
-from continuum import fenicsx as fx
-from continuum.fieldrun import STATS_COLUMNS, RunInterrupted
-from continuum.output import read_csv
+from continuum.backends import fenicsx as fx
+from continuum.equations.units import STATS_COLUMNS
+from continuum.errors import RunInterrupted
+from continuum.io.files import read_csv
 from continuum.scene import Scene, SceneParameterError
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -79,7 +80,7 @@ def test_round_cell_output_reads_back(tmp_path):
     assert params["backend"] == "fenicsx" and params["mesh"].startswith("DiskMesh(") and params["cells"] is None
     assert params["run"]["steps"] > 0 and params["run"]["rejected"] == 0
     # physics: cooler at the rim; the rim's sink makes the mean cool faster than the homogeneous gas
-    from continuum.scene_output import homogeneous_reference
+    from continuum.scene.outputs import homogeneous_reference
 
     hom = homogeneous_reference(scene, run.result)
     assert stats["theta_t_min_m2_s2"][-1] < 0.98 * stats["theta_t_max_m2_s2"][-1]
@@ -244,7 +245,7 @@ def test_the_command_line_runs_round_cell(tmp_path, capsys):
 
 @needs_dolfinx
 def test_mesh_scene_declarations_are_checked():
-    from continuum.fenicsx_meshes import DiskMesh
+    from continuum.backends.fenicsx.meshes import DiskMesh
 
     base = dict(model=make_model(monolayer()), box=None, cells=None, walls=JohnsonJacksonWall(0.9), phi=0.2,
                 theta_t0=1e-3, t_end=0.1, level="conduction", mesh=DiskMesh(0.02, 0.005))

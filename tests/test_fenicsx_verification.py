@@ -1,4 +1,4 @@
-"""Verification of the FEniCSx backend (continuum.fenicsx, issue 14): Model II's homogeneous limit
+"""Verification of the FEniCSx backend (continuum.backends.fenicsx, issue 14): Model II's homogeneous limit
 and temporal order, a manufactured solution on a disk with a Johnson-Jackson wall (spatial order of
 P1 and P2), the energy bookkeeping with adiabatic walls, and the adaptive step's accuracy.
 
@@ -13,7 +13,7 @@ import pytest
 
 from closures import ConstantRestitution, ModelI, ModelII, VelocityDependentRestitution
 from closures.walls import AdiabaticWall, JohnsonJacksonWall, WallCells
-from continuum import fenicsx as fx
+from continuum.backends import fenicsx as fx
 from continuum.homogeneous import cool
 
 from field_helpers import FRIC, MONO
@@ -122,8 +122,8 @@ def _manufactured_error(h, degree, lumped):
     import ufl
     from dolfinx import fem
 
-    from continuum.fenicsx_meshes import disk_domain
-    from continuum.problem import as_conductivity
+    from continuum.backends.fenicsx.meshes import disk_domain
+    from continuum.equations.conduction import as_conductivity
 
     model = ModelI(MONO, ConstantRestitution(0.9), FRIC)
     wall = JohnsonJacksonWall(0.7)

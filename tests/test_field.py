@@ -9,10 +9,11 @@ import pytest
 from closures import ClassicalKT, ConstantRestitution, ModelI, ModelII
 from closures.conductivity import conductivity_for_model
 from closures.walls import AdiabaticWall, JohnsonJacksonWall, PeriodicBoundary, ThermalWall
-from continuum.field import GranularEnergyPDE, SolverFailure
-from continuum.fieldrun import FieldRun
+from continuum.equations.conduction_pde import GranularEnergyPDE
+from continuum.errors import SolverFailure
+from continuum.run.loop import FieldRun
 from continuum.homogeneous import cool, haff
-from continuum.problem import build_problem
+from continuum.equations.conduction import build_problem
 
 from field_helpers import FRIC, MODELS, MONO, SPHERES, build, restitution
 
@@ -157,7 +158,7 @@ def test_sinusoidal_perturbation_decay_law():
     Linearising (N/2) rho phi dTheta/dt = kappa0 sqrt(Theta_h/Theta0) d2Theta/dx2 - zeta0 (N/2) rho phi
     Theta^{3/2}/sqrt(Theta0) in eps: d eps/dt = -sqrt(Theta_h/Theta0) (2 kappa0 k^2/(N rho phi) + zeta0/2) eps,
     and sqrt(Theta_h/Theta0) = 1/(1 + t/t0) integrates to t0 ln(1 + t/t0), so
-    eps = eps0 (1 + t/t0)^{-1 - 4 kappa0 k^2 / (N rho phi zeta0)}   (DESIGN.md section 4)."""
+    eps = eps0 (1 + t/t0)^{-1 - 4 kappa0 k^2 / (N rho phi zeta0)}   (docs/design.md section 4)."""
     model = ModelI(MONO, ConstantRestitution(0.9), FRIC)
     L, n, eps0, phi = 0.05, 64, 1e-3, 0.2
     k = 2 * math.pi / L
@@ -246,6 +247,6 @@ def test_unstable_fixed_step_refused_and_nan_raises():
         FieldRun(eq, st, [0.0, 0.1], solver="euler", solver_options={"dt": 1.5 * dt_lim}).run()
     # Past the check (checkerboard grows from noise): the guard raises instead of returning NaNs.
     run = FieldRun(eq, st, np.linspace(0, 200 * dt_lim, 11), solver="euler", solver_options={"dt": 1.5 * dt_lim})
-    run._check_fixed_step = lambda *a: None
+    run.driver.check = lambda *a: None
     with pytest.raises(SolverFailure, match="non-finite|negative"):
         run.run()

@@ -7,8 +7,8 @@ import pytest
 
 from closures import ConstantRestitution, ModelI, ModelII
 from closures.walls import AdiabaticWall, JohnsonJacksonWall, PeriodicBoundary, ThermalWall
-from continuum.field import SolverFailure
-from continuum.fieldrun import FieldRun
+from continuum.errors import SolverFailure
+from continuum.run.loop import FieldRun
 from continuum.homogeneous import haff
 
 from field_helpers import FRIC, MONO, SPHERES, build, restitution
@@ -22,7 +22,7 @@ def test_uniform_state_is_exact_haff_for_any_step():
     t_end = 1000 * 2 / (b * math.sqrt(2.5e-3))  # ~ six decades
     times = np.linspace(0, t_end, 6)
     run = FieldRun(eq, st, times, solver="fused", solver_options={"adaptive": False, "dt": t_end / 50})
-    run._check_fixed_step = lambda *a: None  # far beyond the conduction limit on purpose: no gradients here
+    run.driver.check = lambda *a: None  # far beyond the conduction limit on purpose: no gradients here
     res = run.run()
     np.testing.assert_allclose(res.stats["theta_t_mean_m2_s2"], haff(2.5e-3, b, times), rtol=1e-12)
 
@@ -56,7 +56,8 @@ def test_one_fused_step_equals_the_formula(model_cls, dims, closure):
 def test_fast_path_step_equals_the_formula(dims, cells):
     """Uniform coefficients and constant e: the vectorised rows (1D in blocks of ROW_BLOCK cells, 2D,
     3D along z) give Theta' = Theta*/(1 + b sqrt(Theta) dt/2)^2, Theta* = Theta + dt x conduction."""
-    from continuum.fused import ROW_BLOCK, _is_uniform
+    from continuum.steppers.fused import ROW_BLOCK
+    from continuum.steppers.base import is_uniform
 
     assert dims > 1 or cells[0] > 2 * ROW_BLOCK  # several blocks and a partial last one
     particles = MONO if dims == 2 else SPHERES
@@ -65,7 +66,7 @@ def test_fast_path_step_equals_the_formula(dims, cells):
     walls = [(ThermalWall(2e-3), AdiabaticWall()), PeriodicBoundary(), PeriodicBoundary()][:dims]
     eq, st = build(model, cells, 0.02, walls, 0.2, lambda *x: 1e-3 * (1 + 0.5 * rng.random(x[0].shape)))
     assert eq.problem.b_const >= 0.0
-    assert _is_uniform(eq.problem.inv_cap, eq.problem.coef, *eq.problem.face_conductances)  # the fast path runs
+    assert is_uniform(eq.problem.inv_cap, eq.problem.coef, *eq.problem.face_conductances)  # the fast path runs
     dt = 0.2 / eq.explicit_rate_bound(1.5e-3, sink=False)
     th = st.data
     sink_t, _ = model.rates(eq.phi, th, np.zeros_like(th))
@@ -102,7 +103,7 @@ def test_fused_refuses_an_unstable_step_and_stops_on_garbage():
     with pytest.raises(ValueError, match="cannot be stable for the fixed-step 'fused' solver"):
         FieldRun(eq, st, [0.0, 1.0], solver="fused", solver_options={"adaptive": False, "dt": 3 * lim}).run()
     run = FieldRun(eq, st, [0.0, 500 * lim], solver="fused", solver_options={"adaptive": False, "dt": 3 * lim})
-    run._check_fixed_step = lambda *a: None
+    run.driver.check = lambda *a: None
     with pytest.raises(SolverFailure, match="non-positive or non-finite"):
         run.run()
     with pytest.raises(ValueError, match="cfl must lie in"):
@@ -113,7 +114,7 @@ def test_fused_refuses_an_unstable_step_and_stops_on_garbage():
 def test_fused_stops_on_a_nan_cell(dims, uniform, monkeypatch):
     """One NaN cell (as a poisoned state would bring) stops the step with SolverFailure. A float
     max()/min() skips NaN, so the check once missed it and took one infinite step to t_end."""
-    from continuum.fused import FusedSolver
+    from continuum.steppers.fused import FusedSolver
 
     particles = MONO if dims == 2 else SPHERES
     model = ModelI(particles, ConstantRestitution(0.9), FRIC)
@@ -125,7 +126,7 @@ def test_fused_stops_on_a_nan_cell(dims, uniform, monkeypatch):
     with pytest.raises(ValueError, match="theta_t must be finite"):
         stepper(st, 0.0, 1.0)
     # ... and one the kernel meets (bypass that check) stops the step
-    monkeypatch.setattr(FusedSolver, "_check_state", staticmethod(lambda state: None))
+    monkeypatch.setattr("continuum.steppers.base.check_state", lambda state: None)
     with pytest.raises(SolverFailure, match="non-positive or non-finite"):
         stepper(st, 0.0, 1.0)
 

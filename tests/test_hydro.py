@@ -1,4 +1,4 @@
-"""The hydrodynamic level (DESIGN.md section 4, level 3): homogeneous limit, conservation, the
+"""The hydrodynamic level (docs/design.md section 4, level 3): homogeneous limit, conservation, the
 energy budget, the shock tube of the elastic dilute gas, walls, packing, output and resume.
 
 Grids are tiny and the closure types few: every new combination of model, restitution and
@@ -13,9 +13,10 @@ import pytest
 from closures import (ChialvoSundaresan, ClassicalKT, ConstantRestitution, CoulombFriction, ModelI,
                       ModelII, Particles, VelocityDependentRestitution)
 from closures.walls import NoSlipWall, SpecularWall
-from continuum.field import SolverFailure
+from continuum.errors import SolverFailure
 from continuum.homogeneous import cool
-from continuum.hydro import HydroPDE, HydroSolver, build_hydro_problem
+from continuum.equations.hydro import HydroPDE, build_hydro_problem
+from continuum.steppers.hydro import HydroSolver
 
 from field_helpers import FRIC, MONO, SPHERES
 from riemann_exact import sample
@@ -209,10 +210,10 @@ SINK_MODELS = [  # constant X without Theta_R (the Haff shortcut), and the gener
 
 @pytest.mark.parametrize("particles,make", SINK_MODELS)
 def test_hydro_sink_step_is_the_local_sink_step_cell_by_cell(particles, make):
-    """continuum.hydro_kernels.sink_half takes, in every interior cell, exactly (bit for bit)
+    """continuum.discretisation.hydro_kernels.sink_half takes, in every interior cell, exactly (bit for bit)
     closures.kernels.local_sink_step of the cell's Theta_T, Theta_R at frozen m, u (its Haff
     shortcut for constant X included), keeps m and momentum, and reports the energy it removed."""
-    import continuum.hydro_kernels as hk
+    import continuum.discretisation.hydro_kernels as hk
     from closures.kernels import collision_coefficient_kernel, local_sink_step
 
     model = make(particles)

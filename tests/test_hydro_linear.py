@@ -18,7 +18,8 @@ import pytest
 from closures import ClassicalKT, ConstantRestitution, Particles
 from closures.stability import critical_wavenumbers, shear_mode_rate
 from closures.transport import transport_for_model
-from continuum.hydro import HydroPDE, HydroSolver, build_hydro_problem
+from continuum.equations.hydro import HydroPDE, build_hydro_problem
+from continuum.steppers.hydro import HydroSolver
 
 PARTICLES = Particles(3, 2e-3, 7800.0)
 MODEL = ClassicalKT(PARTICLES, ConstantRestitution(0.9))

@@ -10,7 +10,7 @@ from cases import cli
 from cases.scenes import clustering_2d, hot_slab, make_model, steel_spheres
 from closures.transport import transport_for_model
 from closures.walls import PeriodicBoundary
-from continuum.output import read_csv
+from continuum.io.files import read_csv
 from continuum.scene import Scene
 
 LENGTH, PHI, THETA0 = 0.2, 0.1, 2.5e-3
@@ -36,7 +36,7 @@ def test_conduction_level_is_the_short_time_limit_of_the_hydrodynamic_one():
     """A temperature wave at uniform density is a pressure wave: the gas starts from rest, so the
     frozen-phi conduction level agrees with the hydrodynamic one for t << L/c, their difference
     growing as t^2 (measured 3.5-3.6 per doubling at 128 cells, tending to 4), and is far off
-    after one acoustic time (DESIGN.md section 2)."""
+    after one acoustic time (docs/design.md section 2)."""
     model = make_model(steel_spheres(), "classical", "constant")
     tau = LENGTH / float(transport_for_model(model).pressure.sound_speed(PHI, THETA0))
     diffs = []
@@ -93,7 +93,7 @@ def test_paraview_series_has_velocity_density_and_temperature(tmp_path):
 def test_hydrodynamic_resume_is_bit_identical(tmp_path):
     kw = dict(cells=32, t_end=0.3)
     full, _ = hot_slab(**kw).run_field(out_dir=tmp_path / "a")
-    from continuum.fieldrun import RunInterrupted
+    from continuum.errors import RunInterrupted
     with pytest.raises((KeyboardInterrupt, RunInterrupted)):
         hot_slab(**kw).run_field(out_dir=tmp_path / "b", stop_after=17)
     resumed, _ = hot_slab(**kw).run_field(out_dir=tmp_path / "b", resume=True)

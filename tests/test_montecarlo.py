@@ -133,7 +133,7 @@ def test_paper_approximation_is_eqs_26_27(dim, theta):
 
 
 def test_exact_e_of_v_differs_from_the_paper_with_friction():
-    """Per-collision e(v) in the sliding cap changes Gamma_R at low temperature (DESIGN.md 3)."""
+    """Per-collision e(v) in the sliding cap changes Gamma_R at low temperature (docs/design.md 3)."""
     kw = dict(mu=0.1, beta0=0.1, lam=0.0, e0=E0, A=A, Va=VA, theta_T=1e-4, n_samples=N_FINE)
     p = gamma_mc(3, 0.4, exact=False, seed=1, **kw)
     x = gamma_mc(3, 0.4, exact=True, seed=1, **kw)

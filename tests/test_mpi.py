@@ -25,7 +25,7 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 CASES = ("hot_spot", "steel_cell", "steel_cell_across")
-#: the hydrodynamic level (continuum.hydro_mpi): a 1D periodic slab cut in two, and the
+#: the hydrodynamic level (continuum.discretisation.hydro_mpi): a 1D periodic slab cut in two, and the
 #: Johnson-Jackson cell cut across its walls (each rank holds one wall and one halo side)
 HYDRO_CASES = ("hot_slab", "steel_cell_hydro")
 HYDRO_STEPS = (0, 20, 60)
@@ -51,7 +51,7 @@ def _scene(case):
 
 def _run(case, solver):
     """Run ``case`` with ``solver`` through FieldRun (trackers, frames, gathered final field)."""
-    from continuum.fieldrun import FieldRun
+    from continuum.run.loop import FieldRun
 
     scene, decomposition = _scene(case)
     eq, state = scene.field_pde()
@@ -67,7 +67,7 @@ def _run(case, solver):
 def _hydro_run(case, solver):
     """A hydrodynamic case with fixed-step forward Euler (serial "euler" or "explicit_mpi")."""
     from cases.scenes import SCENES
-    from continuum.fieldrun import FieldRun
+    from continuum.run.loop import FieldRun
 
     if case == "hot_slab":
         scene, decomposition, dt = SCENES["hot_slab"](cells=32), "auto", 2e-3

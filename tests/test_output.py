@@ -1,4 +1,4 @@
-"""Tests of continuum.output: refusal without force, atomic writes, exact CSV round trip."""
+"""Tests of continuum.io.files: refusal without force, atomic writes, exact CSV round trip."""
 
 import json
 import os
@@ -6,14 +6,7 @@ import os
 import numpy as np
 import pytest
 
-from continuum.output import (
-    atomic_write,
-    prepare_output_dir,
-    read_csv,
-    save_figure,
-    write_csv,
-    write_json,
-)
+from continuum.io.files import atomic_write, prepare_output_dir, read_csv, save_figure, write_csv, write_json
 
 
 def _no_temp_files(directory):

@@ -1,4 +1,4 @@
-"""The rkl2 solver (continuum.rkl2): RKL2 coefficients, second order in time, positivity, the
+"""The rkl2 solver (continuum.steppers.rkl2): RKL2 coefficients, second order in time, positivity, the
 homogeneous limit, the fixed-step guard, resume and the accuracy setting."""
 
 import math
@@ -9,10 +9,12 @@ import pytest
 from closures import ModelI, ModelII
 from closures.walls import AdiabaticWall, JohnsonJacksonWall, PeriodicBoundary, ThermalWall
 from continuum.errors import ParameterError
-from continuum.field import SolverFailure
-from continuum.fieldrun import FieldRun, RunInterrupted
+from continuum.errors import SolverFailure
+from continuum.run.loop import FieldRun
+from continuum.steppers import solver_names, traits
+from continuum.errors import RunInterrupted
 from continuum.homogeneous import cool
-from continuum.rkl2 import DP5_STABILITY, DP_A, DP_E, rkl2_coefficients, stability_bound, stages_for
+from continuum.steppers.rkl2 import DP5_STABILITY, DP_A, DP_E, rkl2_coefficients, stability_bound, stages_for
 
 from field_helpers import FRIC, MONO, SPHERES, build, restitution
 
@@ -192,13 +194,13 @@ def test_fixed_step_guard_refuses_an_impossible_step():
     rng = np.random.default_rng(0)
     eq, st = build(model, [16, 16], 0.01, PeriodicBoundary(), 0.2, lambda x, y: 1e-2 * (1 + 1e-3 * rng.random(x.shape)))
     bound = eq.explicit_rate_bound(1e-2, sink=False)
-    dt = 1.01 * FieldRun.STABILITY["rkl2"] / bound  # beyond the most stages
+    dt = 1.01 * traits("rkl2").stability / bound  # beyond the most stages
     with pytest.raises(ParameterError, match="cannot be stable for the fixed-step 'rkl2' solver"):
         FieldRun(eq, st, [0.0, 10 * dt], solver="rkl2", solver_options={"adaptive": False, "dt": dt}).run()
     # the solver itself refuses a step beyond its max_stages (the guard bypassed)
     run = FieldRun(eq, st, [0.0, 1.0], solver="rkl2",
                    solver_options={"adaptive": False, "dt": 0.9 * stability_bound(10) / bound * 1.5, "max_stages": 10})
-    run._check_fixed_step = lambda *a: None
+    run.driver.check = lambda *a: None
     with pytest.raises(SolverFailure, match="max_stages"):
         run.run()
     # a long fixed step within the stages is stable (40 stages at the start, fewer as the gas cools)
@@ -232,22 +234,23 @@ def test_row_path_equals_the_flat_loop(dims, uniform):
     """The row kernels (psi written with each stage; the scalar conductances of uniform coefficients,
     or the faces' own with a varying phi) give the flat generic loop's RKL2 step to round-off, with
     thermal, Johnson-Jackson, periodic and adiabatic walls."""
-    from continuum import rkl2 as K
+    from continuum.steppers.rkl2.loop import grid_record, row_record
+    from continuum.steppers.rkl2.stages import rkl2, rkl2_rows
     model = ModelI(MONO if dims == 2 else SPHERES, restitution("const"), FRIC)
     walls = [(ThermalWall(2e-3), JohnsonJacksonWall(0.7)), PeriodicBoundary(), (AdiabaticWall(), AdiabaticWall())][:dims]
     phi = 0.2 if uniform else (lambda *x: 0.15 + 0.1 * np.prod([np.sin(90 * xi + i) ** 2 for i, xi in enumerate(x)], axis=0))
     eq, st = build(model, [12, 7, 5][:dims], 0.02, walls, phi,
                    lambda *x: 1e-3 * np.prod([1 + 0.4 * np.cos(150 * xi + i) for i, xi in enumerate(x)], axis=0))
-    G, vidx = K.grid_record(eq.problem, st.grid)
+    G, vidx = grid_record(eq.problem, st.grid)
     assert G[10] == uniform  # the kernels under test
-    rows, k, KR = K.row_record(st.grid, G)
+    rows, k, KR = row_record(st.grid, G)
     Y0 = np.zeros(int(np.prod([m + 2 for m in st.grid.shape])))
     Y0[vidx] = st.data.ravel()
     W = tuple(np.zeros(Y0.size) for _ in range(6))
     dt = 0.9 * stability_bound(9) / eq.explicit_rate_bound(float(st.data.max()), sink=False)
     for s in (2, 3, 9):
-        flat = K._rkl2(Y0.copy(), dt, s, W, G)[vidx].copy()
-        row = K._rkl2_rows(Y0.copy(), dt, s, W, G, rows, k, KR)[vidx].copy()
+        flat = rkl2(Y0.copy(), dt, s, W, G)[vidx].copy()
+        row = rkl2_rows(Y0.copy(), dt, s, W, G, rows, k, KR)[vidx].copy()
         assert np.max(np.abs(row - flat)) < 1e-13 * np.max(flat)
         assert np.max(np.abs(flat - st.data.ravel())) > 1e-3 * np.max(flat)  # the step changed the field
 
@@ -255,7 +258,6 @@ def test_row_path_equals_the_flat_loop(dims, uniform):
 
 def _row_scene(dims):
     """A uniform-coefficient, constant-X scene with walls (the row sink's domain) and its records."""
-    from continuum import rkl2 as K
     model = ModelI(MONO if dims == 2 else SPHERES, restitution("const"), FRIC)
     walls = [(ThermalWall(2e-3), JohnsonJacksonWall(0.7)), PeriodicBoundary(), (AdiabaticWall(), AdiabaticWall())][:dims]
     eq, st = build(model, [12, 7, 5][:dims], 0.02, walls, 0.2,
@@ -267,15 +269,15 @@ def _row_scene(dims):
 
 @pytest.mark.parametrize("dims", [1, 2, 3])
 def test_row_sink_equals_the_indexed_sink(dims):
-    """The vectorised constant-X sink (_sink_rows) gives the indexed sink's values to round-off and
+    """The vectorised constant-X sink (sink_rows) gives the indexed sink's values to round-off and
     the same (ok, max Theta', fastest rate); a zero, negative, infinite or NaN temperature on entry
     is flagged by both, wherever it sits."""
-    from continuum import rkl2 as K
+    from continuum.steppers.rkl2.sink import sink, sink_rows
     eq, st, G, vidx, rows, F, coef, S = _row_scene(dims)
     b, h, R = float(eq.problem.b_const), 0.3, np.zeros(vidx.size)
     out_rows, out_idx = np.zeros(F.size), np.zeros(F.size)
-    ok_r, tmax_r, rate_r = K._sink_rows(F, out_rows, coef, b, h, rows)
-    ok_i, tmax_i, rate_i = K._sink(F, R, out_idx, R.copy(), vidx, coef, eq.problem.sink, b, False, h)
+    ok_r, tmax_r, rate_r = sink_rows(F, out_rows, coef, b, h, rows)
+    ok_i, tmax_i, rate_i = sink(F, R, out_idx, R.copy(), vidx, coef, eq.problem.sink, b, False, h)
     assert ok_r and ok_i
     assert np.max(np.abs(out_rows[vidx] / out_idx[vidx] - 1)) < 1e-15
     assert np.min(out_idx[vidx] / F[vidx]) < 0.9  # the step cooled the gas
@@ -284,8 +286,8 @@ def test_row_sink_equals_the_indexed_sink(dims):
         for pos in (vidx[0], vidx[vidx.size // 2], vidx[-1]):
             G2 = F.copy()
             G2[pos] = bad
-            assert not K._sink_rows(G2, out_rows, coef, b, h, rows)[0], (bad, pos)
-            assert not K._sink(G2, R, out_idx, R.copy(), vidx, coef, eq.problem.sink, b, False, h)[0], (bad, pos)
+            assert not sink_rows(G2, out_rows, coef, b, h, rows)[0], (bad, pos)
+            assert not sink(G2, R, out_idx, R.copy(), vidx, coef, eq.problem.sink, b, False, h)[0], (bad, pos)
 
 
 @pytest.mark.parametrize("dims", [1, 2])
@@ -293,19 +295,19 @@ def test_merged_half_steps_equal_two_strang_steps(dims):
     """With constant X the sink is the exact Haff flow, so the doubled step's two halves with the
     sinks where they meet merged (S(h/4) D S(h/2) D S(h/4)) equal two Strang half steps to round-off,
     with the same stages; a merged pair with a varying X would not (it is not used there)."""
-    from continuum import rkl2 as K
+    from continuum.steppers.rkl2.sink import strang
     eq, st, G, vidx, rows, F, coef, S = _row_scene(dims)
     n, m = F.size, vidx.size
     h = 0.9 * stability_bound(12) / eq.explicit_rate_bound(float(st.data.max()), sink=False)
     W = tuple(np.zeros(n) for _ in range(6))
     Y0, Rh, R, D = np.zeros(n), np.zeros(m), np.zeros(m), np.zeros(0)
     A, B = np.zeros(n), np.zeros(n)
-    st1, s1, _, _ = K._strang(F.copy(), R, A, R.copy(), 0.5 * h, 0.25 * h, 0.25 * h, 0.0, Y0, Rh, W, G, S, D)
-    st2, s2, _, _ = K._strang(A, R, B, R.copy(), 0.5 * h, 0.25 * h, 0.25 * h, 0.0, Y0, Rh, W, G, S, D)
+    st1, s1, _, _ = strang(F.copy(), R, A, R.copy(), 0.5 * h, 0.25 * h, 0.25 * h, 0.0, Y0, Rh, W, G, S, D)
+    st2, s2, _, _ = strang(A, R, B, R.copy(), 0.5 * h, 0.25 * h, 0.25 * h, 0.0, Y0, Rh, W, G, S, D)
     two = B[vidx].copy()
     A[:], B[:] = 0.0, 0.0
-    st3, s3, _, tm = K._strang(F.copy(), R, A, R.copy(), 0.5 * h, 0.25 * h, 0.5 * h, 0.0, Y0, Rh, W, G, S, D)
-    st4, s4, _, _ = K._strang(A, R, B, R.copy(), 0.5 * h, 0.0, 0.25 * h, tm, Y0, Rh, W, G, S, D)
+    st3, s3, _, tm = strang(F.copy(), R, A, R.copy(), 0.5 * h, 0.25 * h, 0.5 * h, 0.0, Y0, Rh, W, G, S, D)
+    st4, s4, _, _ = strang(A, R, B, R.copy(), 0.5 * h, 0.0, 0.25 * h, tm, Y0, Rh, W, G, S, D)
     assert (st1, st2, st3, st4) == (0, 0, 0, 0) and (s1, s2) == (s3, s4) and s1 > 2
     assert np.max(np.abs(B[vidx] / two - 1)) < 1e-13
     assert np.max(np.abs(two / st.data.ravel() - 1)) > 1e-2  # the steps changed the field
@@ -329,9 +331,9 @@ def test_extrapolated_steps_are_more_accurate_and_positive():
 
 def _rkc_records(eq, st):
     """(G, vidx, S, F, R, W) of the solver's compiled loop for the state st (as make_stepper)."""
-    from continuum import rkl2 as K
+    from continuum.steppers.rkl2.loop import loop_record
     p = eq.problem
-    G, vidx, S = K.loop_record(p, st.grid)
+    G, vidx, S = loop_record(p, st.grid)
     F = np.zeros(int(np.prod([m + 2 for m in st.grid.shape])))
     F[vidx] = (st.data[0] if p.rotating else st.data).ravel()
     R = np.array(st.data[1], float).ravel() if p.rotating else np.zeros(vidx.size)
@@ -341,11 +343,11 @@ def _rkc_records(eq, st):
 @pytest.mark.parametrize("case", ["uniform", "varying-phi", "model-II"])
 @pytest.mark.parametrize("dims", [1, 2, 3])
 def test_rkc_rate_equals_the_numpy_rate(dims, case):
-    """The rkc estimate's compiled rate (_full_rate: U = Theta^{-1/2}, V = dU/dt, and dTheta_R/dt)
+    """The rkc estimate's compiled rate (full_rate: U = Theta^{-1/2}, V = dU/dt, and dTheta_R/dt)
     equals the PDE's numpy evolution_rate (an independent implementation of the same equations) to
     round-off: the vectorised uniform, constant-X row path, the faces' own conductances with a
     varying phi, and Model II with e(v) (the closures' local rates, Theta_R), with walls."""
-    from continuum import rkl2 as K
+    from continuum.steppers.rkl2.rate import full_rate
     particles = MONO if dims == 2 else SPHERES
     model = (ModelII(particles, restitution("vdep"), FRIC) if case == "model-II"
              else ModelI(particles, restitution("const"), FRIC))
@@ -358,7 +360,7 @@ def test_rkc_rate_equals_the_numpy_rate(dims, case):
     G, vidx, S, F, R, W = _rkc_records(eq, st)
     assert G[10] == (case != "varying-phi") and (S[3] >= 0.0) == (case != "model-II")  # the paths under test
     U, V, FR = np.zeros(F.size), np.zeros(F.size), np.zeros(R.size)
-    K._full_rate(F, R, U, V, FR, W, G, S)
+    full_rate(F, R, U, V, FR, W, G, S)
     rate = eq.evolution_rate(st)
     rt = (rate.data[0] if case == "model-II" else rate.data).ravel()
     theta = F[vidx]
@@ -376,7 +378,9 @@ def test_rkc_estimate_does_not_count_the_exact_haff_step():
     Theta^{-1/2} where that flow is linear, is round-off, while the same estimate in Theta itself
     (the plain RKC form) reads the flow's curvature as an error of ~(r dt)^3; a uniform run of the
     solver then grows its steps by the cap (4x) and meets Haff's law to round-off."""
-    from continuum import rkl2 as K
+    from continuum.steppers.rkl2.estimators import rkc_estimate
+    from continuum.steppers.rkl2.rate import full_rate
+    from continuum.steppers.rkl2.sink import strang
     model = ModelI(MONO, restitution("const"), FRIC)
     eq, st = build(model, [6, 6], 0.02, PeriodicBoundary(), 0.2, 1e-3)
     G, vidx, S, F, R, W = _rkc_records(eq, st)
@@ -384,12 +388,12 @@ def test_rkc_estimate_does_not_count_the_exact_haff_step():
     b = float(eq.problem.b_const) * float(np.asarray(eq.problem.coef).flat[0])
     h = 1.0 / (b * math.sqrt(1e-3))  # one cooling time
     F1, R1, Y0, Rh = np.zeros(F.size), np.zeros(m), np.zeros(F.size), np.zeros(m)
-    assert K._strang(F, R, F1, R1, h, 0.5 * h, 0.5 * h, 0.0, Y0, Rh, W, G, S, np.zeros(0))[0] == 0
+    assert strang(F, R, F1, R1, h, 0.5 * h, 0.5 * h, 0.0, Y0, Rh, W, G, S, np.zeros(0))[0] == 0
     np.testing.assert_allclose(F1[vidx], 1e-3 / (1 + 0.5 * b * math.sqrt(1e-3) * h) ** 2, rtol=1e-13)
     U, V, U1, V1, FR = (np.zeros(F.size) for _ in range(5))
-    K._full_rate(F, R, U, V, FR, W, G, S)
-    K._full_rate(F1, R1, U1, V1, FR, W, G, S)
-    est = K._rkc_estimate(F1, U, U1, V, V1, R, R1, FR, FR, h, S[9], False)
+    full_rate(F, R, U, V, FR, W, G, S)
+    full_rate(F1, R1, U1, V1, FR, W, G, S)
+    est = rkc_estimate(F1, U, U1, V, V1, R, R1, FR, FR, h, S[9], False)
     assert est < 1e-13, est
     f0, f1 = -2 * V[vidx] / U[vidx] ** 3, -2 * V1[vidx] / U1[vidx] ** 3
     plain = np.abs((12 * (F[vidx] - F1[vidx]) + 6 * h * (f0 + f1)) / 15).max() / F1[vidx].max()
@@ -452,11 +456,12 @@ def test_dp5_steps_where_they_are_cheaper_and_stay_within_the_setting():
 
 @pytest.mark.parametrize("dims", [1, 2, 3])
 def test_dp5_step_is_fifth_order_on_the_hot_spot_and_exact_for_haff(dims):
-    """One DP5 step of the compiled loop (_dp5, in U = Theta^{-1/2}) on a field with walls in 1D, 2D
+    """One DP5 step of the compiled loop (dp5, in U = Theta^{-1/2}) on a field with walls in 1D, 2D
     and 3D: halving h divides its error against 64 substeps by ~2^6 (local error O(h^6)), and its
     embedded estimate is O(h^5); on a uniform constant-X gas it is Haff's law to round-off (the
     flow is linear in U)."""
-    from continuum import rkl2 as K
+    from continuum.steppers.rkl2.dp5 import dp5
+    from continuum.steppers.rkl2.rate import full_rate
     model = ModelI(MONO if dims == 2 else SPHERES, restitution("const"), FRIC)
     walls = [(ThermalWall(2e-3), JohnsonJacksonWall(0.7)), PeriodicBoundary(), (AdiabaticWall(), AdiabaticWall())][:dims]
 
@@ -468,8 +473,8 @@ def test_dp5_step_is_fifth_order_on_the_hot_spot_and_exact_for_haff(dims):
         K2, KD = np.zeros((5, F.size)), np.zeros((5, R.size))
         F1, est = np.zeros(F.size), 0.0
         for _ in range(n):
-            K._full_rate(F, R, U, V, FR, W, G, S)
-            ok, est = K._dp5(F, R, U, V, FR, F1, R1, U1, V1, FR1, K2, KD, Fst, Rst, Ust, h / n, W, G, S)
+            full_rate(F, R, U, V, FR, W, G, S)
+            ok, est = dp5(F, R, U, V, FR, F1, R1, U1, V1, FR1, K2, KD, Fst, Rst, Ust, h / n, W, G, S)
             assert ok
             F, F1 = F1.copy(), F
         return F[vidx], est

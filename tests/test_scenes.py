@@ -8,8 +8,8 @@ import pytest
 from cases import cli
 from cases.scenes import SCENES, hot_spot, make_model, monolayer, steel_cell
 from closures.walls import PeriodicBoundary
-from continuum.fieldrun import RunInterrupted
-from continuum.output import read_csv
+from continuum.errors import RunInterrupted
+from continuum.io.files import read_csv
 from continuum.scene import Scene
 
 QUICK = ["--cells", "8", "--t-end", "0.2", "--frames", "5", "--no-progress"]

@@ -26,8 +26,9 @@ pde = pytest.importorskip("pde")
 from pde.solvers.base import ConvergenceError  # noqa: E402
 
 from cases.scenes import hot_spot  # noqa: E402
-from continuum.field import SolverFailure  # noqa: E402
-from continuum.fieldrun import FieldRun  # noqa: E402
+from continuum.errors import SolverFailure  # noqa: E402
+from continuum.run.loop import FieldRun  # noqa: E402
+from continuum.steppers import solver_names, traits
 
 EXPLICIT = ["euler", "runge-kutta", "adams-bashforth", "fused"]
 
@@ -44,7 +45,7 @@ def noisy_hot_spot():
 def _limit(eq, state, name):
     """The fixed-step limit FieldRun enforces for ``name`` at the initial state [s]."""
     bound = eq.explicit_rate_bound(float(state.data.max()), sink=(name != "fused"))
-    return FieldRun.STABILITY[name] / bound
+    return traits(name).stability / bound
 
 
 def _run(eq, state, name, dt, n_steps=(10, 20, 40), bypass=False):
@@ -54,7 +55,7 @@ def _run(eq, state, name, dt, n_steps=(10, 20, 40), bypass=False):
     run = FieldRun(eq, state, np.array((0,) + tuple(n_steps)) * dt, solver=name, solver_options=opts,
                    keep_snapshots=False)
     if bypass:
-        run._check_fixed_step = lambda *a: None
+        run.driver.check = lambda *a: None
     return run.run()
 
 
@@ -71,8 +72,9 @@ def test_fixed_step_beyond_limit_is_refused(noisy_hot_spot, name):
 def test_fixed_step_at_limit_is_accepted(noisy_hot_spot, name):
     """The refusal is not over-eager: 0.9x the limit passes the check (nothing is run here)."""
     eq, state = noisy_hot_spot
-    run = FieldRun(eq, state, [0.0, 1.0], solver=name, solver_options={"dt": 1.0})
-    run._check_fixed_step(state, 0.9 * _limit(eq, state, name), {"adaptive": False})
+    run = FieldRun(eq, state, [0.0, 1.0], solver=name,
+                   solver_options={"dt": 0.9 * _limit(eq, state, name), "adaptive": False})
+    run.driver.check(run, state)
 
 
 @pytest.mark.parametrize("name", EXPLICIT)
@@ -102,7 +104,7 @@ def test_implicit_steps_converge_to_backward_euler():
     from scipy.optimize import brentq
 
     from closures import ConstantRestitution, ModelI
-    from continuum.fieldrun import FieldRun
+    from continuum.run.loop import FieldRun
     from field_helpers import FRIC, MONO, build
 
     model = ModelI(MONO, ConstantRestitution(0.9), FRIC)
@@ -119,7 +121,7 @@ def test_fixed_steps_record_the_time_the_state_is_at():
     """py-pde's fixed steppers end within dt/2 of a frame time: the statistics carry the state's
     true time, and the state equals the explicit Euler recursion to that time."""
     from closures import ConstantRestitution, ModelI
-    from continuum.fieldrun import FieldRun
+    from continuum.run.loop import FieldRun
     from field_helpers import FRIC, MONO, build
 
     model = ModelI(MONO, ConstantRestitution(0.9), FRIC)

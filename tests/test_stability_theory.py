@@ -7,7 +7,7 @@
   transport coefficients, which must drop out);
 * limits: k -> 0 (the homogeneous perturbations, from finite differences of Model.rates),
   elastic grains (sound modes +-i c k, ideal-gas c when dilute);
-* the critical sizes of DESIGN.md section 4 (58 d, 92 d in 3D; 128 d, 256 d in 2D), which are the
+* the critical sizes of docs/design.md section 4 (58 d, 92 d in 3D; 128 d, 256 d in 2D), which are the
   dilute limit, and why the theory at phi = 0.05 gives other numbers.
 """
 
@@ -96,7 +96,7 @@ def _g0_sympy(model, phi):
 
 def _sympy_system(model, tr, phi0):
     """A function (k, Theta_h) -> (M_longitudinal, transverse rate) per unit sqrt(Theta_h), from the
-    PDEs of DESIGN.md section 4 linearised once with k and Theta_h as symbols:
+    PDEs of docs/design.md section 4 linearised once with k and Theta_h as symbols:
         m_t = -(m u)_x,   u_t = -u u_x + (-p_x + (eta_l u_x)_x)/m,   v_t = -u v_x + (eta v_x)_x/m,
         Theta_t = -u Theta_x + (2/(N m)) (-p u_x + eta_l u_x^2 + eta v_x^2 + (kappa Theta_x)_x + Gamma),
     eta_l = 2(N-1)/N eta + zeta_b, p = m Theta (1 + 2^{N-2}(1+e) phi g0), Gamma = -c_n X rho phi^2 g0
@@ -225,7 +225,7 @@ def test_elastic_limit_sound_modes(particles, gamma):
 # -- critical sizes -------------------------------------------------------------------------------
 @pytest.mark.parametrize("particles, design", [(P3, (58, 92)), (P2, (128, 256))])
 def test_design_critical_sizes_are_the_dilute_limit(particles, design):
-    """DESIGN.md's numbers are the dilute limit at phi = 0.05, e = 0.9: g0 -> 1, the dilute ELASTIC
+    """docs/design.md's numbers are the dilute limit at phi = 0.05, e = 0.9: g0 -> 1, the dilute ELASTIC
     eta0 and kappa0, and 1 - e^2 = 0.19 only in the cooling rate zeta_hat = (2/N) c_n 0.19 phi/(d sqrt(pi)).
     Then L_shear = 2 pi sqrt(2 eta0_hat/(rho phi zeta_hat)) and L_heat = L_shear sqrt((N+2)/(N-1)):
     3D 58.31 d and 92.19 d, 2D 127.75 d and 255.49 d (DESIGN rounds 2 x 128 = 256)."""

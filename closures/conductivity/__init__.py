@@ -1,4 +1,4 @@
-"""Granular conductivity kappa of the heat flux q = -kappa grad Theta (DESIGN.md section 4).
+"""Granular conductivity kappa of the heat flux q = -kappa grad Theta (docs/design.md section 4).
 
 Every conductivity here factorises as kappa = kappa_hat(phi, e) sqrt(Theta), Theta the
 translational temperature per degree of freedom [m^2/s^2]; kappa is in kg/(m s) in 3D and
@@ -38,7 +38,7 @@ x3.3 at e = 0.5; the test holds that difference to the closed form). The papers'
 not available; see :class:`EnskogDiskConductivity`.
 
 Restitution: these closures take e explicitly. Model I puts its e_eff in place of e
-(DESIGN.md section 4); with a velocity-dependent e, e_eff depends on Theta, so the field solver
+(docs/design.md section 4); with a velocity-dependent e, e_eff depends on Theta, so the field solver
 either passes the high-temperature e_eff (:meth:`from_model` without ``theta_t``) or builds
 one conductivity per cell/value with :meth:`with_restitution`.
 

@@ -15,7 +15,7 @@ class EnskogDiskConductivity(EnskogConductivity):
                                  + (2/pi)(1+e) phi^2 g0 ],
         k0 = (sqrt(pi)/2) rho d,   A = 8 / ((1+e)(19 - 15 e))                      [kg/s]
     Elastic limits: dilute (sqrt(pi)/2) rho d sqrt(Theta) = lambda0 m/k_B with the first-Sonine
-    hard-disk lambda0 = (2/d) k_B sqrt(k_B T/(pi m)), m = rho pi d^2/4 (DESIGN.md section 4); dense
+    hard-disk lambda0 = (2/d) k_B sqrt(k_B T/(pi m)), m = rho pi d^2/4 (docs/design.md section 4); dense
     kappa0 [1/g0 + 3 phi + (9/4 + 4/pi) phi^2 g0], i.e. with y = 2 phi g0 (b n g0, b = pi d^2/2)
     kappa0 (1/g0)[1 + (3/2) y + (9/16)(1 + 16/(9 pi)) y^2] -- the disk analogue of the 3D
     (1/g0)[1 + (6/5) y + (9/25)(1 + 32/(9 pi)) y^2] with y = 4 phi g0 (Enskog; Gass 1971 for

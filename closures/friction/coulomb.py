@@ -24,7 +24,7 @@ class CoulombArgs(NamedTuple):
 
 @kernel(inline="always")
 def coulomb_eta(gn, gt, e, q, a):
-    """Tangential impulse factor eta of one collision (corrected Eq. 9, DESIGN.md section 3).
+    """Tangential impulse factor eta of one collision (corrected Eq. 9, docs/design.md section 3).
 
     gn = c12.k < 0 [m/s], gt = |g_t| [m/s] the tangential contact speed, e the normal
     restitution of this collision, q = 4I/(m d^2). Sticking: eta0 = (1 + beta0) q/(2 (1 + q));

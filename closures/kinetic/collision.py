@@ -1,7 +1,7 @@
 """Binary collision of identical rough, Coulomb-frictional, inelastic particles.
 
 Implements the post-collision map of Duan & Feng, Eqs. (2)-(12), in the corrected form of
-DESIGN.md section 3 (the printed Eq. (10) has d where d/2 belongs):
+docs/design.md section 3 (the printed Eq. (10) has d where d/2 belongs):
 
     c12 = c1 - c2,   w12 = w1 + w2,   k = unit vector from the centre of 2 to that of 1,
     g   = c12 + (d/2) k x w12                      relative velocity of the contact points (6)

@@ -5,7 +5,7 @@ with e0 even when e depends on the impact speed; this module evaluates the colli
 integrals Gamma_T, Gamma_R of a Maxwellian state (Eq. 13 with |c12.k|, Eq. 15) with the
 per-collision e(v) of Eq. (1) everywhere, by deterministic quadrature (no sampling).
 
-Derivation (units m = d = Theta_T = 1; DESIGN.md section 3 conventions)
+Derivation (units m = d = Theta_T = 1; docs/design.md section 3 conventions)
 -------------------------------------------------------------------------
 As in :mod:`closures.kinetic.montecarlo`, weighting pairs by their collision rate,
 Gamma/K = C_N E_rate[dE] with C_3 = 12, C_2 = 4 and K of Eq. (21). Under that weight the

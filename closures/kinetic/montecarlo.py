@@ -1,6 +1,6 @@
 """Monte Carlo of the collision integrals Gamma_T, Gamma_R for a homogeneous Maxwellian state.
 
-Evaluates Eq. (13) (with |c12.k|, DESIGN.md section 3) for Phi = translational and
+Evaluates Eq. (13) (with |c12.k|, docs/design.md section 3) for Phi = translational and
 rotational energy, with f1, f2 the Maxwellians of Eq. (15) at Theta_T (per translational
 degree of freedom) and Theta_R = I <w^2>/(m N_r) per ROTATIONAL degree of freedom
 (N_r = 3 in 3D, 1 in 2D):

@@ -1,4 +1,4 @@
-"""Pressure p = p_hat(phi) Theta of the level-3 (hydrodynamic) equations (DESIGN.md section 4).
+"""Pressure p = p_hat(phi) Theta of the level-3 (hydrodynamic) equations (docs/design.md section 4).
 
 Laws (selected by name in :data:`REGISTRY`): ``lun`` (3D, Lun et al. 1984 as in MFIX's Lun
 option without gas) and ``enskog-disks`` (2D), both

@@ -6,7 +6,7 @@ from ``kernel_args()`` and registers two compiled scalar kernels for that record
 * ``pressure_hat(phi, args)`` = p / Theta [kg/m^3 in 3D, kg/m^2 in 2D], so that
   p = p_hat Theta is in Pa (3D) or N/m (2D) for Theta [m^2/s^2];
 * ``sound_factor(phi, args)`` = c^2 / Theta (dimensionless), c the isentropic sound speed of
-  the level-3 equations (DESIGN.md section 4) with internal energy (N/2) Theta per unit mass:
+  the level-3 equations (docs/design.md section 4) with internal energy (N/2) Theta per unit mass:
   writing p = rho phi Theta Z(phi) (m = rho phi the mass density),
       c^2 = (dp/dm)_s = (dp/dm)_Theta + (dp/dTheta)_m (dTheta/dm)_s,
       (dTheta/dm)_s = (2/N) p / m^2  (from (N/2) m DTheta/Dt = -p div u and Dm/Dt = -m div u),

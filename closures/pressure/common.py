@@ -9,7 +9,7 @@
 
 Rough and frictional grains enter every coefficient only through Model I's effective
 restitution e_eff (1 - e_eff^2 = [1 - e^2]_M + (c_t/c_n) B_T(lam), closures.models), used in
-place of e: a documented approximation (DESIGN.md section 4). The literature alternative is the
+place of e: a documented approximation (docs/design.md section 4). The literature alternative is the
 Chapman-Enskog transport coefficients of inelastic rough hard spheres, functions of the normal
 and tangential restitution and of the moment of inertia (Kremer, Santos & Garzo, Phys. Rev. E 90,
 022205 (2014), arXiv:1405.6320; dilute gas), which this package does not implement.

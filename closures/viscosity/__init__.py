@@ -1,4 +1,4 @@
-"""Shear viscosity eta and bulk viscosity zeta_b of the level-3 equations (DESIGN.md section 4).
+"""Shear viscosity eta and bulk viscosity zeta_b of the level-3 equations (docs/design.md section 4).
 
     tau = eta (grad u + grad u^T - (2/N) div u I) + zeta_b div u I,
     eta = eta_hat(phi) sqrt(Theta),   zeta_b = zeta_hat(phi) sqrt(Theta)

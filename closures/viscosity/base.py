@@ -1,6 +1,6 @@
 """The shear- and bulk-viscosity families' contract: eta = eta_hat(phi) sqrt(Theta), zeta_b = zeta_hat(phi) sqrt(Theta).
 
-The viscous stress of the level-3 equations (DESIGN.md section 4) is
+The viscous stress of the level-3 equations (docs/design.md section 4) is
     tau = eta (grad u + grad u^T - (2/N) div u I) + zeta_b div u I,
 eta and zeta_b in Pa s (3D) or kg/s (2D) for Theta [m^2/s^2]; eta_hat, zeta_hat are in kg/m^2
 (3D) or kg/m (2D). A law derives from :class:`ShearViscosity` or :class:`BulkViscosity`,

@@ -27,7 +27,7 @@ class LunShearViscosity(EnskogShearViscosity):
     in the complete analysis of Lun et al. and "to recover the original theory alpha should be
     set to 1"; MFIX compiles in ALPHA = 1.6 (law ``lun-mfix``, :class:`LunMfixShearViscosity`),
     which multiplies eta by 1.2. The default here is the original theory, alpha = 1, whose
-    dilute elastic limit is the Chapman-Enskog (5/96) rho d sqrt(pi Theta) of DESIGN.md.
+    dilute elastic limit is the Chapman-Enskog (5/96) rho d sqrt(pi Theta) of docs/design.md.
     Limits (tested): e = 1, phi -> 0: (5/96) rho d sqrt(pi Theta); e = 1: the first-Sonine Enskog
     eta0 [1/g0 + (16/5) phi + (64/25)(1 + 12/pi) phi^2 g0].
     """
@@ -66,7 +66,7 @@ class LunBulkViscosity(EnskogBulkViscosity):
     MFIX (gt_pde_lun): ``Mu_b_v = 256 Mu_s_v EP_s SUM_EpsGo/(5 Pi)`` with the dilute
     Mu_s_v = (5/96) sqrt(pi Theta) d rho, and the second viscosity
     ``LAMBDA_S_V = Eta Mu_b_v - (2/3) Mu_s_v``; MFIX's stress 2 mu_s D + lambda_s tr(D) I is
-    DESIGN.md's tau with zeta_b = lambda_s + (2/3) mu_s = Eta Mu_b_v (independent of alpha).
+    docs/design.md's tau with zeta_b = lambda_s + (2/3) mu_s = Eta Mu_b_v (independent of alpha).
     e = 1: Enskog's (4/9) n^2 d^4 g0 sqrt(pi m k_B T) = (8/(3 sqrt(pi))) rho d phi^2 g0 sqrt(Theta).
     """
 

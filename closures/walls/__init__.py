@@ -1,4 +1,4 @@
-"""Boundaries (DESIGN.md section 4): declarative objects that state their own ghost-cell forms.
+"""Boundaries (docs/design.md section 4): declarative objects that state their own ghost-cell forms.
 
 :class:`JohnsonJacksonWall` is a dissipative wall; :class:`ThermalWall`, :class:`AdiabaticWall`
 and :class:`PeriodicBoundary` are plain ones. See :mod:`closures.walls.base` for the contract.

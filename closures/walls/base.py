@@ -1,4 +1,4 @@
-"""The walls' contract (DESIGN.md section 4): each wall states its own boundary condition.
+"""The walls' contract (docs/design.md section 4): each wall states its own boundary condition.
 
 Sign convention: n is the OUTWARD unit normal of the domain at the wall, and the heat flux
 is q = -kappa grad Theta. Energy leaving through the wall is n.q = gamma_w >= 0, i.e.
@@ -13,7 +13,7 @@ A wall gives, for the cells next to it (a :class:`WallCells`: arrays along the w
 
 A periodic "wall" joins the two sides of an axis (:attr:`Wall.periodic`).
 
-At the hydrodynamic level (DESIGN.md section 4, level 3) phi changes in time, so a wall also gives
+At the hydrodynamic level (docs/design.md section 4, level 3) phi changes in time, so a wall also gives
 its condition as a compiled kernel: :meth:`Wall.hydro_args` returns its record and the generic
 ``wall_theta_ghost(theta_i, phi_i, dx, args)`` the ghost temperature of the mirror cell i (the
 same linear form as :meth:`Wall.ghost_form`, with phi_i of the current state). Every wall record

@@ -54,7 +54,7 @@ class JohnsonJacksonWall(Wall):
 
     ``e_w`` is the particle-wall restitution in (0, 1] (1: no dissipation, an adiabatic
     wall). ``phi_max`` defaults to ``closures.particles.PACKING[dim]`` (0.64 in 3D, 0.82 in
-    2D). In 2D the 3D coefficient is used as is with the disk packing (the form DESIGN.md
+    2D). In 2D the 3D coefficient is used as is with the disk packing (the form docs/design.md
     prescribes); no separate disk derivation is implied.
     """
 

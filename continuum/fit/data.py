@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from continuum.output import write_csv
+from continuum.io.files import write_csv
 
 TIME_COLUMN = "t_s"
 

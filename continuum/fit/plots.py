@@ -12,7 +12,7 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, LogLocator, MaxNLocator, NullFormatter
 from scipy import stats
 
-from continuum.output import save_figure
+from continuum.io.files import save_figure
 
 from .data import SERIES
 

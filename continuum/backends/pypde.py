@@ -1,0 +1,242 @@
+"""The py-pde backend: Cartesian grids, every field level, the registry's steppers.
+
+:class:`PyPDEBackend` builds a scene's problem and py-pde PDE (continuum.equations) on its grid;
+:class:`PyPDEDriver` advances it between frames with py-pde's Controller, the stepper chosen by
+name from continuum.steppers and a tracker that hands every frame to the run loop.
+"""
+
+from __future__ import annotations
+
+import inspect
+import logging
+import math
+
+import numpy as np
+import pde
+from pde.trackers.base import TrackerBase
+from pde.trackers.interrupts import FixedInterrupts
+
+from continuum.backends.base import Backend, register
+from continuum.errors import ParameterError, RunInterrupted, SolverFailure
+from continuum.io.vtk import VTKSeries
+from continuum.run.loop import plain
+from continuum.run.mpi import mpi_comm
+from continuum.run.progress import ProgressLine
+from continuum.steppers import solver_class, traits
+from continuum.steppers.base import controller_dt
+
+#: Default tolerance of py-pde's adaptive steppers, relative to the initial maximum of Theta_T.
+ADAPTIVE_RTOL = 1e-6
+#: the most fixed steps a run may need (a longer run is refused before it starts)
+MAX_FIXED_STEPS = 1e9
+
+
+class _FrameTracker(TrackerBase):
+    """At each frame time: hand the state to the run loop (statistics, VTK frame, checkpoint)."""
+
+    def __init__(self, runner, times):
+        super().__init__(interrupts=FixedInterrupts(times))
+        self.runner = runner
+
+    def handle(self, state, t):
+        self.runner.on_frame(state, t)
+
+
+class _QuietTrackerTime(logging.Filter):
+    """py-pde warns "Spent more time on handling trackers ... than on the actual simulation" when
+    the frames (VTK, checkpoint) take longer than the steps, i.e. on every short run: not a problem."""
+
+    def filter(self, record):
+        return "Spent more time on handling trackers" not in record.getMessage()
+
+
+logging.getLogger("pde.solvers.controller").addFilter(_QuietTrackerTime())
+
+
+class PyPDEDriver:
+    """Advances a py-pde PDE between frames with a registered stepper (``solver``: a name or a
+    py-pde solver class) and its ``solver_options`` (``dt``: a fixed step, or the first step)."""
+
+    checkpoint_names = ()
+
+    def __init__(self, solver="scipy", solver_options=None):
+        self.solver = solver
+        self.solver_options = dict(solver_options or {})
+        self.solver_cls = solver_class(solver)
+        self.traits = traits(self.solver_cls)
+
+    def comm(self):
+        return mpi_comm() if self.traits.mpi else None
+
+    def series(self, out_dir, eq):
+        return VTKSeries(out_dir, eq.grid)
+
+    def dt_fixed(self):
+        dt = self.solver_options.get("dt")
+        return float(dt) if isinstance(dt, (int, float)) else 0.0
+
+    def checkpoint_extra(self, run):
+        return {}
+
+    def restore(self, run, state, t0, extra):
+        """Nothing beyond the state to restore (py-pde's steppers start afresh at a frame)."""
+
+    def check(self, run, state):
+        """Refuse a fixed explicit step that is unstable from the start (a clear error, not NaNs),
+        and one longer than a frame interval (py-pde's fixed steppers take at least one step per
+        frame, so the frames would drift off their times)."""
+        opts = dict(self.solver_options)
+        dt = opts.pop("dt", None)
+        t = self.traits
+        name = t.name
+        adaptive = opts.get("adaptive", t.adaptive_default)
+        eq, times = run.eq, run.frame_times
+        if dt is None or adaptive:
+            return
+        steps = float(times[-1]) / dt
+        if steps > MAX_FIXED_STEPS:
+            raise ParameterError("dt", f"dt = {dt:g} s needs {steps:.3g} fixed steps to reach t_end = "
+                                 f"{times[-1]:g} s (at most {MAX_FIXED_STEPS:.0e}); use a larger "
+                                 "dt or the adaptive default")
+        if hasattr(eq, "explicit_step_limit"):
+            dt_max = eq.explicit_step_limit(state)
+            if dt > dt_max:
+                raise ParameterError("dt", f"dt = {dt:g} s cannot be stable for the fixed-step '{name}' solver: the "
+                                     f"acoustic and diffusive limit of the initial state is {dt_max:.3g} s; use a "
+                                     "smaller dt or the adaptive default")
+        if not t.lands_on_frames:
+            gap = float(np.min(np.diff(times)))
+            if dt > gap:
+                raise ParameterError("dt", f"dt = {dt:g} s is longer than the shortest frame interval {gap:.3g} s: "
+                                     f"the fixed-step '{name}' solver cannot land on the frames; use a smaller "
+                                     "dt, fewer or linearly spaced frames, or adaptive=True")
+        if t.stability is None or not hasattr(eq, "explicit_rate_bound"):
+            return
+        th = state[0].data if eq.rotating else state.data
+        # a thermal wall hotter than the gas heats it: its temperature bounds the conduction too
+        walls = [float(np.max(side["value"])) for side in (eq.bc.values() if isinstance(eq.bc, dict) else [])
+                 if isinstance(side, dict) and "value" in side and side.get("type", "value") == "value"]
+        theta_max = max([float(th.max())] + walls)
+        # a stepper whose sink step is exact or positive is limited by the conduction alone
+        bound = eq.explicit_rate_bound(theta_max, sink=not t.exact_sink)
+        dt_max = t.stability / bound
+        if dt > dt_max:
+            raise ParameterError("dt", f"dt = {dt:g} s cannot be stable for the fixed-step '{name}' solver: "
+                                 f"its limit at the initial temperature is {dt_max:.3g} s (diffusion and "
+                                 "cooling); use a smaller dt, adaptive steps or the scipy solver")
+
+    def _options(self, run):
+        """The stepper's options: py-pde's tolerances made relative to the initial maximum of
+        Theta_T (their defaults are absolute and exceed cooled temperatures)."""
+        opts = dict(self.solver_options)
+        dt = opts.pop("dt", None)
+        solver_cls, eq, state0 = self.solver_cls, run.eq, run.state0
+        th0 = state0[0].data if eq.rotating else state0.data
+        # scipy by name or a subclass of py-pde's (benchmarks/bench_levels.py passes one)
+        scipy = self.solver == "scipy" or issubclass(solver_cls, pde.solvers.ScipySolver)
+        if scipy and "atol" not in opts:
+            # scipy's default atol = 1e-6 m^2/s^2 exceeds cooled temperatures; this one keeps
+            # the relative error control meaningful over six decades of cooling.
+            # From the initial state, not the resume point: the same run must see the same atol.
+            opts["atol"] = 1e-6 * opts.setdefault("rtol", 1e-6) * float(np.max(th0))
+        # ``rtol`` is scipy's own option; for the other py-pde solvers it sets tolerance or maxerror
+        rtol = opts.pop("rtol", ADAPTIVE_RTOL) if not scipy else ADAPTIVE_RTOL
+        signature = inspect.signature(solver_cls).parameters
+        if (opts.get("adaptive") and "tolerance" not in opts
+                and ("tolerance" in signature or "kwargs" in signature)):
+            # py-pde's adaptive tolerance is an absolute error per step in m^2/s^2; its
+            # default (1e-4) exceeds the temperatures themselves. Relative to the initial state.
+            opts["tolerance"] = rtol * float(np.max(th0))
+        if "maxerror" not in opts and "maxerror" in signature:
+            # implicit / crank-nicolson: py-pde stops the fixed-point iteration when the rms
+            # change is below maxerror = 1e-4 m^2/s^2, above the temperatures themselves, so
+            # the "implicit" step would stop after one explicit iteration. Relative instead.
+            opts["maxerror"] = rtol * float(np.max(th0))
+        # py-pde's own steppers run the hydrodynamic PDE through its rate on arrays (numpy
+        # backend; the rate itself is compiled), the package's "hydro" solver natively
+        default = ("numba_mpi" if self.traits.mpi
+                   else "numpy" if getattr(eq, "level", "") == "hydrodynamic" else "numba")
+        opts.setdefault("backend", default)
+        return opts, dt
+
+    def integrate(self, run, state, t0, remaining):
+        """Step ``state`` from ``t0`` through the frame times ``remaining`` (each handed to
+        ``run.on_frame``); returns (final state, its time, info)."""
+        t_end = float(run.frame_times[-1])
+        trackers = [_FrameTracker(run, remaining)]
+        if run.progress:
+            trackers.append(ProgressLine(remaining))
+        opts, dt = self._options(run)
+        solver = self.solver_cls(run.eq, **opts)
+        _publish_dt(solver)
+        controller = pde.Controller(solver, t_range=(t0, t_end), tracker=trackers)
+        final = controller.run(state, dt=dt)
+        comm = self.comm()
+        if comm is not None and comm.rank != 0:
+            return None, t_end, {}
+        info = {"solver": str(self.solver), **plain(controller.info), "solver_info": plain(solver.info)}
+        if "interrupted" in str(controller.info.get("stop_reason", "")):
+            raise RunInterrupted(run._interrupted())
+        if final is None or not controller.info.get("successful", True):
+            raise SolverFailure(f"the field solver stopped early: {controller.info.get('stop_reason')}")
+        return final, float(controller.info.get("t_final", t_end)), info
+
+
+def _publish_dt(solver):
+    """Make ``solver``'s steppers publish a time step in ``info["dt"]`` when the solver itself does
+    not (py-pde's scipy solver without a first step): py-pde's Controller takes its time
+    tolerances from it, else they are absolute and fall below one ulp of late frame times
+    (continuum.steppers.base.controller_dt). The package's solvers and py-pde's explicit ones publish it."""
+    make = solver.make_stepper
+
+    def make_stepper(state, dt=None):
+        step = make(state, dt)
+
+        def stepper(state, t_start, t_end):
+            t = step(state, t_start, t_end)
+            if not solver.info.get("dt"):
+                solver.info["dt"] = controller_dt(t_start, t, 1)
+            return t
+
+        return stepper
+
+    solver.make_stepper = make_stepper
+
+
+class PyPDEBackend(Backend):
+    """py-pde's Cartesian grids: every field level, periodic axes, the registry's steppers."""
+
+    name = "py-pde"
+    levels = ("conduction", "hydrodynamic")
+    periodic = True
+    takes_meshes = False
+    own_stepper = None
+
+    def memory_estimate(self, scene, kept_snapshots):
+        """Bytes per run, about (measured per cell: the hydrodynamic level about 125 per conserved
+        variable, the conduction level about 300, plus the stepper's work arrays and the kept
+        snapshots)."""
+        cells = math.prod(int(c) for c in scene.cells)
+        nd = len(scene.cells)
+        rotating = bool(getattr(scene.model, "carries_rotation", False))
+        if scene.field_level() == "hydrodynamic":
+            nvar = nd + 2 + rotating
+            per_cell = 125.0 * nvar
+            per_snapshot = 8.0 * (nd + 2 + rotating)
+        else:
+            nvar = 1 + rotating
+            per_cell = 300.0 + 100.0 * rotating
+            per_snapshot = 8.0 * nvar
+        per_cell += traits(scene.field_solver()).work_bytes_per_variable * nvar
+        return 1.3 * cells * (per_cell + kept_snapshots * per_snapshot)
+
+    def discretisation(self, scene):
+        return f"grid {list(scene.cells)}"
+
+    def build(self, scene):
+        """(py-pde PDE, initial state, PyPDEDriver) of the scene at its field level."""
+        eq, state = scene.field_pde()
+        return eq, state, PyPDEDriver(scene.field_solver(), scene.solver_options)
+
+
+register(PyPDEBackend())

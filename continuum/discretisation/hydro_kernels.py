@@ -1,0 +1,554 @@
+"""Compiled numerics of the hydrodynamic level (docs/design.md section 4, level 3): no formula here.
+
+Conservative finite volumes on a Cartesian grid for
+    U = (m, m u_1 .. m u_d, E, R),   m = rho phi,   E = m |u|^2/2 + (N/2) m Theta_T,   R = (N_r/2) m Theta_R
+(d active axes of the grid, N translational degrees of freedom of the particles, R only for a
+rotating model). Arrays are 3D for every grid: a 1D or 2D grid has extent 1 and no ghost layers
+along the missing axes; active axes carry two ghost layers.
+
+One step (Strang splitting):
+    sink(dt/2) -> SSP-RK2 (Heun) of the transport operator L -> sink(dt/2)
+* sink: per cell the second-order positive local step of Theta_T and Theta_R at frozen m and u
+  (closures.kernels.local_sink_step: Haff's exact step with the midpoint sink coefficient, the
+  exact linear spin relaxation); the energy removed is accumulated (the budget of the evolved
+  energies closes to round-off; Model I's implied rotational energy q lam Theta_T, which the
+  statistics' energy includes, follows Theta_T and is outside this budget).
+* L(U) = -div F_hyperbolic + div F_viscous: primitive variables (m, u, Theta_T, Theta_R) and the
+  closures' p_hat, c^2/Theta reconstructed per axis with the MC limiter (face values stay between
+  the neighbouring cell values, so m and Theta at faces are positive), HLL flux with Davis wave
+  speeds u_n -+ c; viscous stress and heat flux centred (face gradients; tangential derivatives
+  averaged over the two cells), kappa grad Theta as kappa_hat grad psi with the conductivity's
+  flux potential psi (as the conduction level).
+The step adapts: dt = min(cfl / max sum_a (|u_a| + c)/h_a, cfl_diff / max 2 D sum_a 1/h_a^2,
+accuracy / max local cooling rate); a step whose result has m <= 0, Theta_T <= 0 or Theta_R < 0 is
+rejected and retried with half the step (never clipped); phi reaching packing stops the run.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from closures._compile import kernel
+from closures.conductivity import flux_potential
+from closures.kernels import (collision_coefficient_kernel, haff_step, homogeneous_rates, local_sink_step,
+                              sink_coefficients)
+from closures.transport import transport_hats
+from closures.walls import wall_theta_ghost
+
+# status codes of the step loop
+OK, BAD_STATE, PACKING, MAX_STEPS = 0, 1, 2, 3
+
+#: numba's "numpy" error model for the sink loop: no ZeroDivisionError branch on its divisions (the
+#: divisors are positive densities; a bad state is caught by check_state). (fastmath and this
+#: error model on rhs measured no gain: its face loop does not vectorise.)
+ERROR_MODEL = "numpy"
+
+
+class _CoefArgs(NamedTuple):
+    """The two fields of a model's SinkArgs that collision_coefficient_kernel reads. A record that
+    holds arrays (SinkArgs nests the exact-closure tables) costs an atomic incref/decref of each
+    array per inlined call, ~40 ns per cell (measured, benchmarks/bench_hydro.py); this light
+    record, built once per loop, gives the same coefficient bit for bit at ~2 ns."""
+
+    radial: tuple
+    diameter: float
+
+
+@kernel(inline="always")
+def _mc(a, b):
+    """Monotonized-central limited slope of the one-sided differences a and b."""
+    if a * b <= 0.0:
+        return 0.0
+    s = 0.5 * (a + b)
+    m = 2.0 * min(abs(a), abs(b))
+    if abs(s) > m:
+        s = m if s > 0.0 else -m
+    return s
+
+
+@kernel
+def primitives(U, W, nd, ncomp, rot, g, n):
+    """W = (m, u_1..u_d, Theta_T, Theta_R) of the interior cells from U; ncomp = N/2, rot: R present."""
+    for i in range(g[0], g[0] + n[0]):
+        for j in range(g[1], g[1] + n[1]):
+            for k in range(g[2], g[2] + n[2]):
+                m = U[0, i, j, k]
+                ke = 0.0
+                for c in range(nd):
+                    u = U[1 + c, i, j, k] / m
+                    W[1 + c, i, j, k] = u
+                    ke += u * U[1 + c, i, j, k]
+                W[0, i, j, k] = m
+                W[nd + 1, i, j, k] = (U[nd + 1, i, j, k] - 0.5 * ke) / (ncomp * m)
+                W[nd + 2, i, j, k] = U[nd + 2, i, j, k] / (rot * m) if rot > 0.0 else 0.0
+
+
+@kernel(inline="always")
+def _ghost_cell(W, nd, axis, tsign, src, dst, dist, wall, rho):
+    """Fill ghost cell dst (index tuple) as the mirror image of interior cell src across a wall."""
+    i, j, k = src
+    p, q, r = dst
+    m = W[0, i, j, k]
+    W[0, p, q, r] = m
+    for c in range(nd):
+        s = -1.0 if c == axis else tsign
+        W[1 + c, p, q, r] = s * W[1 + c, i, j, k]
+    W[nd + 1, p, q, r] = wall_theta_ghost(W[nd + 1, i, j, k], m / rho, dist, wall)
+    W[nd + 2, p, q, r] = W[nd + 2, i, j, k]
+
+
+@kernel
+def fill_axis(W, axis, nd, g, n, periodic, h, rho, walls, do_lo, do_hi):
+    """The ghost layers of ``axis`` on the sides flagged do_lo / do_hi: the periodic wrap
+    (``periodic``) or the walls' mirror images (closures.walls: normal velocity odd, tangential
+    velocity with the wall's sign, Theta_T by the wall's energy condition, phi and Theta_R even);
+    over the full extent of the axes before ``axis`` and the interior of those after it, so that
+    corners come out the same whichever rank fills them (continuum.discretisation.hydro_mpi)."""
+    lo = [0, 0, 0]
+    hi = [0, 0, 0]
+    for b in range(3):
+        if b < axis:
+            lo[b], hi[b] = 0, W.shape[1 + b]
+        else:
+            lo[b], hi[b] = g[b], g[b] + n[b]
+    lo[axis], hi[axis] = 0, 1
+    for layer in range(2):
+        gl = g[axis] - 1 - layer          # lower ghost, mirror of interior g + layer
+        gu = g[axis] + n[axis] + layer    # upper ghost, mirror of interior g + n - 1 - layer
+        il = g[axis] + layer
+        iu = g[axis] + n[axis] - 1 - layer
+        pl = g[axis] + n[axis] - 1 - layer  # periodic sources
+        pu = g[axis] + layer
+        dist = (2 * layer + 1) * h[axis]
+        for a_ in range(lo[0], hi[0]):
+            for b_ in range(lo[1], hi[1]):
+                for c_ in range(lo[2], hi[2]):
+                    if axis == 0:
+                        dl, du_, sl, su, ql, qu = (gl, b_, c_), (gu, b_, c_), (il, b_, c_), (iu, b_, c_), (pl, b_, c_), (pu, b_, c_)
+                    elif axis == 1:
+                        dl, du_, sl, su, ql, qu = (a_, gl, c_), (a_, gu, c_), (a_, il, c_), (a_, iu, c_), (a_, pl, c_), (a_, pu, c_)
+                    else:
+                        dl, du_, sl, su, ql, qu = (a_, b_, gl), (a_, b_, gu), (a_, b_, il), (a_, b_, iu), (a_, b_, pl), (a_, b_, pu)
+                    if periodic:
+                        for v in range(W.shape[0]):
+                            if do_lo:
+                                W[v, dl[0], dl[1], dl[2]] = W[v, ql[0], ql[1], ql[2]]
+                            if do_hi:
+                                W[v, du_[0], du_[1], du_[2]] = W[v, qu[0], qu[1], qu[2]]
+                    elif axis == 0:  # literal indices: the walls tuple may hold records of different types
+                        if do_lo:
+                            _ghost_cell(W, nd, 0, walls[0].tsign, sl, dl, dist, walls[0], rho)
+                        if do_hi:
+                            _ghost_cell(W, nd, 0, walls[1].tsign, su, du_, dist, walls[1], rho)
+                    elif axis == 1:
+                        if do_lo:
+                            _ghost_cell(W, nd, 1, walls[2].tsign, sl, dl, dist, walls[2], rho)
+                        if do_hi:
+                            _ghost_cell(W, nd, 1, walls[3].tsign, su, du_, dist, walls[3], rho)
+                    else:
+                        if do_lo:
+                            _ghost_cell(W, nd, 2, walls[4].tsign, sl, dl, dist, walls[4], rho)
+                        if do_hi:
+                            _ghost_cell(W, nd, 2, walls[5].tsign, su, du_, dist, walls[5], rho)
+
+
+@kernel
+def fill_ghosts(W, nd, g, n, periodic, h, rho, walls):
+    """Ghost layers of W, axis by axis (fill_axis on both sides of every axis that has them)."""
+    for axis in range(3):
+        if g[axis] > 0:
+            fill_axis(W, axis, nd, g, n, periodic[axis], h, rho, walls, True, True)
+
+
+@kernel
+def cell_coefficients(W, C, nd, ncomp, rho, transport, h, g, n):
+    """Per cell (ghosts included): C = (p_hat, c^2/Theta, eta, zeta_b, kappa_hat, psi) from the
+    transport closures (closures.transport.transport_hats) and the conductivity's flux potential;
+    eta and zeta_b in Pa s (hat times sqrt(Theta)). Returns (max wave rate sum_a (|u_a|+c)/h_a,
+    max diffusion rate 2 D sum_a 1/h_a^2) over the interior, D the largest diffusivity."""
+    amax = 0.0
+    dmax = 0.0
+    inv2 = 0.0
+    for a in range(nd):
+        inv2 += 1.0 / (h[a] * h[a])
+    for i in range(W.shape[1]):
+        for j in range(W.shape[2]):
+            for k in range(W.shape[3]):
+                m = W[0, i, j, k]
+                th = W[nd + 1, i, j, k]
+                ph, c2, eta_h, zeta_h, kap_h = transport_hats(m / rho, transport)
+                sq = math.sqrt(abs(th))
+                C[0, i, j, k] = ph
+                C[1, i, j, k] = c2
+                C[2, i, j, k] = eta_h * sq
+                C[3, i, j, k] = zeta_h * sq
+                C[4, i, j, k] = kap_h
+                C[5, i, j, k] = flux_potential(th)
+                inside = (g[0] <= i < g[0] + n[0]) and (g[1] <= j < g[1] + n[1]) and (g[2] <= k < g[2] + n[2])
+                if inside:
+                    c = math.sqrt(c2 * abs(th))
+                    r = 0.0
+                    for a in range(nd):
+                        r += (abs(W[1 + a, i, j, k]) + c) / h[a]
+                    amax = max(amax, r)
+                    # longitudinal viscous diffusivity (2 eta (1 - 1/N) + zeta)/m <= (2 eta + zeta)/m
+                    # and thermal diffusivity kappa/(N/2 m), kappa = kappa_hat sqrt(Theta), N the
+                    # particles' dimension (ncomp = N/2; a 1D grid of spheres has N = 3, not 1)
+                    dv = (2.0 * eta_h + zeta_h) * sq / m
+                    dh = kap_h * sq / (ncomp * m)
+                    dmax = max(dmax, 2.0 * max(dv, dh) * inv2)
+    return amax, dmax
+
+
+@kernel
+def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux):
+    """dU/dt of the transport operator (hyperbolic HLL + centred viscous and heat fluxes) for the
+    interior cells; W, C with filled ghosts. n_dof = N (translational dof for the (2/N) of tau)."""
+    nv = dU.shape[0]
+    nw = nd + 3 if rot > 0.0 else nd + 2  # reconstructed primitives (Theta_R only when carried)
+    G = np.empty(9)
+    for v in range(nv):
+        for i in range(g[0], g[0] + n[0]):
+            for j in range(g[1], g[1] + n[1]):
+                for k in range(g[2], g[2] + n[2]):
+                    dU[v, i, j, k] = 0.0
+    for a in range(nd):
+        o0 = 1 if a == 0 else 0
+        o1 = 1 if a == 1 else 0
+        o2 = 1 if a == 2 else 0
+        inv_h = 1.0 / h[a]
+        for i in range(g[0], g[0] + n[0] + o0):
+            for j in range(g[1], g[1] + n[1] + o1):
+                for k in range(g[2], g[2] + n[2] + o2):
+                    iL, jL, kL = i - o0, j - o1, k - o2
+                    # limited reconstruction of the primitives and of p_hat, c^2/Theta
+                    for v in range(nw):
+                        wL = W[v, iL, jL, kL]
+                        wR = W[v, i, j, k]
+                        dc = wR - wL
+                        sL = _mc(wL - W[v, iL - o0, jL - o1, kL - o2], dc)
+                        sR = _mc(dc, W[v, i + o0, j + o1, k + o2] - wR)
+                        wl[v] = wL + 0.5 * sL
+                        wr[v] = wR - 0.5 * sR
+                    pcL = C[0, iL, jL, kL]
+                    pcR = C[0, i, j, k]
+                    dc = pcR - pcL
+                    phl = pcL + 0.5 * _mc(pcL - C[0, iL - o0, jL - o1, kL - o2], dc)
+                    phr = pcR - 0.5 * _mc(dc, C[0, i + o0, j + o1, k + o2] - pcR)
+                    c2L = C[1, iL, jL, kL]
+                    c2R = C[1, i, j, k]
+                    dc = c2R - c2L
+                    c2l = c2L + 0.5 * _mc(c2L - C[1, iL - o0, jL - o1, kL - o2], dc)
+                    c2r = c2R - 0.5 * _mc(dc, C[1, i + o0, j + o1, k + o2] - c2R)
+                    ml, mr = wl[0], wr[0]
+                    thl, thr = wl[nd + 1], wr[nd + 1]
+                    pl, pr = phl * thl, phr * thr
+                    unl, unr = wl[1 + a], wr[1 + a]
+                    cl = math.sqrt(max(c2l * thl, 0.0))
+                    cr = math.sqrt(max(c2r * thr, 0.0))
+                    s_l = min(unl - cl, unr - cr)
+                    s_r = max(unl + cl, unr + cr)
+                    kel = 0.0
+                    ker = 0.0
+                    for c in range(nd):
+                        kel += wl[1 + c] * wl[1 + c]
+                        ker += wr[1 + c] * wr[1 + c]
+                    el = 0.5 * ml * kel + ncomp * ml * thl
+                    er = 0.5 * mr * ker + ncomp * mr * thr
+                    # physical fluxes and conserved states (left: fl/wl, right: fr/wr)
+                    fl[0] = ml * unl
+                    fr[0] = mr * unr
+                    for c in range(nd):
+                        fl[1 + c] = ml * unl * wl[1 + c]
+                        fr[1 + c] = mr * unr * wr[1 + c]
+                    fl[1 + a] += pl
+                    fr[1 + a] += pr
+                    fl[nd + 1] = unl * (el + pl)
+                    fr[nd + 1] = unr * (er + pr)
+                    if rot > 0.0:
+                        fl[nd + 2] = unl * rot * ml * wl[nd + 2]
+                        fr[nd + 2] = unr * rot * mr * wr[nd + 2]
+                    for v in range(nv):
+                        if v == 0:
+                            ul_, ur_ = ml, mr
+                        elif v <= nd:
+                            ul_, ur_ = ml * wl[v], mr * wr[v]
+                        elif v == nd + 1:
+                            ul_, ur_ = el, er
+                        else:
+                            ul_, ur_ = rot * ml * wl[nd + 2], rot * mr * wr[nd + 2]
+                        if s_l >= 0.0:
+                            flux[v] = fl[v]
+                        elif s_r <= 0.0:
+                            flux[v] = fr[v]
+                        else:
+                            flux[v] = (s_r * fl[v] - s_l * fr[v] + s_l * s_r * (ur_ - ul_)) / (s_r - s_l)
+                    if viscous:
+                        eta = 0.5 * (C[2, iL, jL, kL] + C[2, i, j, k])
+                        zeta = 0.5 * (C[3, iL, jL, kL] + C[3, i, j, k])
+                        kap = 0.5 * (C[4, iL, jL, kL] + C[4, i, j, k])
+                        for c in range(nd):
+                            for b in range(nd):
+                                G[3 * c + b] = _grad(W, 1 + c, b, a, iL, jL, kL, i, j, k, h)
+                        div = 0.0
+                        for b in range(nd):
+                            div += G[4 * b]
+                        work = 0.0
+                        for c in range(nd):
+                            tau = eta * (G[3 * c + a] + G[3 * a + c])
+                            if c == a:
+                                tau += (zeta - (2.0 / n_dof) * eta) * div
+                            flux[1 + c] -= tau
+                            work += tau * 0.5 * (W[1 + c, iL, jL, kL] + W[1 + c, i, j, k])
+                        flux[nd + 1] -= work
+                        flux[nd + 1] -= kap * (C[5, i, j, k] - C[5, iL, jL, kL]) * inv_h
+                    left_in = (g[0] <= iL) and (g[1] <= jL) and (g[2] <= kL)
+                    right_in = (i < g[0] + n[0]) and (j < g[1] + n[1]) and (k < g[2] + n[2])
+                    for v in range(nv):
+                        f = flux[v] * inv_h
+                        if right_in:
+                            dU[v, i, j, k] += f
+                        if left_in:
+                            dU[v, iL, jL, kL] -= f
+
+
+@kernel(inline="always")
+def _grad(W, v, b, a, iL, jL, kL, i, j, k, h):
+    """d W[v] / dx_b at the face between (iL, jL, kL) and (i, j, k) normal to axis a."""
+    if b == a:
+        return (W[v, i, j, k] - W[v, iL, jL, kL]) / h[a]
+    p0 = 1 if b == 0 else 0
+    p1 = 1 if b == 1 else 0
+    p2 = 1 if b == 2 else 0
+    return 0.25 * (W[v, i + p0, j + p1, k + p2] - W[v, i - p0, j - p1, k - p2]
+                   + W[v, iL + p0, jL + p1, kL + p2] - W[v, iL - p0, jL - p1, kL - p2]) / h[b]
+
+
+@kernel(error_model=ERROR_MODEL)
+def sink_half(U, dt, nd, ncomp, rot, rho, sink, g, n):
+    """The local dissipation step of dt for every interior cell at frozen m and u (second order,
+    positive: closures.kernels.local_sink_step). Returns (energy removed per unit cell volume summed
+    over cells [J/m^3 3D], largest local relaxation rate [1/s]).
+
+    When the model's X is constant and no Theta_R is carried (SinkArgs.constant_x, as
+    continuum.steppers.fused uses it), local_sink_step reduces to Haff's exact step with b = (b/coef) coef
+    (its midpoint coefficient equals the start's): that step is taken here directly, bit for bit
+    the same, with b/coef evaluated once instead of two sink_coefficients calls per cell."""
+    removed = 0.0
+    rmax = 0.0
+    light = _CoefArgs(sink.radial, sink.diameter)
+    fast = sink.constant_x and not sink.rotating and not rot > 0.0
+    b_per_coef = sink_coefficients(1.0, 0.0, 1.0, sink)[0] if fast else 0.0
+    for i in range(g[0], g[0] + n[0]):
+        for j in range(g[1], g[1] + n[1]):
+            for k in range(g[2], g[2] + n[2]):
+                m = U[0, i, j, k]
+                ke = 0.0
+                for c in range(nd):
+                    ke += U[1 + c, i, j, k] * U[1 + c, i, j, k]
+                ke = 0.5 * ke / m
+                th = (U[nd + 1, i, j, k] - ke) / (ncomp * m)
+                tr = U[nd + 2, i, j, k] / (rot * m) if rot > 0.0 else 0.0
+                coef = collision_coefficient_kernel(m / rho, light)
+                if fast:
+                    s0 = math.sqrt(th)
+                    b = b_per_coef * coef
+                    rate = max(abs(b) * s0, 0.0)
+                    thn = haff_step(th, s0, b, dt)
+                    trn = tr
+                else:
+                    thn, trn, rate = local_sink_step(th, tr, coef, sink, dt)
+                if thn != th:  # (an elastic gas keeps its energy bit for bit)
+                    e_new = ke + ncomp * m * thn
+                    removed += U[nd + 1, i, j, k] - e_new
+                    U[nd + 1, i, j, k] = e_new
+                if rot > 0.0 and trn != tr:
+                    r_new = rot * m * trn
+                    removed += U[nd + 2, i, j, k] - r_new
+                    U[nd + 2, i, j, k] = r_new
+                rmax = max(rmax, rate)
+    return removed, rmax
+
+
+@kernel
+def check_state(U, nd, ncomp, rot, rho, packing, g, n):
+    """(status, i, j, k): OK, BAD_STATE (m <= 0, Theta_T <= 0, Theta_R < 0 or non-finite) or
+    PACKING (phi >= packing) with the first offending interior cell (ghost-free indices)."""
+    for i in range(g[0], g[0] + n[0]):
+        for j in range(g[1], g[1] + n[1]):
+            for k in range(g[2], g[2] + n[2]):
+                m = U[0, i, j, k]
+                if not (m > 0.0) or not math.isfinite(m):
+                    return BAD_STATE, i - g[0], j - g[1], k - g[2]
+                ke = 0.0
+                for c in range(nd):
+                    ke += U[1 + c, i, j, k] * U[1 + c, i, j, k]
+                eint = U[nd + 1, i, j, k] - 0.5 * ke / m
+                if not (eint > 0.0) or not math.isfinite(U[nd + 1, i, j, k]):
+                    return BAD_STATE, i - g[0], j - g[1], k - g[2]
+                if rot > 0.0 and not (U[nd + 2, i, j, k] >= 0.0 and math.isfinite(U[nd + 2, i, j, k])):
+                    return BAD_STATE, i - g[0], j - g[1], k - g[2]
+                if m / rho >= packing:
+                    return PACKING, i - g[0], j - g[1], k - g[2]
+    return OK, -1, -1, -1
+
+
+@kernel
+def _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, viscous, transport, walls,
+           wl, wr, fl, fr, flux):
+    primitives(U, W, nd, ncomp, rot, g, n)
+    fill_ghosts(W, nd, g, n, periodic, h, rho, walls)
+    rates = cell_coefficients(W, C, nd, ncomp, rho, transport, h, g, n)
+    rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux)
+    return rates
+
+
+@kernel
+def advance(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_steps, nd, ncomp, rot, n_dof,
+            rho, packing, h, g, n, periodic, viscous, transport, sink, walls):
+    """Advance U from t to t_end (module docstring). Returns (t, steps, rejected, removed, status,
+    cell i, j, k, dt_min, dt_max); status OK or the reason the loop stopped."""
+    nv = U.shape[0]
+    nw = nd + 3
+    W = np.zeros((nw,) + U.shape[1:])
+    C = np.zeros((6,) + U.shape[1:])
+    dU = np.zeros(U.shape)
+    U0 = np.empty(U.shape)
+    U1 = np.empty(U.shape)
+    wl, wr = np.empty(nw), np.empty(nw)
+    fl, fr, flux = np.empty(nv), np.empty(nv), np.empty(nv)
+    steps = 0
+    rejected = 0
+    removed = 0.0
+    dt_min, dt_max = math.inf, 0.0
+    rmax = rate0
+    amax, dmax = 0.0, 0.0
+    if dt_fixed <= 0.0:  # (a fixed step needs neither)
+        if rmax <= 0.0:  # the local relaxation rate of the start (a step of length 0 changes nothing)
+            rmax = sink_half(U, 0.0, nd, ncomp, rot, rho, sink, g, n)[1]
+        # the rates of the state for the first step; later the rates of the second RK stage
+        amax, dmax = _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, viscous,
+                            transport, walls, wl, wr, fl, fr, flux)
+    shrink = 1.0
+    while t < t_end * (1.0 - 1e-14) and steps < max_steps:
+        if dt_fixed > 0.0:
+            dt = dt_fixed
+        else:
+            dt = cfl / amax if amax > 0.0 else math.inf
+            if viscous and dmax > 0.0:
+                dt = min(dt, cfl_diff / dmax)
+            if rmax > 0.0:
+                dt = min(dt, accuracy / rmax)
+            dt *= shrink
+        dt = min(dt, t_end - t)
+        U0[...] = U
+        rem1, r1 = sink_half(U, 0.5 * dt, nd, ncomp, rot, rho, sink, g, n)
+        # SSP-RK2 (Heun): U1 = U + dt L(U); U = (U + U1 + dt L(U1)) / 2
+        a1, d1 = _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, viscous,
+                        transport, walls, wl, wr, fl, fr, flux)
+        too_long = dt_fixed <= 0.0 and (dt * a1 > 1.5 * cfl or (viscous and dt * d1 > 1.5 * cfl_diff))
+        for v in range(nv):
+            for i in range(g[0], g[0] + n[0]):
+                for j in range(g[1], g[1] + n[1]):
+                    for k in range(g[2], g[2] + n[2]):
+                        U1[v, i, j, k] = U[v, i, j, k] + dt * dU[v, i, j, k]
+        status, ci, cj, ck = check_state(U1, nd, ncomp, rot, rho, packing, g, n)
+        rem2 = 0.0
+        r2 = 0.0
+        if status == OK and not too_long:
+            amax, dmax = _stage(U1, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, viscous,
+                                transport, walls, wl, wr, fl, fr, flux)
+            for v in range(nv):
+                for i in range(g[0], g[0] + n[0]):
+                    for j in range(g[1], g[1] + n[1]):
+                        for k in range(g[2], g[2] + n[2]):
+                            U[v, i, j, k] = 0.5 * (U[v, i, j, k] + U1[v, i, j, k] + dt * dU[v, i, j, k])
+            status, ci, cj, ck = check_state(U, nd, ncomp, rot, rho, packing, g, n)
+            if status == OK:
+                rem2, r2 = sink_half(U, 0.5 * dt, nd, ncomp, rot, rho, sink, g, n)
+                status, ci, cj, ck = check_state(U, nd, ncomp, rot, rho, packing, g, n)
+        if status == PACKING:
+            return t, steps, rejected, removed, PACKING, ci, cj, ck, dt_min, dt_max
+        if status != OK or too_long:
+            # reject: restore and retry with a shorter step (never clip)
+            U[...] = U0
+            rejected += 1
+            if dt_fixed > 0.0 or rejected > 60 + steps:
+                return t, steps, rejected, removed, BAD_STATE, ci, cj, ck, dt_min, dt_max
+            if too_long:
+                amax, dmax = a1, d1
+            else:
+                shrink *= 0.5
+            continue
+        removed += rem1 + rem2
+        rmax = max(r1, r2)
+        t += dt
+        steps += 1
+        dt_min, dt_max = min(dt_min, dt), max(dt_max, dt)
+        shrink = min(1.0, 2.0 * shrink)
+    status = OK if t >= t_end * (1.0 - 1e-14) else MAX_STEPS
+    return t, steps, rejected, removed, status, -1, -1, -1, dt_min, dt_max
+
+
+@kernel
+def add_sink_rates(U, dU, nd, ncomp, rot, rho, sink, g, n):
+    """dU += the sink as a source (dE/dt = (N/2) m dTheta_T/dt, dR/dt = rot m dTheta_R/dt), for
+    py-pde's own steppers (the "hydro" solver splits the sink off and steps it exactly)."""
+    light = _CoefArgs(sink.radial, sink.diameter)
+    for i in range(g[0], g[0] + n[0]):
+        for j in range(g[1], g[1] + n[1]):
+            for k in range(g[2], g[2] + n[2]):
+                m = U[0, i, j, k]
+                ke = 0.0
+                for c in range(nd):
+                    ke += U[1 + c, i, j, k] * U[1 + c, i, j, k]
+                th = (U[nd + 1, i, j, k] - 0.5 * ke / m) / (ncomp * m)
+                tr = U[nd + 2, i, j, k] / (rot * m) if rot > 0.0 else 0.0
+                coef = collision_coefficient_kernel(m / rho, light)
+                r_t, r_r = homogeneous_rates(th, tr, coef, sink)
+                dU[nd + 1, i, j, k] += ncomp * m * r_t
+                if rot > 0.0:
+                    dU[nd + 2, i, j, k] += rot * m * r_r
+
+
+@kernel
+def mach_max(U, nd, ncomp, rho, transport, g, n):
+    """The largest Mach number |u|/c over the interior cells (c the closures' sound speed)."""
+    out = 0.0
+    for i in range(g[0], g[0] + n[0]):
+        for j in range(g[1], g[1] + n[1]):
+            for k in range(g[2], g[2] + n[2]):
+                m = U[0, i, j, k]
+                ke = 0.0
+                for c in range(nd):
+                    ke += U[1 + c, i, j, k] * U[1 + c, i, j, k]
+                u2 = ke / (m * m)
+                th = (U[nd + 1, i, j, k] - 0.5 * ke / m) / (ncomp * m)
+                c2 = transport_hats(m / rho, transport)[1] * th
+                out = max(out, math.sqrt(u2 / c2))
+    return out
+
+
+@kernel
+def pad_into(data, U, g, n):
+    """U's valid cells = data (nvar, n0, n1, n2), the ghost layers g[axis] deep left as they are.
+    A loop, not a slice assignment: numba compiles the broadcast's error path for seconds in
+    every process that meets one (py-pde compiles the rate that calls this per PDE)."""
+    for v in range(data.shape[0]):
+        for i in range(n[0]):
+            for j in range(n[1]):
+                for k in range(n[2]):
+                    U[v, g[0] + i, g[1] + j, g[2] + k] = data[v, i, j, k]
+
+
+@kernel
+def unpad(dU, out, g, n):
+    """out (nvar, n0, n1, n2) = the valid cells of dU (see pad_into)."""
+    for v in range(out.shape[0]):
+        for i in range(n[0]):
+            for j in range(n[1]):
+                for k in range(n[2]):
+                    out[v, i, j, k] = dU[v, g[0] + i, g[1] + j, g[2] + k]

@@ -1,0 +1,102 @@
+"""Checks of a Scene's declaration: the grid or mesh, the walls, the stepper against the level.
+
+Each check raises one continuum.errors.ParameterError naming the parameter, its valid range and
+the value, before anything is allocated (the command line reports it by its flag).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+from continuum.backends.base import backend_names, get_backend
+from continuum.equations import boundaries
+from continuum.errors import ParameterError as SceneParameterError
+from continuum.steppers import for_level, solver_class, traits
+
+MIN_CELLS = 4
+
+
+def _real(v):
+    return isinstance(v, numbers.Real) and not isinstance(v, bool)
+
+
+def validate_solver(scene):
+    """The solver must exist and integrate the scene's field level (one line naming both)."""
+    try:
+        solver_class(scene.solver)
+    except ValueError as err:
+        raise SceneParameterError("solver", str(err)) from None
+    level = scene.field_level()
+    fits = traits(scene.solver)
+    if level not in fits.levels:
+        why = "asked for" if scene.level == level else "the level of an inhomogeneous scene"
+        other = list(fits.levels)
+        raise SceneParameterError(
+            "solver", f"{{solver={scene.solver}}} integrates the {' and '.join(fits.levels)} level, but this "
+            f"scene runs the {level} level ({why}): choose one of {', '.join(for_level(level))}"
+            + (f", or {{level={other[0]}}}" if other else ""))
+
+def validate_grid(scene):
+    box, cells = scene.box, scene.cells
+    if (not isinstance(box, (list, tuple)) or not isinstance(cells, (list, tuple))
+            or len(box) not in (1, 2, 3) or len(cells) != len(box)):
+        raise SceneParameterError("cells", "box and cells need one entry per axis (1, 2 or 3 axes), got "
+                                  f"box = {box!r}, cells = {cells!r}")
+    n = len(box)
+    for ax, (b, c) in enumerate(zip(box, cells)):
+        ok = isinstance(b, (list, tuple)) and len(b) == 2 and all(_real(v) for v in b)
+        if not ok or not (math.isfinite(b[0]) and math.isfinite(b[1]) and b[1] > b[0]):
+            raise SceneParameterError("box", f"box[{ax}] must be (lo, hi) with finite lo < hi [m], got {b!r}")
+        if isinstance(c, bool) or not isinstance(c, numbers.Integral) and not (_real(c) and float(c).is_integer()):
+            raise SceneParameterError("cells", f"cells[{ax}] must be a whole number of cells >= {MIN_CELLS}, "
+                                      f"got {c!r}")
+        if int(c) < MIN_CELLS:
+            raise SceneParameterError("cells", f"cells[{ax}] must be >= {MIN_CELLS} (a grid needs at least "
+                                      f"{MIN_CELLS} cells per axis to resolve anything), got {c!r}")
+    if scene.min_feature is not None:
+        dx = max((hi - lo) / c for (lo, hi), c in zip(box, cells))
+        if scene.min_feature < 2 * dx:
+            need = [math.ceil(2 * (hi - lo) / scene.min_feature) for lo, hi in box]
+            raise SceneParameterError(
+                "cells", f"grid too coarse: cells = {list(cells)}, but the initial field varies on "
+                f"{scene.min_feature:g} m, the cells are {dx:g} m wide and a feature needs at least 2 cells "
+                f"(cells >= {need if len(set(need)) > 1 else need[0]})")
+    if scene.walls is None:
+        raise SceneParameterError("walls", "walls must be given (one wall or a (lower, upper) pair per axis)")
+    scene.walls = boundaries.normalise(scene.walls, n)
+
+def validate_mesh(scene):
+    """A gmsh body (continuum.backends.fenicsx.meshes.MeshSpec): FEniCSx only, walls by boundary name."""
+    from continuum.backends.fenicsx.meshes import MeshSpec
+
+    if not isinstance(scene.mesh, MeshSpec):
+        raise SceneParameterError("mesh", f"mesh must be a continuum.backends.fenicsx.meshes body (DiskMesh, CylinderMesh), "
+                                  f"got {scene.mesh!r}")
+    if not scene.backend_impl().takes_meshes:
+        takes = [n for n in backend_names() if get_backend(n).takes_meshes]
+        raise SceneParameterError("backend", f"{scene.name} is a {type(scene.mesh).__name__} (an unstructured "
+                                  f"mesh): it runs on {{backend={takes[0]}}} only, not on {scene.backend}'s grids")
+    if scene.cells is not None and scene.cells != []:
+        raise SceneParameterError("cells", "a scene with a mesh has no cells (its mesh size is the mesh's h)")
+    scene.box = [tuple(b) for b in scene.mesh.bounding_box()]
+    if scene.model.particles.dim != scene.mesh.dim:
+        raise SceneParameterError("mesh", f"the {type(scene.mesh).__name__} is {scene.mesh.dim}D, the particles "
+                                  f"are {scene.model.particles.dim}D")
+    if scene.walls is None:
+        raise SceneParameterError("walls", f"walls must be given: one wall or {{name: wall}} for "
+                                  f"{', '.join(scene.mesh.boundaries)}")
+    from closures.walls.base import Wall
+
+    walls = scene.walls if isinstance(scene.walls, dict) else {n: scene.walls for n in scene.mesh.boundaries}
+    scene.mesh.walls_by_tag(walls, {n: n for n in scene.mesh.boundaries})  # names checked
+    for name, w in walls.items():
+        if not isinstance(w, Wall) or w.periodic:
+            raise SceneParameterError("walls", f"walls[{name!r}] must be a thermal, adiabatic or Johnson-Jackson "
+                                      f"wall (closures.walls) on a curved boundary, got {w!r}")
+    scene.walls = dict(walls)
+    if scene.min_feature is not None and scene.min_feature < 2 * scene.mesh.h:
+        raise SceneParameterError("h", f"mesh too coarse: h = {scene.mesh.h:g} m, but the initial field varies on "
+                                  f"{scene.min_feature:g} m and a feature needs at least 2 cells "
+                                  f"(h <= {scene.min_feature / 2:g} m)")
+

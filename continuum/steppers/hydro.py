@@ -1,0 +1,87 @@
+"""The hydrodynamic level's stepper "hydro": the compiled, cached Strang-split SSP-RK2
+finite-volume step of continuum.discretisation.hydro_kernels (serial).
+
+Per step: half an exact local sink step, SSP-RK2 of the transport operator (MC-limited
+reconstruction, HLL fluxes, centred viscous and heat fluxes), the other half of the sink; the
+step obeys the acoustic CFL, the explicit diffusion limit and the accuracy (fraction of the local
+cooling time); a step that leaves the fluid range is rejected and halved, never clipped.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from continuum.discretisation import hydro_kernels as hk
+from continuum.equations.hydro import HydroPDE, status_message
+from continuum.errors import SolverFailure
+from continuum.steppers.base import Stepper, controller_dt
+
+
+class HydroSolver(Stepper):
+    """py-pde solver "hydro": the compiled, cached Strang-split SSP-RK2 finite-volume stepper of
+    continuum.discretisation.hydro_kernels (serial).
+
+    ``cfl`` (acoustic Courant number, default 0.4), ``cfl_diff`` (fraction of the explicit
+    diffusion limit, 0.8), ``accuracy`` (largest fraction of the local cooling time per step,
+    0.05), ``adaptive`` (False: the controller's fixed ``dt``, never rejected), ``viscous``
+    (False: Euler equations with the sink, for checks against inviscid solutions), ``max_steps``.
+    ``info`` counts the steps, the rejected steps and the dissipated energy.
+    """
+
+    name = "hydro"
+    levels = ("hydrodynamic",)
+    default_for = ("hydrodynamic",)
+    exact_sink = True
+    options = ("accuracy", "adaptive", "dt", "cfl", "cfl_diff", "viscous", "max_steps")
+    accuracy_help = "the largest fraction of the local cooling time per step (default 0.05)"
+    summary = "hydrodynamic level: finite volumes, MC-limited HLL fluxes, SSP-RK2, split exact sink"
+
+    def __init__(self, pde, *, backend="numba", cfl=0.4, cfl_diff=0.8, accuracy=0.05, adaptive=True,
+                 viscous=True, max_steps=10 ** 9):
+        super().__init__(pde, backend=backend)
+        if not isinstance(pde, HydroPDE):
+            raise TypeError("the hydro solver integrates a continuum.equations.hydro.HydroPDE")
+        self.cfl = self.check_fraction("cfl", cfl)
+        self.cfl_diff = self.check_fraction("cfl_diff", cfl_diff)
+        self.accuracy = self.check_fraction("accuracy", accuracy)
+        self.adaptive, self.viscous, self.max_steps = bool(adaptive), bool(viscous), int(max_steps)
+
+    def make_stepper(self, state, dt=None):
+        eq = self.pde
+        pr = eq.problem
+        self.info.update({"steps": 0, "rejected": 0, "cfl": self.cfl, "accuracy": self.accuracy,
+                          "dt_adaptive": self.adaptive, "dt_min": float("inf"), "dt_max": 0.0})
+        if not self.adaptive:
+            if dt is None or not dt > 0:
+                raise ValueError("the hydro solver with adaptive=False needs dt > 0")
+            self.info["dt"] = float(dt)
+        dt_fixed = 0.0 if self.adaptive else float(dt)
+        solver = self
+        vol = float(np.prod(pr.h[:pr.nd]))
+
+        def stepper(state, t_start, t_end):
+            U = pr.padded(np.asarray(state.data, float))
+            status, *_ = hk.check_state(U, pr.nd, pr.ncomp, pr.rot, pr.rho, pr.packing, pr.g, pr.n)
+            if status != hk.OK:
+                raise SolverFailure(status_message(pr, status, (-1, -1, -1), t_start))
+            out = hk.advance(U, float(t_start), float(t_end), dt_fixed, solver.cfl, solver.cfl_diff,
+                             solver.accuracy, 0.0, solver.max_steps, pr.nd, pr.ncomp, pr.rot,
+                             float(pr.n_dof), pr.rho, pr.packing, pr.h, pr.g, pr.n, pr.periodic,
+                             solver.viscous, pr.transport_args, pr.sink, pr.wall_args)
+            t, steps, rejected, removed, status, ci, cj, ck, dmin, dmax = out
+            solver.info["steps"] += int(steps)
+            solver.info["rejected"] += int(rejected)
+            solver.info["dt_min"] = min(solver.info["dt_min"], float(dmin))
+            solver.info["dt_max"] = max(solver.info["dt_max"], float(dmax))
+            eq.dissipated_J += float(removed) * vol
+            solver.info["dt"] = controller_dt(t_start, t, steps, dt_fixed)  # py-pde's time tolerances
+            if status != hk.OK:
+                why = status_message(pr, status, (ci, cj, ck), t)
+                if dt_fixed > 0:
+                    why = why.replace("and shorter steps did not help", f"with the fixed step dt = {dt_fixed:g} s "
+                                      "(use a smaller dt or the adaptive default)")
+                raise SolverFailure(why)
+            state.data[...] = pr.unpadded(U)
+            return t
+
+        return stepper
