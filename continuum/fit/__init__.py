@@ -1,4 +1,4 @@
-"""Calibrate collision parameters from a measured homogeneous cooling curve (issue 13).
+"""Calibrate collision parameters from a measured homogeneous cooling curve (docs/design.md section 5).
 
     from continuum.fit import ModelSetup, read_cooling_csv, fit
     data = read_cooling_csv("cooling.csv")                 # t_s, theta_t_m2_s2, sigma_..., theta_r_m2_s2
@@ -12,6 +12,8 @@ closures' own) and fit coordinates and evaluates the model through continuum.hom
 intervals, profile likelihood and the singular-value report of what the data cannot separate;
 :mod:`.compare` ranks the models on the same data (AIC/BIC and held-out residuals);
 :mod:`.plots` draws fit.png and profile.png.
+
+May import: closures, continuum.errors, continuum.homogeneous, continuum.io, scipy, matplotlib.
 """
 
 from .data import SERIES, CoolingData, read_cooling_csv, write_cooling_csv

@@ -40,8 +40,7 @@ def level_choice(scene):
     if "hydrodynamic" not in backend.levels and reason is None and scene.level is None:
         raise SceneParameterError("backend", f"{{backend={backend.name}}} runs the {' and '.join(backend.levels)} level "
                                   f"only, and {scene.name} "
-                                  "would run the hydrodynamic one: add --level conduction (level='conduction'), or "
-                                  "use --backend py-pde")
+                                  "would run the hydrodynamic one: add {level=conduction}, or use {backend=py-pde}")
     if scene.level == "conduction":
         if scene.mesh is None and np.any(scene.velocity(scene.grid())):
             raise SceneParameterError("level", "level='conduction' has no mean flow, but this scene starts "

@@ -274,7 +274,7 @@ def build_solver(scene):
     accepted = inspect.signature(fenicsx.FenicsxConduction).parameters
     if opts.get("accuracy") is not None:
         if "accuracy" not in accepted:
-            raise ParameterError("accuracy", "--accuracy: this FEniCSx solver takes fixed steps (give --dt S, the "
+            raise ParameterError("accuracy", "{accuracy}: this FEniCSx solver takes fixed steps (give {dt}, the "
                                  "largest step)")
         kw["accuracy"] = opts["accuracy"]
     if "theta_r0" in accepted:  # Model II: the initial Theta_R
