@@ -160,6 +160,11 @@ BAD = [
     (["hot_spot", "--bogus-flag", "1"], "--bogus-flag"),
     (["nowhere"], "no such scene 'nowhere'"),
     ([], "SCENE"),
+    # a stepper that does not serve the scene's level (was an AttributeError / TypeError deep inside)
+    (["hot_slab", "--level", "hydrodynamic", "--solver", "fused"], "--solver"),
+    (["clustering_2d", "--solver", "fused"], "--solver"),
+    (["hot_slab", "--level", "conduction", "--solver", "hydro"], "--solver"),
+    (["hot_slab", "--solver", "milstein", "--dt", "0.005"], "--solver"),  # stochastic: not offered
 ]
 
 
