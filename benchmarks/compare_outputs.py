@@ -83,22 +83,13 @@ from pathlib import Path
 MANIFEST = "manifest.json"
 FORMAT = "granular-cooling compare_outputs 1"
 
-#: the figure cases (``python -m cases.<name>``), the tuple cases.CASES of the commit this was written on
-FIGURE_CASES = (
-    "fig1_restitution",
-    "fig3_critical_angle",
-    "fig4_effective_restitution",
-    "fig5_beta0",
-    "fig6_model_comparison",
-    "fig7_effective_restitution_time",
-    "steel_monolayer",
-)
 
 #: Scenes whose default run takes more than about 120 s, with the cheaper flags they run with
-#: instead and why. Measured on 56a43eb (2 cores, shared): every scene's default run took
-#: 3-30 s (hot_spot the longest; the FEniCSx scenes round_cell and cylinder_3d 4 and 8 s), so
-#: none needs cheaper flags today and this is empty; a scene that becomes slow goes here as
-#: ``"name": (["--cells", "32", "--t-end", "1"], "default: 128^2 for 40 Haff times, 300 s")``.
+#: instead and why. Measured on 2026-12-24, before continuum/ was split into rooms (2 cores,
+#: shared): every scene's default run took 3-30 s (hot_spot the longest; the FEniCSx scenes
+#: round_cell and cylinder_3d 4 and 8 s), so none needs cheaper flags today and this is empty; a
+#: scene that becomes slow goes here as ``"name": (["--cells", "32", "--t-end", "1"], "default:
+#: 128^2 for 40 Haff times, 300 s")``.
 CHEAPER: dict[str, tuple[list[str], str]] = {}
 
 #: a column whose name says it is a wall time: left out of the comparison
@@ -254,6 +245,14 @@ def list_scenes(repo: Path, env) -> list[str]:
     return [line.split()[0] for line in out.splitlines() if line.strip() and not line[0].isspace()]
 
 
+def figure_cases(repo: Path, env) -> list[str]:
+    """The figure cases (``python -m cases.<name>``) of the recorded tree: its cases.CASES."""
+    rc, out, err, _ = run_cmd([sys.executable, "-c", "import cases; print(' '.join(cases.CASES))"], repo, env, 300)
+    if rc != 0:
+        sys.exit(f"error: reading cases.CASES failed in {repo}:\n{err}")
+    return out.split()
+
+
 def plan_runs(args, repo, env) -> list[dict]:
     """The runs: name, kind, module, flags (besides --output and, for scenes, --no-progress)."""
     if args.plan_from:
@@ -272,7 +271,7 @@ def plan_runs(args, repo, env) -> list[dict]:
             flags, reason = ([], "default settings") if args.defaults or s not in CHEAPER else CHEAPER[s]
             runs.append({"name": f"scene:{s}", "kind": "scene", "module": "cases.cli", "flags": list(flags),
                          "reason": reason})
-        for f in FIGURE_CASES:
+        for f in figure_cases(repo, env):
             runs.append({"name": f"fig:{f}", "kind": "figure", "module": f"cases.{f}", "flags": [],
                          "reason": "default settings"})
     if args.only:

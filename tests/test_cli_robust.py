@@ -165,6 +165,7 @@ BAD = [
     (["clustering_2d", "--solver", "fused"], "--solver"),
     (["hot_slab", "--level", "conduction", "--solver", "hydro"], "--solver"),
     (["hot_slab", "--solver", "milstein", "--dt", "0.005"], "--solver"),  # stochastic: not offered
+    (["uniform_box", "--solver", "fused", "--field"], "--solver"),  # forced field run: hydrodynamic level
 ]
 
 
@@ -566,3 +567,26 @@ def test_a_failing_case_script_removes_the_folder_it_created(tmp_path, capsys, m
     assert info.value.code == 1
     assert capsys.readouterr().err.strip().splitlines() == ["error: no root of Gamma_R(lam) = 0 (test)"]
     assert not (tmp_path / "new").exists()
+
+
+def test_python_api_names_arguments_not_flags():
+    """The Python API refuses what does not fit with the CLI's one line, naming Python arguments
+    (solver='fused', level='conduction', backend='py-pde') where the CLI names flags."""
+    from cases.scenes import column, make_model, monolayer
+    from closures.walls import AdiabaticWall, PeriodicBoundary
+
+    model = make_model(monolayer(), "model-ii", "velocity")
+    with pytest.raises(SceneParameterError) as err:
+        Scene(model=model, box=[(0.0, 0.08), (0.0, 0.04)], cells=[16, 8], walls=[AdiabaticWall(), PeriodicBoundary()],
+              phi=lambda x, y: 0.2 + 0.05 * x, theta_t0=1e-3, t_end=0.1, solver="fused")
+    msg = str(err.value)
+    assert err.value.parameter == "solver" and "solver='fused'" in msg and "level='conduction'" in msg
+    assert "--" not in msg and len(msg.splitlines()) == 1
+    scene = column()
+    scene.backend = "fenicsx"
+    with pytest.raises(SceneParameterError) as err:
+        scene.validate()
+        scene.level_choice()
+    msg = str(err.value)
+    assert err.value.parameter == "backend" and "backend='fenicsx'" in msg and "level='conduction'" in msg
+    assert "backend='py-pde'" in msg and "--" not in msg

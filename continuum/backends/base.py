@@ -57,6 +57,41 @@ class Backend:
         raise NotImplementedError
 
 
+class Driver:
+    """What the one run loop (continuum.run.loop.FieldRun) asks of a backend's driver, the part
+    of a run that differs per backend. ``checkpoint_names``: the float arrays it adds to each
+    checkpoint (its solver state beyond the field)."""
+
+    checkpoint_names: tuple = ()
+
+    def comm(self):
+        """The MPI communicator of a parallel run, or None (serial)."""
+        return None
+
+    def series(self, out_dir, eq):
+        """The VTK series frames are written to (``write_frame``, ``entries``, ``stem``)."""
+        raise NotImplementedError
+
+    def dt_fixed(self):
+        """The fixed step [s] (0: none): the tolerance of a frame time a fixed stepper ends near."""
+        return 0.0
+
+    def checkpoint_extra(self, run):
+        """{name: float array} of ``checkpoint_names``, saved with each checkpoint."""
+        return {}
+
+    def restore(self, run, state, t0, extra):
+        """Take a resumed checkpoint's state, time [s] and extra arrays back into the solver."""
+
+    def check(self, run, state):
+        """Refuse (ParameterError) a run that cannot succeed, before the first step."""
+
+    def integrate(self, run, state, t0, remaining):
+        """Advance ``state`` from ``t0`` [s] through the frame times ``remaining``, handing each to
+        ``run.on_frame``; returns (final state, its time [s], info dict)."""
+        raise NotImplementedError
+
+
 _REGISTRY: dict[str, Backend] = {}
 
 

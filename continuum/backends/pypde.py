@@ -16,10 +16,10 @@ import pde
 from pde.trackers.base import TrackerBase
 from pde.trackers.interrupts import FixedInterrupts
 
-from continuum.backends.base import Backend, register
+from continuum.backends.base import Backend, Driver, register
 from continuum.errors import ParameterError, RunInterrupted, SolverFailure
 from continuum.io.vtk import VTKSeries
-from continuum.run.loop import plain
+from continuum.run.loop import MAX_FIXED_STEPS, plain
 from continuum.run.mpi import mpi_comm
 from continuum.run.progress import ProgressLine
 from continuum.steppers import solver_class, traits
@@ -27,8 +27,6 @@ from continuum.steppers.base import controller_dt
 
 #: Default tolerance of py-pde's adaptive steppers, relative to the initial maximum of Theta_T.
 ADAPTIVE_RTOL = 1e-6
-#: the most fixed steps a run may need (a longer run is refused before it starts)
-MAX_FIXED_STEPS = 1e9
 
 
 class _FrameTracker(TrackerBase):
@@ -53,7 +51,7 @@ class _QuietTrackerTime(logging.Filter):
 logging.getLogger("pde.solvers.controller").addFilter(_QuietTrackerTime())
 
 
-class PyPDEDriver:
+class PyPDEDriver(Driver):
     """Advances a py-pde PDE between frames with a registered stepper (``solver``: a name or a
     py-pde solver class) and its ``solver_options`` (``dt``: a fixed step, or the first step)."""
 

@@ -33,6 +33,8 @@ from continuum.run.mpi import on_main
 CHECKPOINT = "checkpoint.npz"
 #: the snapshots kept for snapshots.png, saved when one is taken so that a resumed run has them
 SNAPSHOTS = "snapshots.npz"
+#: the most fixed steps a run may need (a longer run is refused before it starts)
+MAX_FIXED_STEPS = 1e9
 #: Relative tolerance of times (frame times against the state's time, the end of a run).
 TIME_RTOL = 1e-9
 
@@ -56,9 +58,11 @@ def frame_statistics(eq, state):
 class FieldRun:
     """One field run of ``eq`` from ``state0`` to ``t_end`` with frames at ``frame_times``.
 
-    ``out_dir`` (optional) receives ``field.pvd`` + ``field_*.vtu``, ``checkpoint.npz`` and,
-    at the end, the caller writes CSV/PNG. ``fingerprint`` identifies the scene so that a
-    checkpoint of another scene is never resumed.
+    ``driver`` (a continuum.backends.base.Driver) advances the state between frames; without
+    one, ``solver`` and ``solver_options`` choose a stepper of the registry for py-pde's
+    Controller (the py-pde backend's driver). ``out_dir`` (optional) receives ``field.pvd`` +
+    ``field_*.vtu``, ``checkpoint.npz`` and, at the end, the caller writes CSV/PNG.
+    ``fingerprint`` identifies the scene so that a checkpoint of another scene is never resumed.
     """
 
     def __init__(self, eq, state0, frame_times, *, driver=None, solver="scipy", solver_options=None,

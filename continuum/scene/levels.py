@@ -28,12 +28,13 @@ def homogeneous_reason(scene):
         return "uniform phi and temperatures, at rest, with periodic/adiabatic walls: nothing flows"
     return None
 
+
 def level_choice(scene):
     """(level, why): the declared level, or the lowest one that represents the scene."""
     reason = scene.homogeneous_reason()
     if scene.level == "homogeneous":
         if reason is None:
-            raise SceneParameterError("level", "level='homogeneous' needs a uniform scene at rest with periodic "
+            raise SceneParameterError("level", "{level=homogeneous} needs a uniform scene at rest with periodic "
                                       "or adiabatic walls; this one is not (use 'hydrodynamic' or 'conduction')")
         return "homogeneous", reason
     backend = scene.backend_impl()
@@ -43,7 +44,7 @@ def level_choice(scene):
                                   "would run the hydrodynamic one: add {level=conduction}, or use {backend=py-pde}")
     if scene.level == "conduction":
         if scene.mesh is None and np.any(scene.velocity(scene.grid())):
-            raise SceneParameterError("level", "level='conduction' has no mean flow, but this scene starts "
+            raise SceneParameterError("level", "{level=conduction} has no mean flow, but this scene starts "
                                       "moving (velocity0 is not 0): use the hydrodynamic level")
         return "conduction", ("asked for: phi frozen, no mean flow (right while the box is smaller than a "
                               "few mean free paths or for times short against the acoustic time L/sqrt(Theta))")
@@ -54,12 +55,15 @@ def level_choice(scene):
     return "hydrodynamic", ("the scene is inhomogeneous: a temperature or density difference is a pressure "
                             "difference and moves the gas on the acoustic time (docs/design.md section 2)")
 
+
 def field_level(scene):
     """The level of the field solver: 'conduction' or 'hydrodynamic' (a homogeneous scene
-    forced onto a field solver runs the hydrodynamic level unless level='conduction')."""
+    forced onto a field solver runs the hydrodynamic level unless level='conduction'; a backend
+    without the hydrodynamic level runs the conduction level)."""
     if scene.level == "conduction" or "hydrodynamic" not in scene.backend_impl().levels:
         return "conduction"
     return "hydrodynamic"
+
 
 def field_solver(scene):
     """The field solver's name: the backend's own stepper (fenicsx), else the registry's

@@ -35,6 +35,8 @@ def run_scene(scene, out_dir, *, force=False, resume=False, progress=False, fiel
                                   "to resume (field=True, --field, runs it on a field level)")
     if level == "homogeneous" and not homogeneous:
         level, why = scene.field_level(), "a field level forced (--field) on a homogeneous scene"
+    if not homogeneous:
+        scene.check_field_solver()
     with scene._output(out_dir, force, resume, log) as out:
         if homogeneous:
             return _run_homogeneous(scene, out, why, say, SceneRun)

@@ -152,9 +152,25 @@ class Scene:
             self._validate_solver()
         self.check_memory()
         backend.validate(self)
+        if backend.own_stepper is None:
+            self._validate_options()
 
-    def _validate_solver(self):
-        validation.validate_solver(self)
+    def _validate_options(self):
+        """The solver_options must be options of the field solver (its ``options`` trait)."""
+        fits = traits(self.field_solver())
+        unknown = sorted(set(self.solver_options) - set(fits.options or self.solver_options))
+        if unknown:
+            raise SceneParameterError("solver_options", f"solver_options {unknown} are not options of the "
+                                      f"{fits.name} solver (it takes {', '.join(fits.options)})")
+
+    def _validate_solver(self, field=False):
+        validation.validate_solver(self, field=field)
+
+    def check_field_solver(self):
+        """Refuse (ParameterError 'solver') a solver that does not integrate the level a field
+        run of this scene takes (a homogeneous scene forced onto a field level included)."""
+        if self.solver is not None and self.backend_impl().own_stepper is None:
+            self._validate_solver(field=True)
 
     def _validate_grid(self):
         validation.validate_grid(self)
@@ -406,6 +422,7 @@ class Scene:
         (every frame, in memory only) or frame indices. :meth:`run` also writes the statistics,
         the figures and params.json."""
         self.validate()
+        self.check_field_solver()
         keep = self.snapshot_frames() if keep_snapshots is None else keep_snapshots
         if out_dir is None:
             return self._field_run(None, resume, progress, stop_after, keep, log)

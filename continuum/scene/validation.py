@@ -21,21 +21,32 @@ def _real(v):
     return isinstance(v, numbers.Real) and not isinstance(v, bool)
 
 
-def validate_solver(scene):
-    """The solver must exist and integrate the scene's field level (one line naming both)."""
+def validate_solver(scene, field=False):
+    """The solver must exist and integrate the scene's field level (one line naming both). A
+    scene that runs the homogeneous level by itself uses no field solver unless ``field`` (a
+    forced field run): then the solver must fit the level that run takes."""
     try:
         solver_class(scene.solver)
     except ValueError as err:
         raise SceneParameterError("solver", str(err)) from None
     level = scene.field_level()
     fits = traits(scene.solver)
-    if level not in fits.levels:
-        why = "asked for" if scene.level == level else "the level of an inhomogeneous scene"
-        other = list(fits.levels)
-        raise SceneParameterError(
-            "solver", f"{{solver={scene.solver}}} integrates the {' and '.join(fits.levels)} level, but this "
-            f"scene runs the {level} level ({why}): choose one of {', '.join(for_level(level))}"
-            + (f", or {{level={other[0]}}}" if other else ""))
+    if level in fits.levels:
+        return
+    homogeneous = scene.level is None and scene.homogeneous_reason() is not None
+    if homogeneous and not field:
+        return  # the homogeneous solver runs; the field solver is checked when a field run is forced
+    if scene.level == level:
+        why = "asked for"
+    elif homogeneous:
+        why = "a homogeneous scene forced onto a field level runs the hydrodynamic one"
+    else:
+        why = "the level of an inhomogeneous scene"
+    raise SceneParameterError(
+        "solver", f"{{solver={scene.solver}}} integrates the {' and '.join(fits.levels)} level, but this "
+        f"scene runs the {level} level ({why}): choose one of {', '.join(for_level(level))}, or "
+        f"{{level={fits.levels[0]}}}")
+
 
 def validate_grid(scene):
     box, cells = scene.box, scene.cells
@@ -65,6 +76,7 @@ def validate_grid(scene):
     if scene.walls is None:
         raise SceneParameterError("walls", "walls must be given (one wall or a (lower, upper) pair per axis)")
     scene.walls = boundaries.normalise(scene.walls, n)
+
 
 def validate_mesh(scene):
     """A gmsh body (continuum.backends.fenicsx.meshes.MeshSpec): FEniCSx only, walls by boundary name."""

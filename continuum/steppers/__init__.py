@@ -33,7 +33,8 @@ class Traits:
     """A stepper's traits (see :class:`continuum.steppers.base.Stepper`); ``native``: one of the
     package's steppers (``--dt`` fixes its step, ``--accuracy`` sets its ``accuracy``);
     ``adaptive_flag``: ``--adaptive`` (``adaptive=True``) switches adaptive steps on;
-    ``fixed_accuracy``: a fixed-step solver whose ``--accuracy`` sets its iteration tolerance."""
+    ``fixed_accuracy``: a fixed-step solver whose ``--accuracy`` sets its iteration tolerance;
+    ``options``: the ``solver_options`` it takes (None: py-pde's, not checked here)."""
 
     name: str
     levels: tuple
@@ -50,6 +51,7 @@ class Traits:
     native: bool
     mpi: bool
     summary: str
+    options: tuple | None = None
 
 
 def solver_names():
@@ -78,7 +80,8 @@ def traits(solver):
                       lands_on_frames=bool(cls.lands_on_frames), accuracy_option=cls.accuracy_option,
                       accuracy_help=cls.accuracy_help, fixed_accuracy=False,
                       work_bytes_per_variable=float(cls.work_bytes_per_variable), native=True,
-                      mpi=bool(getattr(cls, "mpi_run", False)), summary=cls.summary)
+                      mpi=bool(getattr(cls, "mpi_run", False)), summary=cls.summary,
+                      options=tuple(cls.options))
     name = getattr(cls, "name", cls.__name__)
     t = PYPDE_SOLVERS.get(name)
     if t is None:  # a py-pde solver class handed in directly (benchmarks): serve as py-pde's explicit ones

@@ -48,7 +48,7 @@ class Stepper(SolverBase):
     stability: float | None = None
     exact_sink = False
     lands_on_frames = True
-    options: tuple = ("accuracy", "adaptive", "dt", "cfl", "max_steps")
+    options: tuple = ("accuracy", "adaptive", "backend", "dt", "cfl", "max_steps")
     accuracy_option = "accuracy"
     accuracy_help = ""
     work_bytes_per_variable = 0.0

@@ -327,7 +327,7 @@ class FusedSolver(Stepper):
     levels = ("conduction",)
     stability = 2.0  # forward Euler's interval on the negative real axis
     exact_sink = True  # the Haff step of the sink is exact, the spin step positive
-    options = ("accuracy", "adaptive", "dt", "cfl", "max_steps")
+    options = ("accuracy", "adaptive", "backend", "dt", "cfl", "max_steps")
     accuracy_help = "the largest fraction of the local cooling time per step (default 0.05)"
     summary = "conduction level: explicit, first order"
 

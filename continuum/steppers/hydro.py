@@ -32,7 +32,7 @@ class HydroSolver(Stepper):
     levels = ("hydrodynamic",)
     default_for = ("hydrodynamic",)
     exact_sink = True
-    options = ("accuracy", "adaptive", "dt", "cfl", "cfl_diff", "viscous", "max_steps")
+    options = ("accuracy", "adaptive", "backend", "dt", "cfl", "cfl_diff", "viscous", "max_steps")
     accuracy_help = "the largest fraction of the local cooling time per step (default 0.05)"
     summary = "hydrodynamic level: finite volumes, MC-limited HLL fluxes, SSP-RK2, split exact sink"
 

@@ -39,9 +39,10 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from continuum.backends.base import Backend, register
+from continuum.backends.base import Backend, Driver, register
 from continuum.equations.units import STATS_COLUMNS, per_extent
 from continuum.errors import ParameterError, SolverFailure
+from continuum.run.loop import MAX_FIXED_STEPS
 from continuum.run.progress import ProgressLine
 
 #: the default largest step, as a fraction of the Haff time of the initial state at its hottest node
@@ -49,8 +50,6 @@ DT_HAFF_FRACTION = 0.025
 #: steps between two evaluations of the default step
 STEPS_PER_CHUNK = 10
 DEFAULT_SCHEME = "bdf2"
-#: the most steps of a fixed largest step (a longer run is refused before it starts)
-MAX_FIXED_STEPS = 1e9
 #: Bytes per cell of a FEniCSx run, about (P1 mesh, forms, the LU factors of MUMPS).
 BYTES_PER_CELL = 4000.0
 
@@ -183,7 +182,7 @@ class FenicsxEquation:
         return None
 
 
-class FenicsxDriver:
+class FenicsxDriver(Driver):
     """Advances a :class:`FenicsxEquation`'s solver between frames for the one run loop
     (continuum.run.loop.FieldRun): the fixed largest step ``dt`` [s], or the default one
     (``step_of_state(solver)``) taken again every STEPS_PER_CHUNK steps; its checkpoint adds

@@ -42,7 +42,7 @@ class RKL2Solver(Stepper):
     #: the interval of its most stages (MAX_STAGES) at its default cfl 0.9
     stability = 0.9 * stability_bound(MAX_STAGES)
     exact_sink = True
-    options = ("accuracy", "adaptive", "dt", "cfl", "max_stages", "max_steps", "estimator", "history_factor",
+    options = ("accuracy", "adaptive", "backend", "dt", "cfl", "max_stages", "max_steps", "estimator", "history_factor",
                "high_order", "haff_conduction")
     accuracy_help = "the relative error per local cooling time (default 1e-4)"
     work_bytes_per_variable = 128.0
@@ -65,10 +65,7 @@ class RKL2Solver(Stepper):
         self.max_stages = int(max_stages)
 
     def make_stepper(self, state, dt=None):
-        if getattr(self.pde, "level", "") != "conduction":
-            raise ValueError(f"the rkl2 solver integrates the conduction level only, not the "
-                             f"{getattr(self.pde, 'level', type(self.pde).__name__)} one: use --level conduction "
-                             "(or the hydro solver)")
+        self.check_level()
         problem = self.pde.problem
         grid = state.grid
         n = grid.num_axes
