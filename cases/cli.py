@@ -295,6 +295,8 @@ def _flag_of(err, args):
     from cases.scenes import SCENES
 
     factory = SCENES.get(getattr(args, "scene", None))
+    if name == "box" and getattr(factory, "box_parameters", ()):  # the flags that set the box
+        return "/".join("--" + p.replace("_", "-") for p in factory.box_parameters)
     if factory is not None and name in factory.quantities:
         return "--" + name.replace("_", "-")
     return None
@@ -340,7 +342,9 @@ def _main(argv):
         return _fail(comm, f"error: argument {flag}: {text}" if flag else f"error: {text}", 2)
     except (FileExistsError, FileNotFoundError) as err:
         return _fail(comm, f"error: {err}", 2)
-    except (SolverFailure, RunInterrupted) as err:
+    except RunInterrupted as err:  # Ctrl-C: the last frame's checkpoint is kept for --resume
+        return _fail(comm, str(err), 130)
+    except SolverFailure as err:
         return _fail(comm, str(err), 1)
     except ComputationError as err:
         return _fail(comm, f"error: {err}", 1)

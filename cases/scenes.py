@@ -9,6 +9,8 @@ defaults, each declared with its unit, valid range and help (cases._scene_params
 SI units.
 """
 
+import math
+
 import numpy as np
 
 from cases._common import (DEFAULT_PHI, DEFAULT_THETA_T0, STEEL_A, STEEL_BETA0, STEEL_DENSITY_KG_M3,
@@ -221,13 +223,17 @@ def hot_slab(model: Model = "classical", restitution: Restitution = "constant", 
     length = mean_free_paths * mean_free_path(m, phi)
     if t_end is None:
         t_end = 1.5 * haff_time(m, phi, theta_cold)
+        if not math.isfinite(t_end):
+            raise SceneParameterError("e", f"hot_slab: e = {e:g} makes the grains elastic: the gas does not cool, "
+                                      "and the default t_end (1.5 Haff times) is infinite; give {t_end=...} [s]")
     lo, hi = 0.5 * length * (1.0 - slab_fraction), 0.5 * length * (1.0 + slab_fraction)
     return Scene(
         conductivity=conductivity,
         name="hot_slab", description=__doc_line(hot_slab), model=m, box=[(0.0, length)], cells=[cells],
         walls=PeriodicBoundary(), phi=phi,
         theta_t0=lambda x: theta_cold * np.where((x > lo) & (x < hi), hot_factor, 1.0),
-        t_end=t_end, frame_spacing="linear", level=level)
+        t_end=t_end, frame_spacing="linear", min_feature=min(slab_fraction, 1.0 - slab_fraction) * length,
+        level=level)
 
 
 @scene
@@ -302,13 +308,22 @@ def cylinder_3d(model: Model = "model-i", restitution: Restitution = "constant",
         mesh=CylinderMesh(radius, height, h))
 
 
+#: the parameters that set each scene's box (the command line names them when the box is refused)
+for _f, _names in ((hot_spot, ("length",)), (steel_cell, ("lx", "ly")), (column, ("height",)),
+                   (box_3d, ("length",)), (uniform_box, ("length",)), (hot_slab, ("mean_free_paths",)),
+                   (round_cell, ("radius",)), (cylinder_3d, ("radius", "height"))):
+    _f.box_parameters = _names
+
+
 def _random_velocity(shape_axes, length, amplitude, seed, k_max=6):
     """A smooth random velocity field [m/s]: Fourier modes up to |k| = k_max 2 pi/L with random
-    phases and amplitudes, scaled to an rms of ``amplitude`` per component."""
-    rng = np.random.default_rng(seed)
+    phases and amplitudes, scaled to an rms of ``amplitude`` per component. Every evaluation
+    draws the same modes (the generator starts from ``seed`` at each call): the scene's initial
+    state does not depend on how often it was evaluated before the run."""
     nd = len(shape_axes)
 
     def field(*x):
+        rng = np.random.default_rng(seed)
         out = np.zeros((nd,) + x[0].shape)
         for c in range(nd):
             for _ in range(24):
@@ -376,6 +391,9 @@ def clustering_3d(model: Model = "model-i", restitution: Restitution = "constant
         name="clustering_3d", description=__doc_line(clustering_3d), model=m, box=[(0.0, length)] * 3,
         cells=[cells] * 3, walls=PeriodicBoundary(), phi=phi, theta_t0=theta0, t_end=t_end,
         velocity0=_random_velocity((0, 1, 2), length, noise * theta0 ** 0.5, seed), level=level)
+
+
+clustering_2d.box_parameters = clustering_3d.box_parameters = ("length",)
 
 
 def _critical_length(model, phi, theta0):

@@ -23,7 +23,7 @@ from continuum.run.loop import MAX_FIXED_STEPS, plain
 from continuum.run.mpi import mpi_comm
 from continuum.run.progress import ProgressLine
 from continuum.steppers import solver_class, traits
-from continuum.steppers.base import controller_dt
+from continuum.steppers.base import Stepper, controller_dt
 
 #: Default tolerance of py-pde's adaptive steppers, relative to the initial maximum of Theta_T.
 ADAPTIVE_RTOL = 1e-6
@@ -90,6 +90,7 @@ class PyPDEDriver(Driver):
         adaptive = opts.get("adaptive", t.adaptive_default)
         eq, times = run.eq, run.frame_times
         if dt is None or adaptive:
+            self._check_adaptive(run, state)
             return
         steps = float(times[-1]) / dt
         if steps > MAX_FIXED_STEPS:
@@ -122,6 +123,29 @@ class PyPDEDriver(Driver):
             raise ParameterError("dt", f"dt = {dt:g} s cannot be stable for the fixed-step '{name}' solver: "
                                  f"its limit at the initial temperature is {dt_max:.3g} s (diffusion and "
                                  "cooling); use a smaller dt, adaptive steps or the scipy solver")
+
+    def _check_adaptive(self, run, state):
+        """Refuse an adaptive run whose steps cannot reach t_end: from the first step dt0 and the
+        fastest relaxation rate r (Haff time tau = 2/r), a cooling gas whose steps lengthen as
+        (1 + t/tau) needs at least (tau/dt0) ln(1 + t_end/tau) steps (t_end/dt0 without cooling)."""
+        opts, _ = self._options(run)
+        solver = self.solver_cls(run.eq, **opts)
+        first = solver.first_step(state) if isinstance(solver, Stepper) else None
+        if first is None:
+            return
+        dt0, limit, rate = first
+        t_end = float(run.frame_times[-1]) - float(getattr(state, "t", 0.0) or 0.0)
+        if not (dt0 > 0 and math.isfinite(dt0)):
+            return
+        tau = 2.0 / rate if rate > 0 else math.inf
+        steps = t_end / dt0 if not math.isfinite(tau) else tau / dt0 * math.log1p(t_end / tau)
+        if steps > MAX_FIXED_STEPS:
+            why = {"accuracy": f"{{accuracy={solver.accuracy:g}}} limits the first step to {dt0:.3g} s",
+                   "cells": f"the grid's acoustic and diffusive limits (the explicit step of cells "
+                            f"{min(run.eq.grid.discretization):.3g} m wide) hold the first step to {dt0:.3g} s"}.get(limit, "")
+            raise ParameterError(limit, f"the {self.traits.name} solver needs at least {steps:.2g} steps to reach t_end = "
+                                 f"{float(run.frame_times[-1]):.4g} s (at most {MAX_FIXED_STEPS:.0e}): {why}"
+                                 + ("; use a larger accuracy" if limit == "accuracy" else "; use fewer cells"))
 
     def _options(self, run):
         """The stepper's options: py-pde's tolerances made relative to the initial maximum of
@@ -163,9 +187,12 @@ class PyPDEDriver(Driver):
         t_end = float(run.frame_times[-1])
         trackers = [_FrameTracker(run, remaining)]
         if run.progress:
-            trackers.append(ProgressLine(remaining))
+            run.progress_line = ProgressLine(remaining)
+            trackers.append(run.progress_line)
         opts, dt = self._options(run)
         solver = self.solver_cls(run.eq, **opts)
+        if isinstance(solver, Stepper):  # the package's steppers report between frames too
+            solver.partial = run.partial
         _publish_dt(solver)
         controller = pde.Controller(solver, t_range=(t0, t_end), tracker=trackers)
         final = controller.run(state, dt=dt)

@@ -39,7 +39,14 @@ from closures.transport import transport_hats
 from closures.walls import wall_theta_ghost
 
 # status codes of the step loop
-OK, BAD_STATE, PACKING, MAX_STEPS = 0, 1, 2, 3
+OK, BAD_STATE, PACKING, MAX_STEPS, COLLAPSE = 0, 1, 2, 3, 4
+#: the loop state advance_from carries between calls (continue flag, amax, dmax, rmax, shrink,
+#: steps and rejections so far, the energy removed so far)
+CARRY = 8
+#: a step shorter than this fraction of its stability and accuracy limits (2^-40, about 1e-12)
+#: that still leaves the fluid range is a collapse, not a stiffness: the state loses positivity
+#: at a finite rate however short the step (an unresolved flow), so halving again cannot help
+MIN_SHRINK = 2.0 ** -40
 
 #: numba's "numpy" error model for the sink loop: no ZeroDivisionError branch on its divisions (the
 #: divisors are positive densities; a bad state is caught by check_state). (fastmath and this
@@ -411,6 +418,22 @@ def advance(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_steps, nd
             rho, packing, h, g, n, periodic, viscous, transport, sink, walls):
     """Advance U from t to t_end (module docstring). Returns (t, steps, rejected, removed, status,
     cell i, j, k, dt_min, dt_max); status OK or the reason the loop stopped."""
+    return advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_steps, nd, ncomp, rot,
+                        n_dof, rho, packing, h, g, n, periodic, viscous, transport, sink, walls,
+                        np.zeros(CARRY))
+
+
+@kernel
+def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_steps, nd, ncomp, rot, n_dof,
+                 rho, packing, h, g, n, periodic, viscous, transport, sink, walls, carry):
+    """:func:`advance` that continues the step loop of an earlier call: ``carry`` (CARRY floats,
+    zeros at the start of a segment) holds the loop's state (the rates of the last stage, the
+    relaxation rate, the step's shrink factor, the step and rejection counts, the energy removed)
+    and is updated, so that a segment advanced in calls of ``max_steps`` takes exactly the steps of
+    one call (the caller returns to Python between calls, where Ctrl-C is honoured); the removed
+    energy returned is the segment's so far, summed in the order of one call. A step ``shrink`` below
+    MIN_SHRINK of its stability and accuracy limits that still leaves the fluid range is a
+    collapse: status COLLAPSE with the cell of the last rejected step."""
     nv = U.shape[0]
     nw = nd + 3
     W = np.zeros((nw,) + U.shape[1:])
@@ -424,15 +447,21 @@ def advance(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_steps, nd
     rejected = 0
     removed = 0.0
     dt_min, dt_max = math.inf, 0.0
-    rmax = rate0
-    amax, dmax = 0.0, 0.0
-    if dt_fixed <= 0.0:  # (a fixed step needs neither)
-        if rmax <= 0.0:  # the local relaxation rate of the start (a step of length 0 changes nothing)
-            rmax = sink_half(U, 0.0, nd, ncomp, rot, rho, sink, g, n)[1]
-        # the rates of the state for the first step; later the rates of the second RK stage
-        amax, dmax = _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, viscous,
-                            transport, walls, wl, wr, fl, fr, flux)
-    shrink = 1.0
+    fi, fj, fk = -1, -1, -1  # the cell of the last rejected step
+    if carry[0] > 0.0:  # continue the loop of the call before
+        amax, dmax, rmax, shrink = carry[1], carry[2], carry[3], carry[4]
+        done, undone, removed = carry[5], carry[6], carry[7]
+    else:
+        rmax = rate0
+        amax, dmax = 0.0, 0.0
+        if dt_fixed <= 0.0:  # (a fixed step needs neither)
+            if rmax <= 0.0:  # the local relaxation rate of the start (a step of length 0 changes nothing)
+                rmax = sink_half(U, 0.0, nd, ncomp, rot, rho, sink, g, n)[1]
+            # the rates of the state for the first step; later the rates of the second RK stage
+            amax, dmax = _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, viscous,
+                                transport, walls, wl, wr, fl, fr, flux)
+        shrink = 1.0
+        done, undone = 0.0, 0.0  # steps and rejections of the segment before this call
     while t < t_end * (1.0 - 1e-14) and steps < max_steps:
         if dt_fixed > 0.0:
             dt = dt_fixed
@@ -476,12 +505,16 @@ def advance(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_steps, nd
             # reject: restore and retry with a shorter step (never clip)
             U[...] = U0
             rejected += 1
-            if dt_fixed > 0.0 or rejected > 60 + steps:
+            if status != OK:
+                fi, fj, fk = ci, cj, ck
+            if dt_fixed > 0.0 or rejected + undone > 60 + steps + done:
                 return t, steps, rejected, removed, BAD_STATE, ci, cj, ck, dt_min, dt_max
             if too_long:
                 amax, dmax = a1, d1
             else:
                 shrink *= 0.5
+                if shrink < MIN_SHRINK:
+                    return t, steps, rejected, removed, COLLAPSE, fi, fj, fk, dt_min, dt_max
             continue
         removed += rem1 + rem2
         rmax = max(r1, r2)
@@ -489,6 +522,8 @@ def advance(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_steps, nd
         steps += 1
         dt_min, dt_max = min(dt_min, dt), max(dt_max, dt)
         shrink = min(1.0, 2.0 * shrink)
+    carry[0], carry[1], carry[2], carry[3], carry[4] = 1.0, amax, dmax, rmax, shrink
+    carry[5], carry[6], carry[7] = done + steps, undone + rejected, removed
     status = OK if t >= t_end * (1.0 - 1e-14) else MAX_STEPS
     return t, steps, rejected, removed, status, -1, -1, -1, dt_min, dt_max
 

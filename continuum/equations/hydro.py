@@ -301,7 +301,10 @@ def _stage_rate(pr, U, dU):
     hk.add_sink_rates(U, dU, pr.nd, pr.ncomp, pr.rot, pr.rho, pr.sink, pr.g, pr.n)
 
 
-def status_message(pr, status, cell, t):
+def status_message(pr, status, cell, t, data=None, steps=None):
+    """The one-line reason a hydrodynamic step loop stopped (hydro_kernels' status codes) at
+    ``cell`` and time ``t`` [s]; ``data`` (the state there) adds the cell's phi and Theta_T,
+    ``steps`` the steps of the stopped call (MAX_STEPS)."""
     idx = tuple(int(c) for c in cell[:pr.nd])
     x = tuple(float(pr.grid.cell_coords[idx][a]) for a in range(pr.nd)) if all(c >= 0 for c in idx) else ()
     where = f"cell {idx} at x = {tuple(round(v, 6) for v in x)} m" if x else "a cell"
@@ -311,4 +314,18 @@ def status_message(pr, status, cell, t):
     if status == hk.BAD_STATE:
         return (f"the hydrodynamic step produced a non-positive density or temperature in {where} at "
                 f"t = {t:.6g} s, and shorter steps did not help")
-    return f"the hydrodynamic solver stopped ({status}) at t = {t:.6g} s"
+    if status == hk.COLLAPSE:
+        local = ""
+        if data is not None and x:
+            phi, _, th, _ = pr.primitive(np.asarray(data, float))
+            local = (f" (phi = {phi[idx]:.3g}, Theta_T = {th[idx]:.3g} m^2/s^2 against a mean of "
+                     f"{float(np.mean(th)):.3g})")
+        cells = "x".join(str(c) for c in pr.grid.shape)
+        return (f"the hydrodynamic step collapsed at t = {t:.6g} s: even a step {hk.MIN_SHRINK:.0e} of its "
+                f"acoustic, diffusive and accuracy limits drives the temperature or density of {where}{local} "
+                f"out of the positive range (an unresolved compression or cooling of the flow at {cells} "
+                "cells): use more cells or gentler initial velocities")
+    if status == hk.MAX_STEPS:
+        return (f"the hydrodynamic solver stopped after its max_steps = {steps} steps at t = {t:.6g} s "
+                "(raise max_steps, or fewer steps are needed: fewer cells or a shorter t_end)")
+    return f"the hydrodynamic solver stopped (status {status}) at t = {t:.6g} s"

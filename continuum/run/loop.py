@@ -31,12 +31,19 @@ from continuum.io.files import atomic_write, remove_orphan_temporaries, write_cs
 from continuum.run.mpi import on_main
 
 CHECKPOINT = "checkpoint.npz"
+#: the marker of a folder whose field run has not finished: written before the first step, removed
+#: by the caller once every output is written (an interrupted, killed or failed run leaves it)
+INCOMPLETE = "INCOMPLETE.txt"
 #: the snapshots kept for snapshots.png, saved when one is taken so that a resumed run has them
 SNAPSHOTS = "snapshots.npz"
 #: the most fixed steps a run may need (a longer run is refused before it starts)
 MAX_FIXED_STEPS = 1e9
 #: Relative tolerance of times (frame times against the state's time, the end of a run).
 TIME_RTOL = 1e-9
+#: a run expected (from its speed after ESTIMATE_AFTER_S of stepping) to take longer than
+#: LONG_RUN_S says so once, with the expected wall time
+ESTIMATE_AFTER_S = 3.0
+LONG_RUN_S = 60.0
 
 
 @dataclass
@@ -98,8 +105,41 @@ class FieldRun:
         self.snapshots: dict[float, np.ndarray] = {}
         self.next_frame = 0
         self.vtk = None
+        #: the driver's progress line (a tracker with ``handle(state, t)``), shown between frames too
+        self.progress_line = None
+        self._stepping = None  # (wall clock, simulated time) when the stepping started
+        self._announced = False
 
     # -- frames ---------------------------------------------------------------------
+
+    def partial(self, t):
+        """The state reached time ``t`` [s] between two frames (a stepper's call of its compiled
+        loop returned): the progress line, and once the expected wall time of a long run."""
+        if self.progress_line is not None:
+            self.progress_line.handle(None, t)
+        self._estimate(t)
+
+    def _estimate(self, t):
+        """Once, ESTIMATE_AFTER_S after the first report of the stepping (past the compilation of
+        the first call): the wall time to t_end at the speed since, an upper estimate for a cooling
+        gas whose steps lengthen; logged when above LONG_RUN_S."""
+        if self._announced or self._stepping is None:
+            return
+        if self._stepping[1] is None:  # the first report past the start: the speed is measured
+            if t > self._stepping[0]:  # from here on, past the first call's compilation
+                self._stepping = (time.perf_counter(), float(t))
+            return
+        wall0, t0 = self._stepping
+        elapsed = time.perf_counter() - wall0
+        t_end = float(self.frame_times[-1])
+        if elapsed < ESTIMATE_AFTER_S or not t > t0:
+            return
+        self._announced = True
+        expected = elapsed * (t_end - t) / (t - t0)  # the rest of the run
+        if expected > LONG_RUN_S:
+            self.log(f"  a long run: about {_duration(expected)} more to t_end = {t_end:.4g} s at its speed from t = "
+                     f"{t0:.4g} s to {t:.4g} s (less where the steps lengthen as the gas cools); Ctrl-C "
+                     "keeps the last frame's checkpoint (--resume continues)")
 
     def on_frame(self, state, t):
         k = int(np.argmin(np.abs(self.frame_times - t)))
@@ -118,6 +158,7 @@ class FieldRun:
             self.vtk.write_frame(k, t, self.eq.frame_fields(state))
             self._write_checkpoint(state, k, t)
         self.next_frame = k + 1
+        self._estimate(t)
         if self.stop_after is not None and self.next_frame >= self.stop_after:
             raise KeyboardInterrupt(f"stopped after {self.next_frame} frames (stop_after)")
 
@@ -243,7 +284,15 @@ class FieldRun:
             driver.restore(self, state, t0, extra)
             return state, t0
 
+        def mark():
+            if self.out_dir is not None:
+                atomic_write(self.out_dir / INCOMPLETE, lambda fh: fh.write(
+                    "The field run writing this folder has not finished (it runs, or it was interrupted, killed or "
+                    "failed): its frames so far are kept, and --resume (resume=True) continues it from "
+                    f"{CHECKPOINT}. This file is removed when the run and its outputs are complete.\n"))
+
         prepared = on_main(comm, prepare)
+        on_main(comm, mark)
         state, t0 = prepared if main else (self.state0.copy(), None)
         if comm is not None:
             t0 = comm.bcast(t0, root=0)  # a resumed run starts every rank at the checkpoint time
@@ -252,6 +301,7 @@ class FieldRun:
         info = {}
         if t0 < t_end:
             on_main(comm, lambda: driver.check(self, state))
+            self._stepping = (float(t0), None)  # (the start time; the wall clock is set later)
             try:
                 state, t_final, info = driver.integrate(self, state, t0, self.frame_times[self.next_frame:])
             except KeyboardInterrupt:
@@ -277,6 +327,14 @@ class FieldRun:
         """The message of an interrupted run (its checkpoint allows ``--resume``)."""
         where = f"; resume from {self.out_dir} with --resume" if self.out_dir else ""
         return f"run interrupted at frame {self.next_frame - 1}{where}"
+
+
+def _duration(seconds):
+    """``seconds`` as a readable duration (s, min, h or days)."""
+    for unit, size in (("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
+        if seconds >= 2 * size:
+            return f"{seconds / size:.3g} {unit}"
+    return f"{seconds:.3g} s"
 
 
 def plain(d):

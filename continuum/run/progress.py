@@ -10,7 +10,8 @@ from pde.trackers.interrupts import FixedInterrupts
 
 
 class ProgressLine(TrackerBase):
-    """One progress line on stderr, rewritten at each frame (``\\r``) and ended once."""
+    """One progress line on stderr, rewritten (``\\r``) at each frame and whenever a stepper reports
+    between frames (continuum.run.loop.FieldRun.partial), and ended once."""
 
     def __init__(self, times, stream=None):
         super().__init__(interrupts=FixedInterrupts(times))

@@ -28,7 +28,7 @@ from continuum.scene import levels, validation
 from continuum.errors import ParameterError
 from continuum.equations.conduction_pde import GranularEnergyPDE
 from continuum.backends.base import backend_names, default_backend, get_backend
-from continuum.run.loop import CHECKPOINT, SNAPSHOTS, FieldRun
+from continuum.run.loop import CHECKPOINT, INCOMPLETE, SNAPSHOTS, FieldRun
 from continuum.errors import RunInterrupted
 from continuum.steppers import traits
 from continuum.homogeneous import cool
@@ -41,7 +41,7 @@ MAX_FRAMES = 1000
 #: The files a run writes into its folder (removed from a folder given with force=True, so that
 #: nothing of an earlier run stays beside the new one), and the pattern of its VTK frames.
 OUTPUT_FILES = ("field.pvd", CHECKPOINT, SNAPSHOTS, "statistics.csv", "cooling.csv", "cooling.png",
-                "snapshots.png", "params.json")
+                "snapshots.png", "params.json", INCOMPLETE)
 OUTPUT_PATTERNS = (r"field_\d{5}\.vtu",)
 
 
@@ -114,6 +114,11 @@ class Scene:
         """Check every declaration (SceneParameterError naming the parameter, its range and the
         value), the grid's size against the memory available, before anything is allocated.
         Called on construction and again before a run (fields may have been changed since)."""
+        if not all(hasattr(self.model, a) for a in ("particles", "radial", "rates", "check_phi")):
+            from closures.models import REGISTRY as models
+
+            raise SceneParameterError("model", f"model must be a kinetic-theory model of closures.models (one of "
+                                      f"{', '.join(models.names())}), got {self.model!r}")
         if not isinstance(self.name, str) or not self.name.strip():
             raise SceneParameterError("name", f"name must be a non-empty string, got {self.name!r}")
         if not isinstance(self.description, str):
@@ -151,6 +156,7 @@ class Scene:
         if self.solver is not None and backend.own_stepper is None:
             self._validate_solver()
         self.check_memory()
+        validation.validate_scales(self)
         backend.validate(self)
         if backend.own_stepper is None:
             self._validate_options()
@@ -241,7 +247,11 @@ class Scene:
             arr = np.asarray(spec(*coords), float)
         else:
             arr = np.full(shape, float(spec))
-        arr = np.broadcast_to(arr, shape).copy()
+        try:
+            arr = np.broadcast_to(arr, shape).copy()
+        except ValueError:
+            raise SceneParameterError(name, f"{name} must be a number or a function of the cell coordinates that "
+                                      f"returns one value per cell (shape {shape}), got shape {arr.shape}") from None
         if not np.all(np.isfinite(arr)):
             raise ValueError(f"{name}: the initial field has non-finite values")
         return arr
@@ -328,13 +338,22 @@ class Scene:
         if callable(v):
             coords = [grid.cell_coords[..., i] for i in range(nd)]
             arr = np.asarray(v(*coords), float)
+            if arr.ndim != nd + 1 or arr.shape[0] != nd:
+                raise SceneParameterError("velocity0", f"velocity0 must return {nd} components (one per axis) of "
+                                          f"shape {tuple(grid.shape)}, i.e. an array of shape {(nd,) + tuple(grid.shape)}, "
+                                          f"got shape {arr.shape}")
         else:
             arr = np.asarray(v, float)
             if arr.ndim == 1:
                 if arr.size != nd:
-                    raise ValueError(f"velocity0 must have {nd} components (one per axis), got {arr.size}")
+                    raise SceneParameterError("velocity0", f"velocity0 must have {nd} components (one per axis), "
+                                              f"got {arr.size}")
                 arr = arr[(slice(None),) + (None,) * nd]
-        arr = np.broadcast_to(arr, (nd,) + grid.shape).astype(float)
+        try:
+            arr = np.broadcast_to(arr, (nd,) + grid.shape).astype(float)
+        except ValueError:
+            raise SceneParameterError("velocity0", f"velocity0 must be a number, {nd} components, or an array of shape "
+                                      f"{(nd,) + tuple(grid.shape)}, got shape {arr.shape}") from None
         if not np.all(np.isfinite(arr)):
             raise ValueError("velocity0: the initial velocity has non-finite values")
         return arr
@@ -449,6 +468,7 @@ class Scene:
                 if isinstance(err, RunInterrupted) or not (out / CHECKPOINT).exists():
                     raise
                 raise type(err)(f"{err}; the frames before it are kept in {out}") from None
+            (out / INCOMPLETE).unlink(missing_ok=True)  # the field run's marker: every output is written
 
     def _field_run(self, out, resume, progress, stop_after, keep, log):
         eq, state, driver = self.backend_impl().build(self)

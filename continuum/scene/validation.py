@@ -9,12 +9,20 @@ from __future__ import annotations
 import math
 import numbers
 
+import numpy as np
+
 from continuum.backends.base import backend_names, get_backend
 from continuum.equations import boundaries
 from continuum.errors import ParameterError as SceneParameterError
 from continuum.steppers import for_level, solver_class, traits
 
 MIN_CELLS = 4
+#: the continuum levels need a box of at least this many mean free paths (a Knudsen number L/l... of
+#: at most 1: below it the gas streams freely between the walls) and grain diameters
+MIN_BOX_MEAN_FREE_PATHS = 1.0
+MIN_BOX_DIAMETERS = 2.0
+#: a cell narrower than this fraction of a grain resolves nothing the kinetic theory describes
+MIN_CELL_DIAMETERS = 0.01
 
 
 def _real(v):
@@ -112,3 +120,85 @@ def validate_mesh(scene):
                                   f"{scene.min_feature:g} m and a feature needs at least 2 cells "
                                   f"(h <= {scene.min_feature / 2:g} m)")
 
+
+
+def validate_scales(scene):
+    """The continuum must hold: the box at least MIN_BOX_MEAN_FREE_PATHS mean free paths (at the
+    mean phi) and MIN_BOX_DIAMETERS grains across its narrowest side, a cell (or mesh size) at least
+    MIN_CELL_DIAMETERS of a grain (ParameterError 'box', 'cells' or 'h' otherwise)."""
+    from closures.scales import mean_free_path
+
+    d = scene.model.particles.diameter
+    side = min(hi - lo for lo, hi in scene.box)
+    what = "the mesh's bounding box" if scene.mesh is not None else "the box"
+    if side < MIN_BOX_DIAMETERS * d:
+        raise SceneParameterError("box", f"{what} is {side:.3g} m across its narrowest side, {side / d:.3g} grain "
+                                  f"diameters (d = {d:g} m): a continuum needs at least {MIN_BOX_DIAMETERS:g} grains "
+                                  "across")
+    phi = _mean_phi(scene)
+    try:
+        mfp = mean_free_path(scene.model, phi)
+    except ValueError:
+        return  # phi out of range: refused by the fields' own check, with its name
+    if side < MIN_BOX_MEAN_FREE_PATHS * mfp:
+        raise SceneParameterError("box", f"{what} is {side:.3g} m across its narrowest side, {side / mfp:.3g} mean free "
+                                  f"paths (l = {mfp:.3g} m at the mean phi {phi:.3g}): the kinetic-theory continuum "
+                                  f"needs a box of at least {MIN_BOX_MEAN_FREE_PATHS:g} mean free path (below it "
+                                  "the grains cross the box without colliding)")
+    if scene.mesh is None:
+        _check_features_between_centres(scene)
+    if scene.mesh is not None:
+        h, name = float(scene.mesh.h), "h"
+    else:
+        h, name = min((hi - lo) / c for (lo, hi), c in zip(scene.box, scene.cells)), "cells"
+    if h < MIN_CELL_DIAMETERS * d:
+        raise SceneParameterError(name, f"the cells are {h:.3g} m wide, {h / d:.3g} of a grain diameter (d = {d:g} "
+                                  f"m): a continuum field does not vary below {MIN_CELL_DIAMETERS:g} d; use fewer "
+                                  "cells" if name == "cells" else "use a larger h")
+
+
+def _mean_phi(scene):
+    """The mean initial phi: the number, or the function's mean over at most 32 cell centres per
+    axis (the full grid may be large) or over the mesh body's sample points."""
+    if not callable(scene.phi):
+        return float(scene.phi)
+    if scene.mesh is not None:
+        return float(np.mean(scene._evaluate(scene.phi, None, "phi")))
+    import pde
+
+    coarse = pde.CartesianGrid([tuple(b) for b in scene.box], [min(int(c), 32) for c in scene.cells])
+    return float(np.mean(scene._evaluate(scene.phi, coarse, "phi")))
+
+
+#: the refinement per axis of the check for features between the cell centres, and the most
+#: points it evaluates (a larger grid is not checked)
+FEATURE_REFINE = 4
+FEATURE_MAX_POINTS = 4_000_000
+
+
+def _check_features_between_centres(scene):
+    """A field function that is uniform at the cell centres but not on a grid FEATURE_REFINE
+    times finer varies on scales the cells cannot hold: refused (ParameterError 'cells'), not
+    silently dropped (the scene would run as a uniform gas)."""
+    import pde
+
+    specs = [(name, getattr(scene, name)) for name in ("phi", "theta_t0", "theta_r0")]
+    specs = [(name, f) for name, f in specs if callable(f)]
+    if not specs:
+        return
+    n = int(np.prod(scene.cells))
+    if n * FEATURE_REFINE ** len(scene.cells) > FEATURE_MAX_POINTS:
+        return
+    box = [tuple(b) for b in scene.box]
+    coarse = pde.CartesianGrid(box, [int(c) for c in scene.cells])
+    fine = pde.CartesianGrid(box, [int(c) * FEATURE_REFINE for c in scene.cells])
+    for name, f in specs:
+        at_centres = scene._evaluate(f, coarse, name)
+        if np.ptp(at_centres) > 0:
+            continue
+        between = scene._evaluate(f, fine, name)
+        if np.ptp(between) > 1e-12 * max(abs(float(at_centres.flat[0])), 1e-300):
+            dx = max((hi - lo) / c for (lo, hi), c in zip(box, scene.cells))
+            raise SceneParameterError("cells", f"{name} varies between the cell centres but is uniform at them: its "
+                                      f"features are narrower than the cells ({dx:g} m) and would be lost (the scene "
+                                      f"would run as a uniform gas); use more cells")

@@ -10,6 +10,9 @@ the Scene's validation, so that no table of solver names lives anywhere else.
 
 from __future__ import annotations
 
+import threading
+import time
+
 import numpy as np
 from pde.solvers.base import SolverBase
 
@@ -18,6 +21,9 @@ from closures.kernels import relaxation_on_arrays
 
 #: Relative floor of the step a solver publishes in ``info["dt"]`` (see :func:`controller_dt`).
 DT_FLOOR_RTOL = 1e-8
+#: the wall time [s] a call of a compiled step loop aims at before it returns to Python, where
+#: Ctrl-C is honoured and the progress is shown (:class:`StepBudget`)
+CALL_WALL_S = 0.25
 
 
 class Stepper(SolverBase):
@@ -57,6 +63,9 @@ class Stepper(SolverBase):
     native = True
     #: py-pde's flag: runs under MPI (explicit_mpi); the package's steppers are serial
     mpi_run = False
+    #: called as ``partial(t)`` [s] between the calls of the compiled step loop within a frame
+    #: interval (the run loop's progress and time estimate, continuum.run.loop.FieldRun.partial)
+    partial = None
 
     @staticmethod
     def check_fraction(name, value, hi=1.0):
@@ -65,12 +74,70 @@ class Stepper(SolverBase):
             raise ValueError(f"{name} must lie in (0, {hi:g}], got {value!r}")
         return float(value)
 
+    def first_step(self, state):
+        """(dt [s], limit, rate [1/s]) of the first adaptive step from ``state``: its length, the
+        parameter whose limit sets it ("accuracy", "cells", ...) and the fastest local relaxation
+        rate of Theta_T; None when not estimated. The py-pde driver refuses a run whose steps
+        cannot reach t_end (continuum.backends.pypde.PyPDEDriver.check)."""
+        return None
+
     def check_level(self):
         """Refuse (ValueError) a PDE of a level this stepper does not integrate."""
         level = getattr(self.pde, "level", None)
         if level not in self.levels:
             raise ValueError(f"the {self.name} solver integrates the {' and '.join(self.levels)} level only, not "
                              f"the {level or type(self.pde).__name__} one")
+
+
+class StepBudget:
+    """The step budgets of successive calls of a compiled step loop over one stepper call.
+
+    A loop that continues exactly where its last call stopped (its state carried between the
+    calls) takes the same steps however it is cut; the budgets only bound each call's wall time
+    to about CALL_WALL_S, so that Ctrl-C is honoured and the progress shown within a second.
+    ``cells`` sets the first budget (2e5 cell updates), ``max_steps`` the total of the calls."""
+
+    def __init__(self, cells, max_steps):
+        self.size = max(1, int(2e5 // max(int(cells), 1)))
+        self.left = int(max_steps)
+        self.started = None
+
+    def next(self):
+        """The budget of the next call (0 when max_steps is spent)."""
+        self.started = time.perf_counter()
+        return min(self.size, self.left)
+
+    def spent(self, steps):
+        """Account the ``steps`` of the call just made; rescale the budget to its wall time."""
+        wall = time.perf_counter() - self.started
+        self.left -= int(steps)
+        if steps > 0:
+            factor = CALL_WALL_S / wall if wall > 0 else 10.0
+            self.size = int(min(max(self.size * min(max(factor, 0.1), 10.0), 1), 1e9))
+
+
+def interruptible(loop, *args):
+    """``loop(*args)``, a compiled step loop that releases the GIL (``nogil=True``), run in a
+    worker thread while this thread waits in slices of 0.1 s, so that Ctrl-C raises
+    KeyboardInterrupt here within that slice (the worker ends its call; its result is dropped).
+    The numerics are untouched. Off the main thread (no signals there) the loop runs directly."""
+    if threading.current_thread() is not threading.main_thread():
+        return loop(*args)
+    box = {}
+
+    def work():
+        try:
+            box["out"] = loop(*args)
+        except Exception as err:  # handed to the caller's thread
+            box["err"] = err
+
+    worker = threading.Thread(target=work, name="step-loop", daemon=True)
+    worker.start()
+    while worker.is_alive():
+        worker.join(0.1)
+    if "err" in box:
+        raise box["err"]
+    return box["out"]
 
 
 def controller_dt(t_start, t, steps, dt_fixed=0.0):

@@ -38,8 +38,8 @@ from closures.kernels import haff_step, sink_step
 from continuum.discretisation import stencils
 from continuum.discretisation.floatbits import ERROR_MODEL, FASTMATH, INF_BITS, bits, from_bits
 from continuum.errors import SolverFailure
-from continuum.steppers.base import (Stepper, conduction_bound_hat, controller_dt, is_uniform, padded_theta,
-                                     start_rate)
+from continuum.steppers.base import (Stepper, conduction_bound_hat, controller_dt, interruptible, is_uniform,
+                                     padded_theta, start_rate)
 
 # -- the fused step ---------------------------------------------------------------------
 @kernel(inline="always", fastmath=FASTMATH, error_model=ERROR_MODEL)
@@ -262,7 +262,7 @@ def _next_dt(t, t_end, tmax, rmax, lam_hat, cfl, accuracy, dt_fixed):
     return min(dt, t_end - t)
 
 
-@kernel
+@kernel(nogil=True)  # run in a worker thread (steppers.base.interruptible)
 def _loop_1d(rmax, F, G, R, Rn, per, gx_a, gx_b, kx, icap, coef, p, b_const, t, t_end, lam_hat, cfl,
              accuracy, dt_fixed, max_steps, uni, rot):
     steps, ok, tmax = 0, True, np.max(F)
@@ -279,7 +279,7 @@ def _loop_1d(rmax, F, G, R, Rn, per, gx_a, gx_b, kx, icap, coef, p, b_const, t, 
     return t, steps, ok, F, R
 
 
-@kernel
+@kernel(nogil=True)  # run in a worker thread (steppers.base.interruptible)
 def _loop_2d(rmax, F, G, R, Rn, per, gx_a, gx_b, gy_a, gy_b, kx, ky, icap, coef, p, b_const, t, t_end,
              lam_hat, cfl, accuracy, dt_fixed, max_steps, uni, rot):
     steps, ok, tmax = 0, True, np.max(F)
@@ -296,7 +296,7 @@ def _loop_2d(rmax, F, G, R, Rn, per, gx_a, gx_b, gy_a, gy_b, kx, ky, icap, coef,
     return t, steps, ok, F, R
 
 
-@kernel
+@kernel(nogil=True)  # run in a worker thread (steppers.base.interruptible)
 def _loop_3d(rmax, F, G, R, Rn, per, gx_a, gx_b, gy_a, gy_b, gz_a, gz_b, kx, ky, kz, icap, coef, p, b_const,
              t, t_end, lam_hat, cfl, accuracy, dt_fixed, max_steps, uni, rot):
     steps, ok, tmax = 0, True, np.max(F)
@@ -338,6 +338,19 @@ class FusedSolver(Stepper):
         self.cfl, self.accuracy = self.check_fraction("cfl", cfl), self.check_fraction("accuracy", accuracy)
         self.adaptive, self.max_steps = adaptive, int(max_steps)
 
+    def first_step(self, state):
+        """(dt [s], limit, rate [1/s]) of the first adaptive step from ``state``: the conduction
+        limit ("cells") or the accuracy ("accuracy"), and the fastest local relaxation rate."""
+        problem = self.pde.problem
+        rotating = problem.rotating
+        th = state.data[0] if rotating else state.data
+        rate = start_rate(problem, th, state.data[1] if rotating else np.zeros_like(th))
+        lam = conduction_bound_hat(problem, state.grid) * float(np.sqrt(np.max(th)))
+        limits = {"cells": self.cfl * 2.0 / lam if lam > 0 else np.inf,
+                  "accuracy": self.accuracy / rate if rate > 0 else np.inf}
+        name = min(limits, key=limits.get)
+        return float(limits[name]), name, rate
+
     def make_stepper(self, state, dt=None):
         problem = self.pde.problem
         grid = state.grid
@@ -374,9 +387,9 @@ class FusedSolver(Stepper):
             Rn = np.empty_like(R)
             # the fastest local relaxation rate of the start, for the first dt
             rate0 = start_rate(problem, state.data[0] if rotating else state.data, R)
-            t, steps, ok, F_out, R_out = loop(rate0, F, G, R, Rn, per, *ghosts, *faces, icap, coef, p, b_const,
-                                              float(t_start), float(t_end), lam_hat, solver.cfl,
-                                              solver.accuracy, dt_fixed, solver.max_steps, uni, rotating)
+            t, steps, ok, F_out, R_out = interruptible(
+                loop, rate0, F, G, R, Rn, per, *ghosts, *faces, icap, coef, p, b_const, float(t_start), float(t_end),
+                lam_hat, solver.cfl, solver.accuracy, dt_fixed, solver.max_steps, uni, rotating)
             solver.info["steps"] += int(steps)
             solver.info["dt"] = controller_dt(t_start, t, steps, dt_fixed)  # py-pde's time tolerances
             if not ok:

@@ -14,7 +14,7 @@ import numpy as np
 from continuum.discretisation import hydro_kernels as hk
 from continuum.equations.hydro import HydroPDE, status_message
 from continuum.errors import SolverFailure
-from continuum.steppers.base import Stepper, controller_dt
+from continuum.steppers.base import StepBudget, Stepper, controller_dt
 
 
 class HydroSolver(Stepper):
@@ -46,6 +46,23 @@ class HydroSolver(Stepper):
         self.accuracy = self.check_fraction("accuracy", accuracy)
         self.adaptive, self.viscous, self.max_steps = bool(adaptive), bool(viscous), int(max_steps)
 
+    def first_step(self, state):
+        """(dt [s], limit) of the first adaptive step from ``state``: the acoustic CFL or the
+        explicit diffusion limit ("cells": set by the grid) or the accuracy ("accuracy")."""
+        pr = self.pde.problem
+        U = pr.padded(np.asarray(state.data, float))
+        nw, nv = pr.nd + 3, U.shape[0]
+        amax, dmax = hk._stage(U, np.zeros((nw,) + U.shape[1:]), np.zeros((6,) + U.shape[1:]), np.zeros_like(U),
+                               pr.nd, pr.ncomp, pr.rot, pr.n_dof, pr.rho, pr.h, pr.g, pr.n, pr.periodic,
+                               self.viscous, pr.transport_args, pr.wall_args, np.empty(nw), np.empty(nw),
+                               np.empty(nv), np.empty(nv), np.empty(nv))
+        rate = float(hk.sink_half(U.copy(), 0.0, pr.nd, pr.ncomp, pr.rot, pr.rho, pr.sink, pr.g, pr.n)[1])
+        limits = {"cells": min(self.cfl / amax if amax > 0 else np.inf,
+                               self.cfl_diff / dmax if self.viscous and dmax > 0 else np.inf),
+                  "accuracy": self.accuracy / rate if rate > 0 else np.inf}
+        name = min(limits, key=limits.get)
+        return float(limits[name]), name, rate
+
     def make_stepper(self, state, dt=None):
         eq = self.pde
         pr = eq.problem
@@ -64,19 +81,30 @@ class HydroSolver(Stepper):
             status, *_ = hk.check_state(U, pr.nd, pr.ncomp, pr.rot, pr.rho, pr.packing, pr.g, pr.n)
             if status != hk.OK:
                 raise SolverFailure(status_message(pr, status, (-1, -1, -1), t_start))
-            out = hk.advance(U, float(t_start), float(t_end), dt_fixed, solver.cfl, solver.cfl_diff,
-                             solver.accuracy, 0.0, solver.max_steps, pr.nd, pr.ncomp, pr.rot,
-                             float(pr.n_dof), pr.rho, pr.packing, pr.h, pr.g, pr.n, pr.periodic,
-                             solver.viscous, pr.transport_args, pr.sink, pr.wall_args)
-            t, steps, rejected, removed, status, ci, cj, ck, dmin, dmax = out
-            solver.info["steps"] += int(steps)
-            solver.info["rejected"] += int(rejected)
-            solver.info["dt_min"] = min(solver.info["dt_min"], float(dmin))
-            solver.info["dt_max"] = max(solver.info["dt_max"], float(dmax))
-            eq.dissipated_J += float(removed) * vol
+            # the loop in calls of bounded wall time, its state carried: the same steps as one call
+            carry = np.zeros(hk.CARRY)
+            budget = StepBudget(U[0].size, solver.max_steps)
+            t, steps = float(t_start), 0
+            while True:
+                out = hk.advance_from(U, t, float(t_end), dt_fixed, solver.cfl, solver.cfl_diff,
+                                      solver.accuracy, 0.0, budget.next(), pr.nd, pr.ncomp, pr.rot,
+                                      float(pr.n_dof), pr.rho, pr.packing, pr.h, pr.g, pr.n, pr.periodic,
+                                      solver.viscous, pr.transport_args, pr.sink, pr.wall_args, carry)
+                t, n_steps, rejected, removed, status, ci, cj, ck, dmin, dmax = out
+                budget.spent(n_steps)
+                steps += int(n_steps)
+                solver.info["steps"] += int(n_steps)
+                solver.info["rejected"] += int(rejected)
+                solver.info["dt_min"] = min(solver.info["dt_min"], float(dmin))
+                solver.info["dt_max"] = max(solver.info["dt_max"], float(dmax))
+                if status != hk.MAX_STEPS or budget.left <= 0:
+                    break
+                if solver.partial is not None:
+                    solver.partial(t)
+            eq.dissipated_J += float(removed) * vol  # the segment's, summed as by one call
             solver.info["dt"] = controller_dt(t_start, t, steps, dt_fixed)  # py-pde's time tolerances
             if status != hk.OK:
-                why = status_message(pr, status, (ci, cj, ck), t)
+                why = status_message(pr, status, (ci, cj, ck), t, pr.unpadded(U), steps)
                 if dt_fixed > 0:
                     why = why.replace("and shorter steps did not help", f"with the fixed step dt = {dt_fixed:g} s "
                                       "(use a smaller dt or the adaptive default)")

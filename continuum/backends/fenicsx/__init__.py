@@ -8,6 +8,7 @@ Its modules:
                 FenicsxFailure, SCHEMES, DEFAULT_ACCURACY
     output      the array names (THETA_T_NAME, THETA_R_NAME, PHI_NAME), VTKFrames and meshio_cells
     meshes      gmsh meshes: the round cell (disk) and the cylinder
+    interrupt   Ctrl-C during a PETSc solve: deferred, the solve ended cleanly, KeyboardInterrupt after it
     bridge      the glue between a Scene, the solver and the run loop (continuum.run)
 This package exports the names its users need (listed in ``__all__``).
 

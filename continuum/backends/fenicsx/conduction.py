@@ -44,7 +44,9 @@ step through PETSc SNES (newtonls, LU by MUMPS; converged at snes_rtol 1e-10 or 
 Milne's device (the step against the extrapolation of the last k + 1 states), per unit step, held
 below ``accuracy`` (:meth:`FenicsxConduction.error_estimate`). A step whose Newton iteration fails
 or whose result is negative or non-finite anywhere is rejected and retried with half the step (no
-clipping); one over the error bound is retried with a smaller one.
+clipping); one over the error bound is retried with a smaller one. Ctrl-C during a solve is not a
+failed step: it ends the solve at the next Newton or Krylov iteration and comes out as
+KeyboardInterrupt (continuum.backends.fenicsx.interrupt).
 
 Runs under MPI: the statistics and the error estimate reduce over the ranks, and a run on several
 ranks equals the serial one (tests/test_fenicsx.py asserts it); the VTK series
@@ -64,6 +66,7 @@ from closures.kernels import sink_b_on_arrays
 from closures.walls import WallCells
 
 from closures.errors import ComputationError
+from continuum.backends.fenicsx import interrupt
 from continuum.backends.fenicsx.domain import Domain, wall_condition
 from continuum.backends.fenicsx.output import PHI_NAME, THETA_R_NAME, THETA_T_NAME, VTKFrames
 from continuum.backends.fenicsx.runtime import import_dolfinx, mpi_lor, mpi_max, mpi_min, petsc
@@ -245,6 +248,10 @@ class FenicsxConduction:
             opts.pop("pc_factor_mat_solver_type", None)  # else PETSc warns of an unused option
         self.problem = NonlinearProblem(F, self.u, bcs=self.bcs, petsc_options_prefix=f"gc_fenicsx_{next(_PREFIX)}_",
                                         petsc_options=opts)
+        # Ctrl-C inside a solve ends it cleanly at the next Newton or Krylov iteration (interrupt:
+        # SIGINT is deferred around the solve and raised after it as KeyboardInterrupt)
+        self.problem.solver.setMonitor(interrupt.stop_snes)
+        self.problem.solver.getKSP().setMonitor(interrupt.stop_ksp)
         self._weights = self._point_weights()
         # Theta_T at the sink points (history of accepted states) and Model II's Theta_R there
         tp = self._at_points(self.u)
@@ -408,16 +415,25 @@ class FenicsxConduction:
             c.value = value
         self.dt.value = dt
         self.t_new.value = self.t + dt
-        self.u.x.array[:] = self.u_n.x.array
         snes = self.problem.solver
-        try:
-            self.problem.solve()
-            ok = snes.getConvergedReason() > 0
-        except petsc().Error:  # e.g. MUMPS on a Jacobian with a NaN (a trial Theta at 0): a failed step
-            ok = False
-        th = self.u.x.array.copy()
-        self._last_iterations = snes.getIterationNumber()
-        self.u.x.array[:] = self.u_n.x.array
+        while True:
+            # Ctrl-C: recorded during the solve, which the monitors then end, and raised as
+            # KeyboardInterrupt when the block ends (continuum.backends.fenicsx.interrupt), never a
+            # failed step; the block also puts u back, so the solver's state is the last accepted one
+            with interrupt.deferred_sigint() as deferral:
+                self.u.x.array[:] = self.u_n.x.array
+                try:
+                    self.problem.solve()
+                    ok = snes.getConvergedReason() > 0
+                except petsc().Error as err:  # e.g. MUMPS on a Jacobian with a NaN (a trial Theta at 0): a failed step
+                    interrupt.reraise_interrupt(err)  # unless a KeyboardInterrupt in a callback caused it
+                    ok = False
+                th = self.u.x.array.copy()
+                self._last_iterations = snes.getIterationNumber()
+                self.u.x.array[:] = self.u_n.x.array
+            if not deferral.stopped:
+                break
+            # stopped for a SIGINT whose handler did not raise (or another rank's): solve again
         ok = ok and bool(np.all(np.isfinite(th))) and bool(np.all(th > 0))
         tp = r = None
         if ok:

@@ -32,7 +32,7 @@ from continuum.steppers.rkl2.rate import full_rate, state_rates
 from continuum.steppers.rkl2.sink import strang
 from continuum.steppers.rkl2.tableau import DP5_COST, DP5_STABILITY, MAX_STAGES, RKL2_STEP_COST, stages_for
 
-@kernel
+@kernel(nogil=True)  # run in a worker thread (steppers.base.interruptible)
 def loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, factor, high_order, G, S):
     """Steps from t to t_end. Returns (t, steps, rejected, stages, status, F, R, dp5_steps) with F, R
     the arrays that hold the final state; status 0 ok, 1 non-positive temperature, 2 too many

@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 from continuum.errors import SolverFailure
-from continuum.steppers.base import Stepper, controller_dt, padded_theta, start_rate
+from continuum.steppers.base import Stepper, controller_dt, interruptible, padded_theta, start_rate
 from continuum.steppers.rkl2.estimators import ESTIMATORS, HISTORY_FACTOR
 from continuum.steppers.rkl2.loop import loop, loop_record
 from continuum.steppers.rkl2.tableau import MAX_STAGES, stability_bound
@@ -89,8 +89,8 @@ class RKL2Solver(Stepper):
             # error of a step ~ (r dt)^3 against the tolerance accuracy r dt gives dt ~ sqrt(accuracy)/r
             r0 = start_rate(problem, state.data[0] if rotating else state.data, R)
             dt0 = 0.5 * math.sqrt(solver.accuracy) / r0 if r0 > 0 else float(t_end - t_start)
-            t, steps, rejected, stages, status, F_out, R_out, dp5 = loop(
-                F.ravel(), R, float(t_start), float(t_end), dt0, dt_fixed, solver.accuracy, solver.max_steps,
+            t, steps, rejected, stages, status, F_out, R_out, dp5 = interruptible(
+                loop, F.ravel(), R, float(t_start), float(t_end), dt0, dt_fixed, solver.accuracy, solver.max_steps,
                 ESTIMATORS[solver.estimator], solver.history_factor, solver.high_order, G, S)
             solver.info["steps"] += int(steps)
             solver.info["dp5_steps"] += int(dp5)
