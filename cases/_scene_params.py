@@ -120,9 +120,16 @@ def length(help, optional=False, none_means=""):
     return _q(help=help, unit="m", lo=0.0, lo_open=True, optional=optional, none_means=none_means)
 
 
+#: the granular temperatures a scene parameter may take [m^2/s^2]: thermal speeds from 1e-10 m/s
+#: (a gas at rest for any experiment) to 1e5 m/s (far above any granular flow); outside, the
+#: scales of the gas (Haff time, sound speed) under- or overflow
+THETA_RANGE = (1e-20, 1e10)
+
+
 def temperature(help, field=False):
-    """A granular temperature [m^2/s^2] > 0 (``field``: or a function of the cell coordinates)."""
-    return _q(help=help, unit="m^2/s^2", lo=0.0, lo_open=True, field=field)
+    """A granular temperature [m^2/s^2] in THETA_RANGE (``field``: or a function of the cell
+    coordinates)."""
+    return _q(help=help, unit="m^2/s^2", lo=THETA_RANGE[0], hi=THETA_RANGE[1], field=field)
 
 
 def duration(help, optional=False, none_means=""):

@@ -35,6 +35,9 @@ from pathlib import Path
 #: the argparse dest prefix of the scene-function parameters
 _SCENE_PARAM = "scene_param__"
 #: flags of the Scene fields and options that are not scene-function parameters
+#: the smallest relative tolerance of py-pde's and scipy's solvers (scipy raises a smaller one to
+#: 100 eps with a warning)
+MIN_RTOL = 1e-12
 _FLAGS = {"n_frames": "--frames", "dt": "--dt", "solver": "--solver", "accuracy": "--accuracy", "backend": "--backend",
           "adaptive": "--adaptive", "decomposition": "--decomposition", "field": "--field",
           "resume": "--resume", "force": "--force", "output": "--output"}
@@ -198,6 +201,9 @@ def make_scene(args):
         if fixed and not fits.fixed_accuracy:
             raise UsageError("--accuracy", f"the fixed-step {solver} solver has no accuracy control: give "
                                            "--adaptive, or choose the step with --dt")
+        if fits.accuracy_option == "rtol" and args.accuracy < MIN_RTOL:
+            raise UsageError("--accuracy", f"--accuracy {args.accuracy:g} is the relative tolerance of the {solver} "
+                                           f"solver: at least {MIN_RTOL:g} (double precision holds no more)")
         scene.solver_options[fits.accuracy_option] = args.accuracy
     if args.decomposition is not None:
         if not fits.mpi:

@@ -223,7 +223,7 @@ def hot_slab(model: Model = "classical", restitution: Restitution = "constant", 
     length = mean_free_paths * mean_free_path(m, phi)
     if t_end is None:
         t_end = 1.5 * haff_time(m, phi, theta_cold)
-        if not math.isfinite(t_end):
+        if not math.isfinite(t_end) and e == 1.0:
             raise SceneParameterError("e", f"hot_slab: e = {e:g} makes the grains elastic: the gas does not cool, "
                                       "and the default t_end (1.5 Haff times) is infinite; give {t_end=...} [s]")
     lo, hi = 0.5 * length * (1.0 - slab_fraction), 0.5 * length * (1.0 + slab_fraction)

@@ -165,6 +165,7 @@ BAD = [
     (["clustering_2d", "--solver", "fused"], "--solver"),
     (["hot_slab", "--level", "conduction", "--solver", "hydro"], "--solver"),
     (["hot_slab", "--solver", "milstein", "--dt", "0.005"], "--solver"),  # stochastic: not offered
+    (["hot_slab", "--solver", "explicit", "--dt", "1e-5"], "--solver"),  # deprecated by py-pde: not offered
     (["uniform_box", "--solver", "fused", "--field"], "--solver"),  # forced field run: hydrodynamic level
 ]
 
@@ -280,7 +281,7 @@ def test_every_scene_parameter_is_a_flag_with_its_unit_in_help(capsys):
                 assert f"[{q.unit}]" in text, (name, param)
     assert cli.main(["run", "hot_spot", "--help"]) == 0
     text = " ".join(capsys.readouterr().out.split())
-    assert "--theta-bg THETA_BG background Theta_T0 [m^2/s^2], in (0, inf) (default: 0.00025)" in text
+    assert "--theta-bg THETA_BG background Theta_T0 [m^2/s^2], in [1e-20, 1e+10] (default: 0.00025)" in text
 
 
 # -- end times -----------------------------------------------------------------------------------

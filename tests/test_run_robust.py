@@ -49,6 +49,10 @@ REFUSED = [
     (["hot_slab", "--accuracy", "1e-9"], "--accuracy"),  # 3e9 steps
     (["hot_slab", "--e", "1"], "--e"),  # elastic: the default t_end is infinite
     (["clustering_2d", "--length", "0.001"], "--length"),  # half a grain
+    (["hot_slab", "--t-end", "1e-12"], "--t-end"),  # below the controller's time resolution (ended after 1 frame)
+    (["hot_slab", "--theta-cold", "1e300"], "--theta-cold"),  # blamed --t-end (a Haff time of 0)
+    (["hot_slab", "--theta-cold", "1e-300"], "--theta-cold"),  # blamed --e (a Haff time of inf)
+    (["hot_spot", "--level", "conduction", "--solver", "scipy", "--accuracy", "1e-14"], "--accuracy"),  # scipy warned
 ]
 
 

@@ -38,6 +38,8 @@ from continuum.equations.conduction import FieldProblem, build_problem
 MIN_CELLS = 4
 #: The most output frames a run writes (each is a VTK file and a checkpoint).
 MAX_FRAMES = 1000
+#: the shortest end time [s] of a run (its frames must be told apart by py-pde's controller)
+MIN_T_END = 1e-9
 #: The files a run writes into its folder (removed from a folder given with force=True, so that
 #: nothing of an earlier run stays beside the new one), and the pattern of its VTK frames.
 OUTPUT_FILES = ("field.pvd", CHECKPOINT, SNAPSHOTS, "statistics.csv", "cooling.csv", "cooling.png",
@@ -139,6 +141,9 @@ class Scene:
             self._validate_grid()
         if not (_real(self.t_end) and math.isfinite(self.t_end) and self.t_end > 0):
             raise SceneParameterError("t_end", f"t_end must be finite and > 0 (s), got {self.t_end!r}")
+        if self.t_end < MIN_T_END:
+            raise SceneParameterError("t_end", f"t_end must be at least {MIN_T_END:g} s (py-pde's controller resolves "
+                                      f"times to 1e-12 s, and no granular gas changes faster), got {self.t_end!r}")
         if self.frame_spacing not in ("log", "linear"):
             raise SceneParameterError("frame_spacing", f"frame_spacing must be 'log' or 'linear', got "
                                       f"{self.frame_spacing!r}")

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import pde
 
 from continuum.steppers.base import Stepper
-from continuum.steppers.pypde import PYPDE_SOLVERS
+from continuum.steppers.pypde import PYPDE_SOLVERS, RETIRED
 
 #: the package's stepper modules, imported here so that py-pde registers their classes by name
 STEPPER_MODULES = ("continuum.steppers.fused", "continuum.steppers.rkl2", "continuum.steppers.hydro")
@@ -66,7 +66,8 @@ def solver_class(solver):
     if not isinstance(solver, str):
         return solver
     if solver not in solver_names():
-        raise ValueError(f"solver must be one of {', '.join(solver_names())}, got {solver!r}")
+        why = f" ({RETIRED[solver]})" if solver in RETIRED else ""
+        raise ValueError(f"solver must be one of {', '.join(solver_names())}, got {solver!r}{why}")
     return pde.solvers.registered_solvers()[solver]
 
 
@@ -85,7 +86,7 @@ def traits(solver):
     name = getattr(cls, "name", cls.__name__)
     t = PYPDE_SOLVERS.get(name)
     if t is None:  # a py-pde solver class handed in directly (benchmarks): serve as py-pde's explicit ones
-        t = PYPDE_SOLVERS["explicit"]
+        t = PYPDE_SOLVERS["euler"]
     return Traits(name=name, levels=t.levels, default_for=(), adaptive_default=t.adaptive_default,
                   adaptive_flag=t.adaptive_flag, stability=t.stability, exact_sink=False,
                   lands_on_frames=t.lands_on_frames, accuracy_option="rtol",

@@ -3,7 +3,8 @@
 py-pde's solvers (pde.solvers) are peers of the package's steppers in the registry: the run loop
 drives them through py-pde's Controller like the others. Their classes do not carry the
 package's trait attributes, so this table states them. Stochastic solvers (milstein) are left
-out: the cooling equations have no noise term.
+out: the cooling equations have no noise term; so is py-pde's "explicit", deprecated there in
+favour of "euler" and "runge-kutta" (RETIRED says so when it is asked for).
 """
 
 from __future__ import annotations
@@ -32,7 +33,6 @@ class PyPDETraits:
 #: Largest dt * (spectral radius) on the negative real axis of the fixed-step explicit ones.
 PYPDE_SOLVERS = {
     "euler": PyPDETraits(stability=2.0, adaptive_flag=True, summary="forward Euler"),
-    "explicit": PyPDETraits(stability=2.0, adaptive_flag=True, summary="py-pde's explicit (Euler or RK4)"),
     "explicit_mpi": PyPDETraits(stability=2.0, adaptive_flag=True, summary="py-pde's explicit solver under MPI"),
     "runge-kutta": PyPDETraits(stability=2.785, adaptive_flag=True, summary="RK4"),
     "adams-bashforth": PyPDETraits(stability=1.0, summary="Adams-Bashforth 2"),
@@ -40,3 +40,7 @@ PYPDE_SOLVERS = {
     "crank-nicolson": PyPDETraits(fixed_accuracy=True, summary="Crank-Nicolson (fixed-point iteration)"),
     "scipy": PyPDETraits(adaptive_default=True, lands_on_frames=True, summary="scipy's solve_ivp"),
 }
+
+#: py-pde solvers not offered, and what to use instead
+RETIRED = {"explicit": "py-pde deprecates it: use euler or runge-kutta",
+           "milstein": "a stochastic solver: the cooling equations have no noise term"}
