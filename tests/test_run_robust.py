@@ -89,6 +89,17 @@ def _box(**kw):
     (dict(phi=lambda x, y: np.full((3, 3), 0.1)), "phi"),
     (dict(box=[(0.0, 1e-9), (0.0, 1e-9)]), "box"),
     (dict(cells=[8, 8], theta_t0=lambda x, y: 1e-3 * np.where(np.abs(x - 0.05) < 0.004, 4.0, 1.0)), "cells"),
+    (dict(phi=0.9), "phi"),
+    (dict(phi=lambda x, y: -x), "phi"),
+    (dict(phi=lambda x, y: x * np.nan), "phi"),
+    (dict(theta_t0=float("nan")), "theta_t0"),
+    (dict(theta_t0="hot"), "theta_t0"),
+    (dict(theta_r0=-1.0), "theta_r0"),
+    (dict(theta_r0="cold"), "theta_r0"),
+    (dict(velocity0=float("nan"), level="hydrodynamic"), "velocity0"),
+    (dict(velocity0="fast", level="hydrodynamic"), "velocity0"),
+    (dict(velocity0=lambda x, y: np.full((2,) + x.shape, np.inf), level="hydrodynamic"), "velocity0"),
+    (dict(transport="bogus", level="hydrodynamic"), "transport"),
 ])
 def test_python_api_names_the_argument(kw, name):
     with pytest.raises(SceneParameterError) as info:

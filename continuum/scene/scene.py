@@ -135,6 +135,10 @@ class Scene:
                 raise SceneParameterError("conductivity", f"conductivity must be one of {', '.join(fits)} for "
                                           f"{dim}D particles, got {self.conductivity!r}")
         _one_of("backend", self.backend, BACKENDS, "py-pde, or fenicsx with a mesh")
+        if self.transport is not None and not hasattr(self.transport, "kernel_args"):
+            raise SceneParameterError("transport", f"transport must be None (the model's transport closures) or a "
+                                      f"closures.transport.Transport (e.g. transport_for_model(model)), got "
+                                      f"{self.transport!r}")
         if self.mesh is not None:
             self._validate_mesh()
         else:
@@ -248,35 +252,41 @@ class Scene:
 
     def _evaluate(self, spec, grid, name):
         coords, shape = self._points(grid)
-        if callable(spec):
-            arr = np.asarray(spec(*coords), float)
-        else:
-            arr = np.full(shape, float(spec))
+        try:
+            arr = np.asarray(spec(*coords), float) if callable(spec) else np.full(shape, float(spec))
+        except (TypeError, ValueError):
+            raise SceneParameterError(name, f"{name} must be a number or a function of the cell coordinates that "
+                                      f"returns numbers, got {spec!r}") from None
         try:
             arr = np.broadcast_to(arr, shape).copy()
         except ValueError:
             raise SceneParameterError(name, f"{name} must be a number or a function of the cell coordinates that "
                                       f"returns one value per cell (shape {shape}), got shape {arr.shape}") from None
         if not np.all(np.isfinite(arr)):
-            raise ValueError(f"{name}: the initial field has non-finite values")
+            raise SceneParameterError(name, f"{name}: the initial field has non-finite values")
         return arr
 
     def fields(self, grid=None):
         """(phi, Theta_T0, Theta_R0) cell arrays, validated (``grid`` None: the scene's grid, or
         a mesh scene's sample points)."""
         phi = self._evaluate(self.phi, grid, "phi")
+        try:
+            self.model.check_phi(phi)
+        except ValueError as err:
+            raise SceneParameterError("phi", str(err)) from None
         th = self._evaluate(self.theta_t0, grid, "theta_t0")
         if np.any(th <= 0):
-            raise ValueError(f"theta_t0 must be > 0 everywhere (m^2/s^2); minimum is {th.min():g}")
+            raise SceneParameterError("theta_t0", f"theta_t0 must be > 0 everywhere (m^2/s^2); minimum is {th.min():g}")
         if isinstance(self.theta_r0, str):
             if self.theta_r0 != "equilibrium":
-                raise ValueError(f"theta_r0 must be a temperature [m^2/s^2], a function or 'equilibrium', "
-                                 f"got {self.theta_r0!r}")
+                raise SceneParameterError("theta_r0", f"theta_r0 must be a temperature [m^2/s^2], a function or "
+                                          f"'equilibrium', got {self.theta_r0!r}")
             tr = np.asarray(self.model.equilibrium_theta_r(th)) if self.model.carries_rotation else np.zeros_like(th)
         else:
             tr = self._evaluate(self.theta_r0, grid, "theta_r0")
             if np.any(tr < 0):
-                raise ValueError(f"theta_r0 must be >= 0 everywhere (m^2/s^2); minimum is {tr.min():g}")
+                raise SceneParameterError("theta_r0", f"theta_r0 must be >= 0 everywhere (m^2/s^2); minimum is "
+                                          f"{tr.min():g}")
         return phi, th, tr
 
     def frame_times(self):
@@ -348,7 +358,11 @@ class Scene:
                                           f"shape {tuple(grid.shape)}, i.e. an array of shape {(nd,) + tuple(grid.shape)}, "
                                           f"got shape {arr.shape}")
         else:
-            arr = np.asarray(v, float)
+            try:
+                arr = np.asarray(v, float)
+            except (TypeError, ValueError):
+                raise SceneParameterError("velocity0", f"velocity0 must be a number, {nd} components, an array or a "
+                                          f"function of the cell coordinates [m/s], got {v!r}") from None
             if arr.ndim == 1:
                 if arr.size != nd:
                     raise SceneParameterError("velocity0", f"velocity0 must have {nd} components (one per axis), "
@@ -360,7 +374,7 @@ class Scene:
             raise SceneParameterError("velocity0", f"velocity0 must be a number, {nd} components, or an array of shape "
                                       f"{(nd,) + tuple(grid.shape)}, got shape {arr.shape}") from None
         if not np.all(np.isfinite(arr)):
-            raise ValueError("velocity0: the initial velocity has non-finite values")
+            raise SceneParameterError("velocity0", "velocity0: the initial velocity has non-finite values")
         return arr
 
     def fingerprint(self):
