@@ -13,11 +13,11 @@ import os
 import stat
 import subprocess
 import sys
-import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
+from folder_helpers import tree as _tree
 
 from cases import cli
 from cases.scenes import SCENES, column, hot_slab, hot_spot, make_model, monolayer, steel_spheres
@@ -28,17 +28,6 @@ from continuum.scene import Scene, SceneParameterError
 from continuum.steppers import default_solver
 
 ROOT = Path(__file__).resolve().parent.parent
-
-
-def _tree(root):
-    """Every path under ``root`` with its size and modification time."""
-    out = {}
-    for dirpath, dirnames, filenames in os.walk(root):
-        for name in dirnames + filenames:
-            p = Path(dirpath) / name
-            st = p.lstat()
-            out[str(p.relative_to(root))] = (stat.S_ISDIR(st.st_mode), st.st_size, st.st_mtime_ns)
-    return out
 
 
 @pytest.fixture()

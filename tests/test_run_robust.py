@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from folder_helpers import tree as _tree
 
 from cases import cli
 from cases.scenes import SCENES, clustering_2d, hot_slab
@@ -35,8 +36,6 @@ from closures.walls import PeriodicBoundary
 from continuum.scene import Scene, SceneParameterError
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(Path(__file__).parent))
-from test_cli_robust import _tree  # noqa: E402  (the folder snapshot of the CLI table)
 
 # (command line after "run", the text the one stderr line must hold)
 REFUSED = [

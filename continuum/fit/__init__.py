@@ -7,9 +7,11 @@
     res.parameters["mu"].value, res.parameters["mu"].ci95, res.parameters["mu"].status
 
 :mod:`.data` reads and checks the CSV; :mod:`.problem` names the parameters, their domains (the
-closures' own) and fit coordinates and evaluates the model through continuum.homogeneous.cool
-(the fastest homogeneous level); :mod:`.estimate` does the weighted least squares, covariance,
-intervals, profile likelihood and the singular-value report of what the data cannot separate;
+closures' own), search ranges and fit coordinates, checks the data against the physical range of
+a granular temperature, and evaluates the model through continuum.homogeneous.cool (the fastest
+homogeneous level, each ODE solve bounded); :mod:`.estimate` does the weighted least squares
+(bounded in evaluations), covariance, intervals, profile likelihood, the chi^2 test of the model
+and the singular-value report of what the data cannot separate;
 :mod:`.compare` ranks the models on the same data (AIC/BIC and held-out residuals);
 :mod:`.plots` draws fit.png and profile.png.
 
@@ -18,7 +20,8 @@ May import: closures, continuum.errors, continuum.homogeneous, continuum.io, sci
 
 from .data import SERIES, CoolingData, read_cooling_csv, write_cooling_csv
 from .estimate import FitResult, fit_problem
-from .problem import CoolingProblem, ModelSetup, model_curves, parameters_of, simulate
+from .problem import (CoolingProblem, EvaluationLimit, FitInputError, ModelSetup, model_curves, parameters_of,
+                      simulate, temperature_range)
 
 
 def fit(data, setup, free, values=None, *, bounds=None, series=None, profile="auto", rtol=1e-10,
@@ -29,4 +32,5 @@ def fit(data, setup, free, values=None, *, bounds=None, series=None, profile="au
 
 
 __all__ = ["SERIES", "CoolingData", "read_cooling_csv", "write_cooling_csv", "FitResult", "fit_problem",
-           "CoolingProblem", "ModelSetup", "model_curves", "parameters_of", "simulate", "fit"]
+           "CoolingProblem", "EvaluationLimit", "FitInputError", "ModelSetup", "model_curves", "parameters_of",
+           "simulate", "temperature_range", "fit"]

@@ -17,11 +17,16 @@ the last ``holdout`` fraction of the times and predicts the rest; ``holdout_rms`
 sqrt(mean r_i^2) over the held-out points, with r_i = (y_i - m_i)/sigma_i (a series without given
 sigma: the relative error of the training fit), so about 1 means "as good as the noise", and more
 means the model does not extrapolate the cooling.
+
+A candidate whose AICc is undefined (n - k - 1 <= 0) is listed as not ranked. The candidates are
+fitted within COMPARE_SECONDS of wall time together (each fit within its own bound of
+continuum.fit.estimate); those left when it is used up are listed as not fitted.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -30,11 +35,25 @@ from closures.errors import ComputationError
 from closures.models import REGISTRY as MODELS
 from closures.restitution import REGISTRY as RESTITUTIONS
 
-from .estimate import fit_problem
+from .estimate import FIT_SECONDS, fit_problem
 from .problem import CoolingProblem, ModelSetup, parameters_of
 
 #: the high-speed restitution of each law, which stands in for another law's (``e`` <-> ``e0``)
 _HIGH_SPEED = {"constant": "e", "velocity": "e0"}
+#: wall-time bound of all candidate fits together [s]
+COMPARE_SECONDS = 300.0
+
+
+def given_parameters_used(main: ModelSetup, setup: ModelSetup) -> set:
+    """The parameters whose caller-given values (``values`` of :func:`compare`) the candidate
+    ``setup`` uses, compared with the main fit ``main``: those it has and ``main`` has not
+    (``main``'s own are taken from its result), except the high-speed restitution that stands in
+    for ``main``'s (``e`` <-> ``e0``)."""
+    own = set(parameters_of(main))
+    used = set(parameters_of(setup)) - own
+    if main.restitution != setup.restitution and {main.restitution, setup.restitution} <= set(_HIGH_SPEED):
+        used.discard(_HIGH_SPEED[setup.restitution])
+    return used
 
 
 def candidate_setups(particles, radial=None):
@@ -106,7 +125,8 @@ class Comparison:
         lines = [f"{'rank':>4s}  {'model':32s} {'k':>2s} {'chi2':>9s} {'AICc':>10s} {'dAICc':>8s} "
                  f"{'weight':>7s} {'held-out rms':>12s}"]
         for r in self.ranked:
-            ho = "-" if r.holdout_rms is None else f"{r.holdout_rms:.3g} (#{r.rank_holdout})"
+            ho = "-" if r.holdout_rms is None or not math.isfinite(r.holdout_rms) else \
+                f"{r.holdout_rms:.3g} (#{r.rank_holdout})"
             lines.append(f"{r.rank:4d}  {r.label:32s} {r.k:2d} {r.chi2:9.2f} {r.aicc:10.2f} {r.delta_aicc:8.2f} "
                          f"{r.weight:7.3f} {ho:>12s}")
         for r in self.rows:
@@ -135,7 +155,7 @@ def candidate_problem(main: CoolingProblem, main_values: dict, setup: ModelSetup
                           rtol=main.rtol, atol=main.atol)
 
 
-def holdout_rms(prob: CoolingProblem, result, fraction: float):
+def holdout_rms(prob: CoolingProblem, result, fraction: float, max_seconds=None):
     """(sqrt(mean r^2) of the held-out points, the first held-out time [s]) of ``prob`` refitted to
     the times before the last ``fraction`` of them; (None, None) if too few points remain."""
     if not 0 < fraction < 1:
@@ -146,10 +166,10 @@ def holdout_rms(prob: CoolingProblem, result, fraction: float):
     train = t < t_cut
     try:
         sub = prob.restricted(train, values=result.values)
-        fit_sub = fit_problem(sub, profile="none")
+        fit_sub = fit_problem(sub, profile="none", max_seconds=max_seconds)
+        curves = prob.curves(fit_sub.values)
     except (ValueError, ComputationError):  # too few points before t_cut, or the refit fails
         return None, t_cut
-    curves = prob.curves(fit_sub.values)
     sq = []
     for name in prob.series:
         y = prob.data.values[name]
@@ -176,19 +196,25 @@ def compare(main: CoolingProblem, main_result, *, values=None, candidates=None, 
         refused = {}
     rows = [CandidateRow(label, *label.split("/"), status=f"not applicable: {why}") for label, why in refused.items()]
     t_cut = None
+    deadline = time.monotonic() + COMPARE_SECONDS
     for setup in setups:
         row = CandidateRow(setup.label, setup.model, setup.restitution, status="ok")
         rows.append(row)
         if not setup.rotating and set(main.series) - {"theta_t"}:
             row.status = "excluded: no rotational temperature (Theta_R is fitted)"
             continue
+        left = deadline - time.monotonic()
+        if left <= 0:
+            row.status = f"not fitted: the comparison's bound of {COMPARE_SECONDS:g} s was used up"
+            continue
         try:
             if setup == main.setup:
                 prob, res = main, main_result
             else:
                 prob = candidate_problem(main, main_result.values, setup, values)
-                res = fit_problem(prob, profile="none")
-            row.holdout_rms, t_cut = holdout_rms(prob, res, holdout)
+                res = fit_problem(prob, profile="none", max_seconds=min(FIT_SECONDS, left))
+            row.holdout_rms, t_cut = holdout_rms(prob, res, holdout,
+                                                 max_seconds=max(1.0, min(FIT_SECONDS, deadline - time.monotonic())))
         except ValueError as err:
             row.status = f"excluded: {err}"
             continue
@@ -199,6 +225,11 @@ def compare(main: CoolingProblem, main_result, *, values=None, candidates=None, 
         row.k, row.chi2, row.aic, row.aicc, row.bic = res.k, res.chi2, res.aic, res.aicc, res.bic
         row.values = {n: res.values[n] for n in prob.free}
         row.result = res
+        if not res.converged:
+            row.status = "ok, not converged (the optimizer stopped at its bound)"
+        if not math.isfinite(res.aicc):
+            row.status = f"not ranked: AICc undefined ({res.n} points, k = {res.k}: n - k - 1 <= 0)"
+            row.aicc = None
     fitted = [r for r in rows if r.aicc is not None]
     if fitted:
         best = min(r.aicc for r in fitted)

@@ -23,12 +23,33 @@ value decomposition J = U S V^T:
 
 A parameter's status: ``determined`` when both ends of its interval are set by the data;
 ``upper limit only`` / ``lower limit only`` when one end is a physical bound or lies beyond the
-profile's search range (|z - z*| > :data:`PROFILE_SPAN`); ``undetermined`` when neither end is set
-by the data, or (Wald only) when its standard deviation exceeds UNDETERMINED_STD.
+profile's search range (|z - z*| > :data:`PROFILE_SPAN`, or a search end of
+continuum.fit.problem); ``undetermined`` when neither end is set by the data, or (Wald only) when
+its standard deviation exceeds UNDETERMINED_STD; ``model inadequate`` or ``not converged`` (below)
+whatever the intervals.
+
+Goodness of fit (every fitted series with given sigma): chi^2 against the chi^2 distribution
+with n - p degrees of freedom. Its upper tail P(X >= chi^2) < :data:`GOF_P` = 1e-3 means the model
+(with its fixed parameters) cannot describe the data within their sigma: a correct model is
+flagged in one fit in a thousand, and at n = 40, p = 4 a misfit of chi^2/dof > 1.9 (a Birge ratio
+above 1.37) is. Such a fit is reported "model inadequate": the covariance is scaled by the Birge
+factor R^2 = chi^2/(n - p) (the noise scale estimated from the residuals, as for a series without
+sigma, with Student's t_{0.975, n-p}; the profile threshold scales alike; ``profile="auto"``
+does not profile it), no parameter or combination is called "determined", and a warning says so. The lower tail P(X <= chi^2) < GOF_P
+means the sigma overstate the noise (intervals too wide; warned, not changed). With a noise scale
+estimated chi^2 is n - p by construction and not tested.
+
+Bounds on the work: the optimizer runs within FIT_SOLVES_PER_PARAMETER (p + 1) model evaluations
+and FIT_SECONDS, each profile within PROFILE_SOLVES_PER_PARAMETER (p + 1) and PROFILE_SECONDS
+(half per direction). The optimizer stopped by its bound keeps the best point it evaluated and
+says so (warning; statuses "not converged"); a profile stopped by its bound leaves that end open
+("evaluation limit").
 
 Information criteria (n points, k the number of determined combinations plus the estimated noise
 scales, -2 ln L the Gaussian log-likelihood at z* with the MLE noise scales):
-AIC = -2 ln L + 2k, AICc = AIC + 2k(k+1)/(n-k-1), BIC = -2 ln L + k ln n.
+AIC = -2 ln L + 2k, AICc = AIC + 2k(k+1)/(n-k-1) (undefined, None, when n - k - 1 <= 0),
+BIC = -2 ln L + k ln n. :meth:`FitResult.summary` writes every undefined or non-finite number as
+None (JSON null).
 """
 
 from __future__ import annotations
@@ -43,7 +64,7 @@ from scipy.optimize import least_squares
 
 from closures.errors import ComputationError
 
-from .problem import CoolingProblem
+from .problem import CoolingProblem, EvaluationLimit
 
 #: a combination (or parameter) with a standard deviation above this in fit coordinates is poorly determined
 POOR_STD = 0.05
@@ -58,6 +79,18 @@ CENTRAL_STEP = 1e-5
 PROFILE_MODES = ("auto", "all", "none")
 #: tolerance (ftol, xtol, gtol) of the inner fits of a profile
 PROFILE_TOL = 1e-4
+#: a fit whose chi^2 has a tail probability below this is "model inadequate" (or has sigma too large)
+GOF_P = 1e-3
+#: model evaluations of the optimizer per free parameter (+ 1), and its wall-time bound [s]
+FIT_SOLVES_PER_PARAMETER = 300
+FIT_SECONDS = 120.0
+#: model evaluations of one profile per free parameter (+ 1), and its wall-time bound [s]
+PROFILE_SOLVES_PER_PARAMETER = 200
+PROFILE_SECONDS = 30.0
+#: the status the optimizer's info carries when it stopped at its evaluation bound
+LIMIT_STATUS = -10
+INADEQUATE = "model inadequate"
+NOT_CONVERGED = "not converged"
 
 
 @dataclass
@@ -155,6 +188,12 @@ class FitResult:
     optimizer: dict
     profiles: dict = field(default_factory=dict)
     warnings: list = field(default_factory=list)
+    #: the chi^2 test of the module docstring (verdict "adequate", "model inadequate", ...)
+    goodness: dict = field(default_factory=dict)
+    #: the factor applied to the covariance: R^2 = chi^2/(n - p) when "model inadequate", else 1
+    inflation: float = 1.0
+    #: False when the optimizer stopped at a bound before converging
+    converged: bool = True
 
     @property
     def free(self):
@@ -169,7 +208,7 @@ class FitResult:
     def wald_ci(self, name, level=0.95):
         """The Wald interval of ``name`` at confidence ``level`` (SI, clipped to its domain)."""
         j = self.free.index(name)
-        q = _quantile(level, self.problem, self.n)
+        q = _quantile(level, self.problem, self.n, self.inflation > 1.0)
         return _wald(self.problem, j, self.z[j], math.sqrt(self.cov_z[j, j]), q)[0]
 
     def mahalanobis(self, truth: dict) -> float:
@@ -177,35 +216,43 @@ class FitResult:
         zt = np.array([self.problem.params[n].to_z(truth[n]) for n in self.free])
         d = self.z - zt
         v = self._vt @ d
-        return float(np.sum((self.singular_values * v) ** 2))
+        return float(np.sum((self.singular_values * v) ** 2)) / self.inflation
 
     def band(self, t, level=0.95) -> dict:
         """Fitted curves at ``t`` [s] with a pointwise confidence band (delta method in ln m):
-        ``{series: (m, lo, hi)}``; m exp(-+ q sd) with sd^2 = g^T C_z g, g = d ln m / dz."""
+        ``{series: (m, lo, hi)}``; m exp(-+ q sd) with sd^2 = g^T C_z g, g = d ln m / dz (NaN
+        where a neighbouring curve cannot be evaluated)."""
         prob = self.problem
         t = np.asarray(t, float)
-        q = _quantile(level, prob, self.n)
+        q = _quantile(level, prob, self.n, self.inflation > 1.0)
         base = prob.curves(self.values, t)
         grads = {s: [] for s in prob.series}
         for j in range(len(self.z)):
             (zp, zm, span) = _central_points(prob, self.z, j)
-            cp, cm = prob.curves(prob.values_at(zp), t), prob.curves(prob.values_at(zm), t)
+            try:
+                cp, cm = prob.curves(prob.values_at(zp), t), prob.curves(prob.values_at(zm), t)
+            except EvaluationLimit:
+                raise
+            except (ValueError, ComputationError):
+                cp = cm = {s: np.full(t.shape, np.nan) for s in prob.series}
             for s in prob.series:
                 with np.errstate(divide="ignore", invalid="ignore"):
                     grads[s].append((np.log(cp[s]) - np.log(cm[s])) / span)
         out = {}
         for s in prob.series:
             g = np.array(grads[s]).T  # (len(t), p)
-            sd = np.sqrt(np.sum((g @ self._vt.T / self.singular_values) ** 2, axis=1))
-            out[s] = (base[s], base[s] * np.exp(-q * sd), base[s] * np.exp(q * sd))
+            with np.errstate(over="ignore", invalid="ignore"):  # an undetermined direction: an infinite band
+                sd = np.sqrt(self.inflation * np.sum((g @ self._vt.T / self.singular_values) ** 2, axis=1))
+                out[s] = (base[s], base[s] * np.exp(-q * sd), base[s] * np.exp(q * sd))
         return out
 
     def summary(self) -> dict:
-        """The JSON-ready report (continuum.fit.report adds the comparison and provenance)."""
+        """The JSON-ready report (cases.fit adds the comparison and provenance); every undefined
+        or non-finite number is None."""
         prob = self.problem
         names = list(self.free)
         fixed = {k: v for k, v in prob.values.items() if k not in self.free}
-        return {
+        return jsonable({
             "model": prob.setup.model, "restitution": prob.setup.restitution, "level": prob.level,
             "series": list(prob.series),
             "parameters": {n: self.parameters[n].as_dict() for n in names},
@@ -222,16 +269,35 @@ class FitResult:
                           "aic": self.aic, "aicc": self.aicc, "bic": self.bic},
             "noise": self.noise,
             "quantile": self.quantile,
+            "goodness_of_fit": self.goodness,
+            "covariance_inflation": self.inflation,
+            "converged": self.converged,
             "profiles": {n: p.as_dict() for n, p in self.profiles.items()},
             "optimizer": self.optimizer,
             "warnings": self.warnings,
-        }
+        })
 
 
-def _quantile(level, problem, n):
+def jsonable(obj):
+    """``obj`` with numpy arrays and scalars as lists and floats, tuples as lists, and every
+    non-finite float (an undefined AICc, an infinite interval end) as None."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def _quantile(level, problem, n, inflated=False):
     p = len(problem.free)
     a = 0.5 + 0.5 * level
-    if any(s is not None for s in problem.noise_scale.values()):
+    if inflated or any(s is not None for s in problem.noise_scale.values()):
         return float(stats.t.ppf(a, n - p))
     return float(stats.norm.ppf(a))
 
@@ -252,34 +318,56 @@ def _central_points(prob, z, j):
 
 
 def _jacobian(prob, z):
-    """Central-difference weighted Jacobian dr/dz at z (one-sided at a bound)."""
+    """Central-difference weighted Jacobian dr/dz at z (one-sided at a bound); a column whose
+    neighbouring points cannot be evaluated is 0 (that direction counts as undetermined)."""
     cols = []
     for j in range(len(z)):
         zp, zm, span = _central_points(prob, z, j)
-        cols.append((prob.residuals(zp) - prob.residuals(zm)) / span)
+        try:
+            col = (prob.residuals(zp) - prob.residuals(zm)) / span
+        except EvaluationLimit:
+            raise
+        except (ValueError, ComputationError):
+            col = np.zeros(prob.n_points)
+        cols.append(col if np.all(np.isfinite(col)) else np.zeros(prob.n_points))
     return np.array(cols).T
 
 
-def _optimize(prob, z0, fixed=None, tol=1e-10, max_nfev=None):
-    """least_squares over the free coordinates (``fixed``: {index: z} held constant)."""
+def _optimize(prob, z0, fixed=None, tol=1e-10, max_nfev=None, keep_best=True):
+    """least_squares over the free coordinates (``fixed``: {index: z} held constant).
+
+    At the bound of an enclosing :meth:`CoolingProblem.limit` block: with ``keep_best`` the best
+    point evaluated so far is returned with status LIMIT_STATUS, else EvaluationLimit propagates."""
     fixed = fixed or {}
     idx = [j for j in range(len(z0)) if j not in fixed]
     full = np.array(z0, float)
     for j, v in fixed.items():
         full[j] = v
+    best = {"chi2": math.inf, "z": None, "r": None, "calls": 0}
 
     def fun(x):
         zz = full.copy()
         zz[idx] = x
-        return prob.safe_residuals(zz)
+        best["calls"] += 1
+        r = prob.safe_residuals(zz)
+        c = float(r @ r)
+        if c < best["chi2"]:
+            best.update(chi2=c, z=zz, r=r)
+        return r
 
     if not idx:
         r = fun(np.array([]))
         return full, r, {"nfev": 1, "njev": 0, "status": 1, "message": "no free coordinate"}
     lo, hi = prob.z_lower[idx], prob.z_upper[idx]
     x0 = np.array([prob.params[prob.free[j]].inside(full[j], prob.z_lower[j], prob.z_upper[j]) for j in idx])
-    sol = least_squares(fun, x0, bounds=(lo, hi), method="trf", x_scale="jac", diff_step=DIFF_STEP,
-                        ftol=tol, xtol=tol, gtol=tol, max_nfev=max_nfev or 100 * (len(idx) + 1))
+    try:
+        sol = least_squares(fun, x0, bounds=(lo, hi), method="trf", x_scale="jac", diff_step=DIFF_STEP,
+                            ftol=tol, xtol=tol, gtol=tol, max_nfev=max_nfev or 100 * (len(idx) + 1))
+    except EvaluationLimit as stop:
+        if not keep_best or best["z"] is None:
+            raise
+        return best["z"].copy(), best["r"], {"nfev": best["calls"], "njev": 0, "status": LIMIT_STATUS,
+                                             "message": str(stop)}
     full[idx] = sol.x
     return full, sol.fun, {"nfev": int(sol.nfev), "njev": int(sol.njev or 0), "status": int(sol.status),
                            "message": str(sol.message)}
@@ -301,67 +389,127 @@ def _estimate_noise(prob, r):
     return changed
 
 
-def fit_problem(prob: CoolingProblem, *, profile="auto", z0=None, progress=None) -> FitResult:
+def fit_problem(prob: CoolingProblem, *, profile="auto", z0=None, progress=None, max_solves=None,
+                max_seconds=None) -> FitResult:
     """Fit ``prob`` (module docstring) and estimate the uncertainty of every free parameter.
 
     ``profile``: ``"auto"`` profiles the poorly determined parameters (Wald standard deviation
-    above POOR_STD in fit coordinates, a Wald interval that crosses a bound, or a share in an
-    undetermined combination), ``"all"`` every free parameter, ``"none"`` none (Wald only).
+    above POOR_STD in fit coordinates, a Wald interval that reaches a bound or search end, or a
+    share in an undetermined combination) unless the model is inadequate (the likelihood whose
+    shape a profile refines is then not the data's: Birge-widened Wald intervals only), ``"all"``
+    every free parameter, ``"none"`` none (Wald only).
     ``progress``: a callable that receives a line of text after each profile (e.g. ``print``).
-    Raises ComputationError if the model cannot be evaluated at the initial values.
+    ``max_solves``, ``max_seconds``: the optimizer's bound (default FIT_SOLVES_PER_PARAMETER
+    (p + 1) model evaluations, FIT_SECONDS). Raises ValueError if the model cannot be evaluated
+    at the initial values (bad input), ComputationError if no evaluable parameter set is found.
     """
     if profile not in PROFILE_MODES:
         raise ValueError(f"profile must be one of {PROFILE_MODES}, got {profile!r}")
     start = time.perf_counter()
     solves0 = prob.n_solves
+    p = len(prob.free)
     z = prob.z0 if z0 is None else np.asarray(z0, float)
     try:
         prob.residuals(z)
     except ValueError as err:
         raise ValueError(f"the model cannot be evaluated at the initial values: {err}") from None
+    except ComputationError as err:
+        raise ComputationError(f"{prob.setup.label}: the model cannot be evaluated at the initial values: "
+                               f"{err}") from None
     nfev = njev = 0
     passes = 0
     warnings = []
-    for passes in range(1, 4):
-        z, r, info = _optimize(prob, z)
-        nfev += info["nfev"]
-        njev += info["njev"]
-        n_weighted = sum(s is not None for s in prob.noise_scale.values())
-        changed = _estimate_noise(prob, r) if n_weighted else False
-        if not changed or (n_weighted == 1 and len(prob.series) == 1):
-            break
-    if info["status"] <= 0:
-        warnings.append(f"the optimizer stopped without converging: {info['message']}")
-    if np.all(prob.safe_residuals(z) == 1e6):
+    budget = int(max_solves or FIT_SOLVES_PER_PARAMETER * (p + 1))
+    seconds = float(max_seconds or FIT_SECONDS)
+    with prob.limit(budget, seconds, "the fit"):
+        for passes in range(1, 4):
+            z, r, info = _optimize(prob, z)
+            nfev += info["nfev"]
+            njev += info["njev"]
+            if info["status"] == LIMIT_STATUS:
+                break
+            n_weighted = sum(s is not None for s in prob.noise_scale.values())
+            changed = _estimate_noise(prob, r) if n_weighted else False
+            if not changed or (n_weighted == 1 and len(prob.series) == 1):
+                break
+    try:
+        prob.residuals(z)
+    except (ValueError, ComputationError):
         raise ComputationError(f"{prob.setup.label}: no parameter set near the initial values can be "
-                               f"evaluated ({prob.last_failure})")
+                               f"evaluated ({prob.last_failure})") from None
+    converged = info["status"] > 0
+    if info["status"] == LIMIT_STATUS:
+        warnings.append(f"the optimizer {info['message']} before converging: the values are the best point "
+                        "found, not an optimum, and their intervals are not trustworthy")
+    elif info["status"] <= 0:
+        warnings.append(f"the optimizer stopped without converging ({info['message']}): the values are the "
+                        "best point found, not an optimum, and their intervals are not trustworthy")
     fit_time = time.perf_counter() - start
     fit_solves = prob.n_solves - solves0
-    result = _uncertainty(prob, z, profile, warnings, progress)
+    result = _uncertainty(prob, z, profile, warnings, progress, converged=converged)
     result.optimizer = {"method": "scipy.optimize.least_squares (trf)", "nfev": nfev, "njev": njev,
                         "passes": passes, "status": info["status"], "message": info["message"],
+                        "converged": converged, "max_solves": budget, "max_seconds": seconds,
                         "ode_solves": fit_solves, "wall_time_s": fit_time,
                         "solve_time_s": prob.solve_time, "failed_evaluations": prob.n_failures,
+                        "last_failure": prob.last_failure or None,
                         "level": prob.level, "total_solves": prob.n_solves,
                         "total_wall_time_s": time.perf_counter() - start}
     return result
 
 
-def _uncertainty(prob, z, profile, warnings, progress=None, restarts=2):
+def _goodness(prob, chi2, n, p):
+    """The chi^2 test of the module docstring: {"verdict", "chi2", "dof", "p_upper", "p_lower",
+    "birge_ratio", "threshold", "tested"}."""
+    dof = n - p
+    out = {"tested": False, "chi2": chi2, "dof": dof, "p_upper": None, "p_lower": None,
+           "birge_ratio": math.sqrt(chi2 / dof) if dof > 0 else None, "threshold": GOF_P}
+    if any(s is not None for s in prob.noise_scale.values()):
+        out["verdict"] = "not tested (noise level estimated from the residuals)"
+        return out
+    out.update(tested=True, p_upper=float(stats.chi2.sf(chi2, dof)), p_lower=float(stats.chi2.cdf(chi2, dof)))
+    out["verdict"] = (INADEQUATE if out["p_upper"] < GOF_P else
+                      "sigma overestimated" if out["p_lower"] < GOF_P else "adequate")
+    return out
+
+
+def _dof(k):
+    return f"{k} degree{'' if k == 1 else 's'} of freedom"
+
+
+def _p_text(v):
+    return "< 1e-300" if v == 0 else f"= {v:.2g}"
+
+
+def _uncertainty(prob, z, profile, warnings, progress=None, restarts=2, converged=True):
     r = prob.residuals(z)
     jac = _jacobian(prob, z)
     u, s, vt = np.linalg.svd(jac, full_matrices=False)
     s = np.maximum(s, s[0] * 1e-14 if s.size and s[0] > 0 else 1e-300)
-    cov_z = (vt.T / s ** 2) @ vt
     n, p = prob.n_points, len(z)
-    q = _quantile(0.95, prob, n)
     chi2 = float(r @ r)
+    goodness = _goodness(prob, chi2, n, p)
+    inadequate = goodness["verdict"] == INADEQUATE
+    inflation = chi2 / (n - p) if inadequate else 1.0
+    warnings = [w for w in warnings if not w.startswith(("model inadequate", "chi2 ="))]
+    if inadequate:
+        warnings.append(f"model inadequate: chi2 = {chi2:.6g} for {_dof(n - p)} (p "
+                        f"{_p_text(goodness['p_upper'])} < {GOF_P:g}): {prob.setup.label} with these fixed "
+                        f"parameters cannot describe the data within their sigma (or the optimizer stopped in a local "
+                        f"minimum: try other initial values); the intervals are widened by the Birge ratio "
+                        f"sqrt(chi2/dof) = {math.sqrt(inflation):.3g} and are not trustworthy")
+    elif goodness["verdict"] == "sigma overestimated":
+        warnings.append(f"chi2 = {chi2:.6g} is far below its {_dof(n - p)} (P(chi2 <= observed) "
+                        f"{_p_text(goodness['p_lower'])} < {GOF_P:g}): the sigma columns overstate the noise, "
+                        "so the intervals are too wide")
+    cov_z = inflation * (vt.T / s ** 2) @ vt
+    q = _quantile(0.95, prob, n, inadequate)
     names = list(prob.free)
     combos = []
     for k in range(len(s) - 1, -1, -1):
-        std = 1.0 / s[k]
+        std = math.sqrt(inflation) / s[k]
         status = ("undetermined" if std > UNDETERMINED_STD else "poorly determined" if std > POOR_STD
-                  else "determined")
+                  else INADEQUATE if inadequate else "determined")
         vec = {prob.params[nm].coordinate: float(c) for nm, c in zip(names, vt[k])}
         combos.append(Combination(float(std), vec, status))
     undetermined = [k for k in range(len(s)) if 1.0 / s[k] > UNDETERMINED_STD]
@@ -371,10 +519,10 @@ def _uncertainty(prob, z, profile, warnings, progress=None, restarts=2):
         se = math.sqrt(cov_z[j, j])
         ci, ends = _wald(prob, j, z[j], se, q)
         loaded = any(abs(vt[k, j]) > 0.2 for k in range(len(s)) if 1.0 / s[k] > POOR_STD)
-        poor = se > POOR_STD or "bound" in ends or loaded
-        if profile == "all" or (profile == "auto" and poor):
+        poor = se > POOR_STD or any(e != "data" for e in ends) or loaded
+        if profile == "all" or (profile == "auto" and poor and not inadequate):
             to_profile.append(j)
-        status = "undetermined" if se > UNDETERMINED_STD else _status(ends)
+        status = _override("undetermined" if se > UNDETERMINED_STD else _status(ends), inadequate, converged)
         par = prob.params[name]
         value = par.from_z(z[j])
         lo, hi = prob.z_lower[j], prob.z_upper[j]
@@ -392,12 +540,12 @@ def _uncertainty(prob, z, profile, warnings, progress=None, restarts=2):
     aic = m2ll + 2 * k
     result = FitResult(prob, z, prob.values_at(z), estimates, cov_z, cov_z * np.outer(d, d), s, combos, chi2,
                        n, k, k_eff, m2ll, aic, aic + (2 * k * (k + 1) / (n - k - 1) if n - k - 1 > 0 else math.inf),
-                       m2ll + k * math.log(n), q, noise, r, {}, {}, warnings)
+                       m2ll + k * math.log(n), q, noise, r, {}, {}, warnings, goodness, inflation, converged)
     result._vt = vt
     better = None
     for j in to_profile:
         solves, t0 = prob.n_solves, time.perf_counter()
-        prof, best = _profile(prob, result, j, q * q)
+        prof, best = _profile(prob, result, j, q * q * inflation)
         if progress is not None:
             progress(f"profile of {names[j]}: {len(prof.values)} points, {prob.n_solves - solves} solves, "
                      f"{time.perf_counter() - t0:.1f} s")
@@ -406,14 +554,37 @@ def _uncertainty(prob, z, profile, warnings, progress=None, restarts=2):
         est.ci95_profile = prof.interval
         est.ci95 = prof.interval
         est.method = "profile"
-        est.status = _status(prof.ends)
+        est.status = _override(_status(prof.ends), inadequate, converged)
+        if "evaluation limit" in prof.ends:
+            warnings.append(f"the profile of {names[j]} stopped at its bound of model evaluations or time: "
+                            "its interval is open on that side")
         if best is not None and (better is None or best[0] < better[0]):
             better = best
+    for name, est in estimates.items():
+        if est.at_bound and converged:
+            j = names.index(name)
+            kind = prob.end_kinds[j][0 if abs(z[j] - prob.z_lower[j]) <= abs(z[j] - prob.z_upper[j]) else 1]
+            where = "its search limit" if kind == "search limit" else "a bound of its domain"
+            lo, hi = ("..." if v is None else f"{v:.6g}" for v in est.bounds)
+            warnings.append(f"{name} = {est.value:.6g} lies at {where} [{lo}, {hi}]: the data push it there")
     if better is not None and restarts > 0:
         warnings.append(f"a profile found a lower chi2 ({chi2:.6g} -> {better[0]:.6g}): refitted from there")
-        z_new, _, _ = _optimize(prob, better[1])
-        return _uncertainty(prob, z_new, profile, warnings, progress, restarts - 1)
+        p_all = len(prob.free)
+        with prob.limit(FIT_SOLVES_PER_PARAMETER * (p_all + 1), FIT_SECONDS, "the refit"):
+            z_new, _, info = _optimize(prob, better[1])
+        warnings = [w for w in warnings if not (w.startswith("the profile of") or " lies at " in w)]
+        return _uncertainty(prob, z_new, profile, warnings, progress, restarts - 1,
+                            converged and info["status"] > 0)
     return result
+
+
+def _override(status, inadequate, converged):
+    """A status from the intervals, unless the fit did not converge or the model is inadequate."""
+    if not converged:
+        return NOT_CONVERGED
+    if inadequate:
+        return INADEQUATE
+    return status
 
 
 def _finite(v):
@@ -432,28 +603,35 @@ def _status(ends):
 
 
 def _wald(prob, j, zj, se, q):
-    """The Wald interval in SI, clipped to the bounds, and what sets each end ("data"/"bound")."""
+    """The Wald interval in SI, clipped to the bounds, and what sets each end ("data", "bound",
+    or "search limit": then that end is None, open)."""
     par = prob.params[prob.free[j]]
     lo, hi = zj - q * se, zj + q * se
     ends = ["data", "data"]
+    kinds = prob.end_kinds[j]
     if lo <= prob.z_lower[j]:
-        lo, ends[0] = prob.z_lower[j], "bound"
+        lo, ends[0] = prob.z_lower[j], kinds[0]
     if hi >= prob.z_upper[j]:
-        hi, ends[1] = prob.z_upper[j], "bound"
-    return (_finite(par.from_z(lo)), _finite(par.from_z(hi))), tuple(ends)
+        hi, ends[1] = prob.z_upper[j], kinds[1]
+    out = tuple(None if e == "search limit" else _finite(par.from_z(v)) for e, v in zip(ends, (lo, hi)))
+    return out, tuple(ends)
 
 
 def _crossing(point, za, ra, zb, rb, zstart, root, tol_r=0.05, max_iter=30):
     """z where the profile's signed root crosses ``root`` between (za, ra < root) and (zb, rb >= root):
     regula falsi where it falls in the middle 80 % of the bracket, else bisection (a flat profile
-    that meets a wall, e.g. a partner parameter reaching its bound), to |r - root| < tol_r."""
+    that meets a wall, e.g. a partner parameter reaching its bound), to |r - root| < tol_r; at the
+    evaluation bound, the interpolation in the bracket reached so far."""
     best = None
     for _ in range(max_iter):
         frac = (root - ra) / (rb - ra) if rb > ra else 0.5
         zc = za + (frac if 0.1 <= frac <= 0.9 else 0.5) * (zb - za)
         if abs(zb - za) < 1e-7 * max(1.0, abs(zc)):
             break
-        rc, zc_full, best = point(zc, zstart, best)
+        try:
+            rc, zc_full, best = point(zc, zstart, best)
+        except EvaluationLimit:
+            break
         if abs(rc - root) < tol_r:
             return zc
         if rc < root:  # the inside end: later inner fits start from its optimum
@@ -483,73 +661,85 @@ def _minus2_loglike(prob, r):
 
 
 def _profile(prob, result, j, crit):
-    """Step out from z*_j both ways (module docstring); returns (Profile, lower minimum found or None)."""
+    """Step out from z*_j both ways (module docstring), each way within half of the profile's
+    bound (PROFILE_SOLVES_PER_PARAMETER (p + 1) evaluations, PROFILE_SECONDS); returns
+    (Profile, lower minimum found or None). An end is "data" (the threshold crossed), "bound" (a
+    physical or given bound reached below it), "search limit" (PROFILE_SPAN or a search end) or
+    "evaluation limit"; only "data" and "bound" ends give a value."""
     z_star = result.z
     chi2_min = result.chi2
     se = math.sqrt(result.cov_z[j, j])
-    par = prob.params[prob.free[j]]
+    name = prob.free[j]
+    par = prob.params[name]
     lo_b, hi_b = prob.z_lower[j], prob.z_upper[j]
     root = math.sqrt(crit)
     pts = [(z_star[j], 0.0)]
     ends, limits = [], []
-    best = None
+    found = {"best": None}
+    per_direction = PROFILE_SOLVES_PER_PARAMETER * (len(z_star) + 1) // 2
 
-    def point(zj, zstart, best, confirm=False):
+    def point(zj, zstart, best=None, confirm=False):
         """sqrt(chi2_prof(zj) - chi2_min), the inner optimum, the lowest chi2 seen below chi2_min.
 
         The inner fit starts from ``zstart`` (the neighbouring profile point); where that lands
         above the threshold it is repeated from the global optimum z*, and the lower kept (a
         warm start on a bound, where a partner's derivative may vanish, can stall)."""
-        zfull, rr, _ = _optimize(prob, zstart, fixed={j: zj}, tol=PROFILE_TOL)
+        zfull, rr, _ = _optimize(prob, zstart, fixed={j: zj}, tol=PROFILE_TOL, keep_best=False)
         delta = float(rr @ rr) - chi2_min
         if confirm and delta >= crit and len(z_star) > 1:
-            z2, r2, _ = _optimize(prob, z_star, fixed={j: zj}, tol=PROFILE_TOL)
+            z2, r2, _ = _optimize(prob, z_star, fixed={j: zj}, tol=PROFILE_TOL, keep_best=False)
             if float(r2 @ r2) - chi2_min < delta:
                 zfull, delta = z2, float(r2 @ r2) - chi2_min
-        if delta < -1e-6 * max(1.0, chi2_min) and (best is None or chi2_min + delta < best[0]):
-            best = (chi2_min + delta, zfull.copy())
+        low = found["best"]
+        if delta < -1e-6 * max(1.0, chi2_min) and (low is None or chi2_min + delta < low[0]):
+            found["best"] = (chi2_min + delta, zfull.copy())
         pts.append((zj, max(delta, 0.0)))
-        return math.sqrt(max(delta, 0.0)), zfull, best
+        return math.sqrt(max(delta, 0.0)), zfull, found["best"]
 
-    for direction in (-1.0, 1.0):
+    for side, direction in enumerate((-1.0, 1.0)):
         bound = lo_b if direction < 0 else hi_b
+        bound_kind = prob.end_kinds[j][side]
         limit = z_star[j] + direction * PROFILE_SPAN
         step = min(max(se if math.isfinite(se) else 1.0, 1e-3 * max(1.0, abs(z_star[j]))), PROFILE_SPAN / 4)
         step = min(step, 0.5 * root * se) if math.isfinite(se) and se > 0 else step
         zprev, rprev, zfull = z_star[j], 0.0, z_star.copy()
         zback = None  # the inner optimum one point further in: a secant predictor of the next start
         kind, end = "search limit", None
-        for _ in range(40):
-            znext = zprev + direction * step
-            hit = None
-            if (znext - bound) * direction >= 0:
-                znext, hit = bound, "bound"
-            if (znext - limit) * direction >= 0:
-                znext, hit = limit, "search limit"
-            znext = par.inside(znext, lo_b, hi_b)
-            start = zfull
-            if zback is not None and zfull[j] != zback[j]:
-                start = zfull + (zfull - zback) * (znext - zfull[j]) / (zfull[j] - zback[j])
-                start = np.clip(start, prob.z_lower, prob.z_upper)
-            rnext, znext_full, best = point(znext, start, best, confirm=True)
-            if rnext >= root:
-                end, kind = _crossing(point, zprev, rprev, znext, rnext, zfull, root), "data"
-                break
-            zback, zfull = zfull, znext_full
-            if hit is not None:
-                end, kind = znext, hit
-                break
-            slope = (rnext - rprev) / abs(znext - zprev)
-            new = 0.5 / slope if slope > 0 else 2 * step
-            step = min(max(new, 0.5 * step), 3 * step, PROFILE_SPAN / 2)
-            zprev, rprev = znext, rnext
+        try:
+            with prob.limit(per_direction, PROFILE_SECONDS / 2, f"the profile of {name}"):
+                for _ in range(40):
+                    znext = zprev + direction * step
+                    hit = None
+                    if (znext - bound) * direction >= 0:
+                        znext, hit = bound, bound_kind
+                    if (znext - limit) * direction >= 0:
+                        znext, hit = limit, "search limit"
+                    znext = par.inside(znext, lo_b, hi_b)
+                    start = zfull
+                    if zback is not None and zfull[j] != zback[j]:
+                        start = zfull + (zfull - zback) * (znext - zfull[j]) / (zfull[j] - zback[j])
+                        start = np.clip(start, prob.z_lower, prob.z_upper)
+                    rnext, znext_full, _ = point(znext, start, confirm=True)
+                    if rnext >= root:
+                        end, kind = _crossing(point, zprev, rprev, znext, rnext, zfull, root), "data"
+                        break
+                    zback, zfull = zfull, znext_full
+                    if hit is not None:
+                        end, kind = znext, hit
+                        break
+                    slope = (rnext - rprev) / abs(znext - zprev)
+                    new = 0.5 / slope if slope > 0 else 2 * step
+                    step = min(max(new, 0.5 * step), 3 * step, PROFILE_SPAN / 2)
+                    zprev, rprev = znext, rnext
+        except EvaluationLimit:
+            kind, end = "evaluation limit", None
         ends.append(kind)
         limits.append(end)
     pts.sort()
     zs = np.array([p[0] for p in pts])
-    interval = tuple(None if (k == "search limit" or e is None or not math.isfinite(e)) else
+    interval = tuple(None if (k not in ("data", "bound") or e is None or not math.isfinite(e)) else
                      (par.lo if i == 0 else par.hi) if k == "bound" and b == par.to_z(par.lo if i == 0 else par.hi)
                      else _finite(par.from_z(e)) for i, (k, e, b) in enumerate(zip(ends, limits, (lo_b, hi_b))))
-    prof = Profile(prob.free[j], np.array([par.from_z(v) for v in zs]), np.array([p[1] for p in pts]),
+    prof = Profile(name, np.array([par.from_z(v) for v in zs]), np.array([p[1] for p in pts]),
                    crit, tuple(ends), interval)
-    return prof, best
+    return prof, found["best"]

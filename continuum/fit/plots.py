@@ -48,6 +48,7 @@ def fit_png(path, result, title=""):
     axes = fig.subplots(len(panels), 1, sharex=True, gridspec_kw={"height_ratios": heights})
     axes = np.atleast_1d(axes)
     ax_of = dict(zip(panels, axes))
+    ranges = {}
     for name in prob.series:
         ax = ax_of["ratio" if name == "ratio" else "temperature"]
         kind = SERIES[name]
@@ -61,8 +62,14 @@ def fit_png(path, result, title=""):
             ax.plot(t[m], data.values[name][m], "o", ms=3, color=color, alpha=0.6,
                     label=f"{kind.label} measured (relative error {result.noise[name]['relative_error']:.2g}, estimated)")
         curve, lo, hi = band[name]
+        window = _window(np.concatenate([data.values[name][m], curve]), log=name != "ratio")
+        ranges.setdefault("ratio" if name == "ratio" else "temperature", []).extend(window)
+        lo, hi = (np.clip(np.nan_to_num(b, nan=v, posinf=window[1], neginf=window[0]), *window)
+                  for b, v in ((lo, window[0]), (hi, window[1])))
         ax.plot(fine, curve, "-", color="k" if name == "theta_t" else color, lw=1.4, label=f"{kind.label} fitted")
         ax.fill_between(fine, lo, hi, color=color, alpha=0.25, lw=0)
+    for panel, ends in ranges.items():
+        ax_of[panel].set_ylim(min(ends), max(ends))
     if "temperature" in ax_of:
         ax = ax_of["temperature"]
         ax.set_yscale("log")
@@ -81,7 +88,11 @@ def fit_png(path, result, title=""):
         curve, lo, hi = band[name]
         rel = 1.0 / (np.abs(prob._y[list(prob.series).index(name)]) * prob.weights()[list(prob.series).index(name)])
         rel_f = np.interp(fine, tt, rel)
-        ax.fill_between(fine, (lo / curve - 1) / rel_f, (hi / curve - 1) / rel_f, color=_COLORS[name], alpha=0.25,
+        rmax = max(2.5, float(np.max(np.abs(result.residuals))) + 0.3)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            b_lo, b_hi = ((np.clip(np.nan_to_num((b / curve - 1) / rel_f, nan=0.0), -2 * rmax, 2 * rmax))
+                          for b in (lo, hi))
+        ax.fill_between(fine, b_lo, b_hi, color=_COLORS[name], alpha=0.25,
                         lw=0, label=f"95 % band of the fitted {SERIES[name].label}")
     ax.axhline(0, color="k", lw=0.8)
     rmax = max(2.5, float(np.max(np.abs(result.residuals))) + 0.3)
@@ -95,12 +106,30 @@ def fit_png(path, result, title=""):
     ax.legend(loc="lower left", fontsize=7, ncol=2 * len(prob.series))
     top = axes[0]
     lines = [_interval_text(result.parameters[n]) for n in prob.free]
-    lines.append(f"chi2 = {result.chi2:.1f} for n = {result.n}, AICc = {result.aicc:.1f}")
+    aicc = f"{result.aicc:.1f}" if math.isfinite(result.aicc) else "undefined"
+    lines.append(f"chi2 = {result.chi2:.1f} for n = {result.n}, AICc = {aicc}")
+    if result.goodness.get("verdict") == "model inadequate":
+        lines.append("model inadequate: intervals widened by the Birge ratio")
     top.text(0.99, 0.98, "\n".join(lines), transform=top.transAxes, ha="right", va="top", fontsize=7.5,
              family="monospace", bbox=dict(boxstyle="round,pad=0.3", fc="white", ec="0.6", alpha=0.9))
     label = title or f"{prob.setup.model} / {prob.setup.restitution} e ({prob.level}), 95 % intervals"
     top.set_title(label, fontsize=10)
     return save_figure(fig, path)
+
+
+def _window(values, log):
+    """The y range shown for ``values`` (data and fitted curve): a factor 30 beyond them on a log
+    axis, a third of their span on a linear one (a band wider than that, e.g. of an inadequate
+    model, is cut at the panel's edge)."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v) & (v > 0)] if log else v[np.isfinite(v)]
+    if not v.size:
+        return (1e-3, 1.0) if log else (0.0, 1.0)
+    lo, hi = float(v.min()), float(v.max())
+    if log:
+        return lo / 30.0, hi * 30.0
+    pad = max(hi - lo, 1e-3 * max(abs(hi), 1e-300)) / 3.0
+    return lo - pad, hi + pad
 
 
 def profile_png(path, result):
@@ -124,7 +153,8 @@ def profile_png(path, result):
         top = max(2.5 * prof.threshold, 1.0)
         ax.plot(x, np.minimum(prof.delta_chi2, 1e9), "o-", ms=3, color="tab:blue", label="profile")
         zz = np.linspace(min(par.to_z(v) for v in x), max(par.to_z(v) for v in x), 200)
-        wald = ((zz - result.z[j]) / se) ** 2 if se > 0 else np.zeros_like(zz)
+        # in Delta chi^2 (the covariance carries the Birge factor of an inadequate model)
+        wald = result.inflation * ((zz - result.z[j]) / se) ** 2 if se > 0 else np.zeros_like(zz)
         ax.plot([par.from_z(v) for v in zz], wald, "--", color="0.4", lw=1, label="Wald (quadratic)")
         ax.axhline(prof.threshold, color="tab:red", lw=0.9, label=f"95 %: {prof.threshold:.2f}")
         for v in prof.interval:
@@ -190,7 +220,7 @@ def corner_png(path, result):
     corr = result.correlation
     windows = [_z_window(result, j) for j in range(n)]
     crit1 = result.quantile ** 2
-    estimated = any(v["sigma"] == "estimated" for v in result.noise.values())
+    estimated = any(v["sigma"] == "estimated" for v in result.noise.values()) or result.inflation > 1
     crit2 = float(2 * stats.f.ppf(0.95, 2, result.n - n) if estimated else stats.chi2.ppf(0.95, 2))
     t = np.linspace(0, 2 * np.pi, 200)
     for i in range(n):
@@ -206,8 +236,9 @@ def corner_png(path, result):
                 zz = np.linspace(*windows[i], 200)
                 ax.plot([pi.from_z(v) for v in zz], ((zz - result.z[i]) / se) ** 2, "--", color="0.4", lw=1)
                 prof = result.profiles.get(names[i])
-                if prof is not None:
-                    ax.plot(prof.values, np.minimum(prof.delta_chi2, 1e9), "-", color="tab:blue", lw=1.2)
+                if prof is not None:  # in the units of the (inflated) Wald parabola
+                    ax.plot(prof.values, np.minimum(prof.delta_chi2 / result.inflation, 1e9), "-", color="tab:blue",
+                            lw=1.2)
                 ax.axhline(crit1, color="tab:red", lw=0.8)
                 for v in result.parameters[names[i]].ci95:
                     if v is not None:

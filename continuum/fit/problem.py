@@ -8,31 +8,54 @@ Parameters (SI), by the names ``free`` and ``values`` take:
   closures.CoulombFriction): ``mu``, ``beta0`` for Model I and II, ``mu`` for the
   effective-restitution fits, none for classical KT;
 * ``phi``: the solid (area) fraction, in (0, packing of the model's g0 closure);
-* ``theta_t0``: Theta_T at t = 0 of the data's time axis [m^2/s^2], > 0;
-* ``theta_r0`` (Model II only): Theta_R at t = 0 [m^2/s^2], >= 0; a fixed value may be
-  ``"equilibrium"`` (Gamma_R = 0, Model I's lam).
+* ``theta_t0``: Theta_T at t = 0 of the data's time axis [m^2/s^2]; a given value in the physical
+  range of :func:`temperature_range`;
+* ``theta_r0`` (Model II only): Theta_R at t = 0 [m^2/s^2], in [0, THETA_MAX]; a fixed value may
+  be ``"equilibrium"`` (Gamma_R = 0, Model I's lam).
 
 The bounds are the closures' own domains (the constructor validates through the same
 :class:`closures._validate.Domain` records); every trial value builds the closures through their
 constructors. The optimizer works in fit coordinates z: z = ln p for the strictly positive scale
-parameters without upper bound (``Va``, ``theta_t0``) and for ``phi``; z = p / scale otherwise
-(scale 1 for the dimensionless e, e0, A, mu, beta0; the reference temperature ``theta_ref``, the
-first measured Theta_T, for ``theta_r0``). A unit step in z is a factor e for a log coordinate.
+parameters (``Va``, ``theta_t0``) and for ``phi``; z = p / scale otherwise (scale 1 for the
+dimensionless e, e0, A, mu, beta0; the reference temperature ``theta_ref``, the first measured
+Theta_T, for ``theta_r0``). A unit step in z is a factor e for a log coordinate.
+
+Scale. The fit does not depend on the units or magnitude of the curve: the coordinates are
+ln p or p/theta_ref, the residuals are relative to sigma, the ODE of continuum.homogeneous runs in
+u/u0 (u = Theta_T^-1/2) and lam, and the search ranges below are relative to the data. The model
+is invariant under Theta -> s^2 Theta, t -> t/s, Va -> s Va (dTheta/dt = -b(Theta/Va^2, lam)
+Theta^{3/2} of docs/design.md section 3), so such a transformed curve fits to the same e0, A, mu,
+beta0, phi. Theta/Va^2 itself is physical (e(v) of Eq. 1): a temperature column is therefore
+checked against the physical range of a granular temperature of the given particles
+(:func:`temperature_range`: above the grains' Brownian k_B T/m, below (c/10)^2) instead of being
+rescaled away, which refuses a column in the wrong units (1e300 m^2/s^2) with one line.
+
+Search ranges. A domain end at 0 or infinity is replaced, for the optimizer and the profiles, by
+a finite search end where the data can no longer tell the difference: theta_t0 and theta_r0 up to
+SEARCH_FACTOR times the largest measured temperature (at most THETA_MAX), theta_t0 down to
+1/SEARCH_FACTOR of the smallest, Va^2 within SEARCH_FACTOR of the measured temperatures (beyond, e(v) is e0 or e0(1-A)
+over the whole curve), mu up to MU_SEARCH_MAX (tan(theta_c) > 1e3 by Eq. 12: every collision
+sticks), phi down to PHI_SEARCH_MIN of packing. An interval that reaches a search end is open on
+that side ("search limit"), unlike one that reaches a physical bound.
 
 The curve is :func:`continuum.homogeneous.cool`, which picks the fastest homogeneous level:
 Haff's closed form when the dissipation coefficient is constant (classical KT, Model I and the
-fits with a constant e), else the ODE in u = Theta_T^-1/2 (and lam) through solve_ivp.
+fits with a constant e), else the ODE in u = Theta_T^-1/2 (and lam) through solve_ivp with
+:class:`BoundedDOP853` (at most MAX_RHS_EVALUATIONS right-hand sides per solve). Each evaluation
+is counted against the bound a :meth:`CoolingProblem.limit` block sets (:class:`EvaluationLimit`).
 """
 
 from __future__ import annotations
 
+import contextlib
 import inspect
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 import numpy as np
+from scipy.integrate import DOP853
 
 from closures import CoulombFriction, Particles
 from closures._validate import positive, scalar_in_range
@@ -45,6 +68,87 @@ from continuum.homogeneous import cool
 from .data import SERIES, CoolingData
 
 EQUILIBRIUM = "equilibrium"
+
+#: speed of light [m/s]
+SPEED_OF_LIGHT = 299_792_458.0
+#: the largest temperature a fit accepts [m^2/s^2]: a thermal speed sqrt(Theta) below c/10, where
+#: the Newtonian kinetic theory holds (gamma - 1 < 0.5 %); 8.99e14 m^2/s^2
+THETA_MAX = (0.1 * SPEED_OF_LIGHT) ** 2
+#: Boltzmann's constant [J/K] and the ambient temperature [K] of the Brownian floor k_B T/m
+K_BOLTZMANN = 1.380649e-23
+T_AMBIENT_K = 293.15
+#: a temperature's search range: SEARCH_FACTOR beyond the measured temperatures either way
+SEARCH_FACTOR = 1e6
+#: mu's search range [0, MU_SEARCH_MAX]
+MU_SEARCH_MAX = 1e3
+#: phi's search range down to PHI_SEARCH_MIN times packing
+PHI_SEARCH_MIN = 1e-8
+#: the smallest sigma a fit accepts, relative to the value and in units of the ODE's rtol: the
+#: curve is computed to about rtol, so a smaller sigma would fit the integrator's error
+SIGMA_MIN_RTOLS = 100.0
+#: the latest time a fit accepts [s]: the age of the universe (13.8 Gyr)
+T_MAX_S = 4.35e17
+#: right-hand-side evaluations of one ODE solve (a normal curve takes 100-3000)
+MAX_RHS_EVALUATIONS = 20_000
+
+
+class EvaluationLimit(ComputationError):
+    """The bound on model evaluations (or time) of a :meth:`CoolingProblem.limit` block was
+    reached: not a failure of the model, so :meth:`CoolingProblem.safe_residuals` passes it on."""
+
+
+class FitInputError(ValueError):
+    """A bad input of a fit; ``parameter`` names what is wrong (a parameter name, or ``"free"``,
+    ``"bounds"``, ``"series"``, ``"restitution"``, ``"model"``, ``"data"``) so that the command
+    line can name its flag."""
+
+    def __init__(self, parameter, message):
+        super().__init__(message)
+        self.parameter = parameter
+
+
+class BoundedDOP853(DOP853):
+    """scipy's DOP853 (the ODE level's default method) with a bound: a solve that has needed more
+    than MAX_RHS_EVALUATIONS right-hand sides, whose rate or state is not finite, whose step size is
+    not finite, or whose step control fails raises ComputationError (a trial the optimizer treats
+    as outside the model's range) instead of running on. (A non-finite initial rate gives a NaN
+    step size, which never falls below scipy's minimum step: its step loop would spin for ever; a
+    finite one shrinks to the minimum step within a bounded number of rejections.) The checks run
+    once per step, not per right-hand side."""
+
+    def __init__(self, fun, t0, y0, t_bound, **options):
+        super().__init__(fun, t0, y0, t_bound, **options)
+        if not (np.all(np.isfinite(self.f)) and math.isfinite(self.h_abs)):
+            raise ComputationError(f"the cooling ODE's initial rate is not finite ({self.f!r})")
+
+    def _step_impl(self):
+        if self.nfev > MAX_RHS_EVALUATIONS:
+            raise ComputationError(f"the cooling ODE needed more than {MAX_RHS_EVALUATIONS} evaluations "
+                                   f"(t = {self.t:.3g} s of {self.t_bound:.3g} s)")
+        if not math.isfinite(self.h_abs):
+            raise ComputationError(f"the cooling ODE's step size is not finite at t = {self.t:.3g} s")
+        ok, message = super()._step_impl()
+        if not ok:
+            raise ComputationError(f"the cooling ODE failed at t = {self.t:.3g} s: {message}")
+        if not (np.all(np.isfinite(self.y)) and np.all(np.isfinite(self.f))):
+            raise ComputationError(f"the cooling ODE reached a non-finite state at t = {self.t:.3g} s")
+        return ok, message
+
+
+def grain_mass(particles: Particles) -> float:
+    """The mass of one grain [kg]: density pi d^3/6 (3D) or the areal density pi d^2/4 (2D)."""
+    d = particles.diameter
+    return particles.density * (math.pi * d ** 3 / 6.0 if particles.dim == 3 else math.pi * d ** 2 / 4.0)
+
+
+def temperature_range(particles: Particles) -> tuple[float, float]:
+    """(lo, hi) [m^2/s^2]: the granular temperatures a fit accepts for ``particles``.
+
+    lo = k_B T/m at T = 293 K, the Brownian temperature of one grain: below it the grains are
+    agitated by the surrounding medium more than by their collisions, and the cooling this
+    package models (Theta_T -> 0) does not happen. hi = THETA_MAX = (c/10)^2.
+    """
+    return K_BOLTZMANN * T_AMBIENT_K / grain_mass(particles), THETA_MAX
 
 
 @dataclass(frozen=True)
@@ -86,7 +190,8 @@ class ModelSetup:
 
     @property
     def rotating(self) -> bool:
-        """True when the model predicts Theta_R (Model II evolves it, Model I implies q lam Theta_T)."""
+        """True when the model predicts Theta_R (Model II evolves it, Model I implies q lam Theta_T);
+        exactly the models whose rates depend on q (the friction brackets, Eqs. 19-23)."""
         cls = self.model_class
         return bool(cls.carries_rotation or hasattr(cls, "lam_at"))
 
@@ -110,7 +215,8 @@ _UNUSED_FRICTION = {"mu": 0.0, "beta0": 0.0}
 @dataclass(frozen=True)
 class Parameter:
     """One named parameter: SI unit and domain [lo, hi] (open ends flagged), its fit coordinate
-    (``log``: z = ln p, else z = p / scale) and ``check``, the closure's own validation."""
+    (``log``: z = ln p, else z = p / scale), ``check`` (the closure's own validation) and the
+    search range [search_lo, search_hi] inside the domain (module docstring)."""
 
     name: str
     unit: str
@@ -122,6 +228,8 @@ class Parameter:
     check: Callable
     scale: float = 1.0
     description: str = ""
+    search_lo: float | None = None
+    search_hi: float | None = None
 
     def to_z(self, value: float) -> float:
         if self.log:
@@ -150,6 +258,23 @@ class Parameter:
         hi = self.hi if hi is None else hi
         return self.to_z(lo), (math.inf if hi == math.inf else self.to_z(hi))
 
+    def search_limits(self, lo=None, hi=None) -> tuple[tuple[float, float], tuple[str, str]]:
+        """((z_lo, z_hi), (kind_lo, kind_hi)) of the optimizer: a given SI end ``lo``/``hi`` (a
+        narrowed bound), else the search end where there is one, else the domain's end; kind
+        "bound" (a physical or given bound) or "search limit"."""
+        ends, kinds = [], []
+        for given, search, domain in ((lo, self.search_lo, self.lo), (hi, self.search_hi, self.hi)):
+            if given is not None:
+                ends.append(float(given))
+                kinds.append("bound")
+            elif search is not None:
+                ends.append(float(search))
+                kinds.append("search limit")
+            else:
+                ends.append(domain)
+                kinds.append("bound")
+        return self.z_limits(ends[0], ends[1]), tuple(kinds)
+
     def inside(self, z: float, z_lo: float, z_hi: float) -> float:
         """z moved just inside [z_lo, z_hi] where that end is an open end of the domain."""
         eps = 1e-9 * max(1.0, abs(z))
@@ -166,8 +291,17 @@ def _from_domain(name, domain, description):
                      domain.check, description=description)
 
 
-def parameters_of(setup: ModelSetup, theta_ref: float = 1.0) -> dict[str, Parameter]:
-    """Every parameter of ``setup`` by name (module docstring), with its domain and coordinate."""
+def _temperature_check(label, lo, hi, lo_open):
+    def check(v):
+        return scalar_in_range(label, v, lo, hi, lo_open=lo_open, hi_open=False, unit="m^2/s^2")
+    return check
+
+
+def parameters_of(setup: ModelSetup, theta_ref: float = 1.0, data_range=None) -> dict[str, Parameter]:
+    """Every parameter of ``setup`` by name (module docstring), with its domain and coordinate;
+    ``data_range`` = (smallest, largest) measured temperature [m^2/s^2] sets the search ranges
+    (None: no search range for the temperatures and Va)."""
+    t_lo, t_hi = temperature_range(setup.particles)
     out = {k: _from_domain(k, d, d.label) for k, d in setup.law_class.DOMAINS.items()}
     for k in setup.model_class.friction_parameters:
         d = CoulombFriction.DOMAINS[k]
@@ -176,16 +310,29 @@ def parameters_of(setup: ModelSetup, theta_ref: float = 1.0) -> dict[str, Parame
     what = "volume fraction" if setup.particles.dim == 3 else "area fraction"
     out["phi"] = Parameter("phi", "", 0.0, radial.packing, True, True, True,
                            lambda v, r=radial, dim=setup.particles.dim: float(_check_phi(v, dim, r.packing)),
-                           description=f"phi ({what})")
-    out["theta_t0"] = Parameter("theta_t0", "m^2/s^2", 0.0, math.inf, True, True, True,
-                                lambda v: positive("theta_t0 (initial Theta_T)", v, "m^2/s^2"),
-                                description="initial Theta_T")
+                           description=f"phi ({what})", search_lo=PHI_SEARCH_MIN * radial.packing)
+    label = ("theta_t0 (initial Theta_T, from the grains' Brownian k_B T/m at 293 K to (c/10)^2)")
+    # the domain the optimizer sees is (0, THETA_MAX] (its search range is relative to the data, so
+    # that a curve and its similarity transform fit alike); a given value or bound is checked
+    # against the physical range [k_B T/m, THETA_MAX]
+    out["theta_t0"] = Parameter("theta_t0", "m^2/s^2", 0.0, t_hi, True, False, True,
+                                _temperature_check(label, t_lo, t_hi, False), description="initial Theta_T")
     if setup.model_class.carries_rotation:
-        out["theta_r0"] = Parameter(
-            "theta_r0", "m^2/s^2", 0.0, math.inf, False, True, False,
-            lambda v: scalar_in_range("theta_r0 (initial Theta_R)", v, 0.0, math.inf, lo_open=False,
-                                      hi_open=True, unit="m^2/s^2"),
-            scale=theta_ref, description="initial Theta_R")
+        out["theta_r0"] = Parameter("theta_r0", "m^2/s^2", 0.0, t_hi, False, False, False,
+                                    _temperature_check("theta_r0 (initial Theta_R, up to (c/10)^2)", 0.0, t_hi,
+                                                       False),
+                                    scale=theta_ref, description="initial Theta_R")
+    if "mu" in out:
+        out["mu"] = replace(out["mu"], search_hi=MU_SEARCH_MAX)
+    if data_range is not None:
+        lo, hi = data_range
+        top = min(t_hi, hi * SEARCH_FACTOR)
+        out["theta_t0"] = replace(out["theta_t0"], search_lo=lo / SEARCH_FACTOR, search_hi=top)
+        if "theta_r0" in out:
+            out["theta_r0"] = replace(out["theta_r0"], search_hi=top)
+        if "Va" in out:
+            out["Va"] = replace(out["Va"], search_lo=math.sqrt(lo / SEARCH_FACTOR),
+                                search_hi=math.sqrt(hi * SEARCH_FACTOR))
     return out
 
 
@@ -205,16 +352,22 @@ def model_curves(setup: ModelSetup, values: dict, t, rtol=1e-10, atol=1e-12):
     """``({series: curve at t}, level)`` of ``setup`` with parameter ``values`` (SI), t [s] sorted.
 
     theta_t and, for a model with rotation, theta_r and ratio = Theta_R/Theta_T, from
-    :func:`continuum.homogeneous.cool` (closed form or ODE, whichever it picks).
+    :func:`continuum.homogeneous.cool` (closed form, or the ODE by :class:`BoundedDOP853`).
+    ComputationError if a curve is not finite and positive (Theta_T) at every time.
     """
     t = np.asarray(t, float)
     model = setup.make(values)
-    res = cool(model, values["phi"], values["theta_t0"], float(t[-1]),
-               theta_r0=values.get("theta_r0", EQUILIBRIUM), t_eval=t, rtol=rtol, atol=atol)
-    out = {"theta_t": res.theta_t}
-    if setup.rotating:
-        out["theta_r"] = res.theta_r
-        out["ratio"] = res.theta_r / res.theta_t
+    with np.errstate(over="ignore", under="ignore", invalid="ignore", divide="ignore"):
+        res = cool(model, values["phi"], values["theta_t0"], float(t[-1]),
+                   theta_r0=values.get("theta_r0", EQUILIBRIUM), t_eval=t, rtol=rtol, atol=atol,
+                   method=BoundedDOP853)
+        out = {"theta_t": res.theta_t}
+        if setup.rotating:
+            out["theta_r"] = res.theta_r
+            out["ratio"] = res.theta_r / res.theta_t
+    if not np.all(res.theta_t > 0) or not all(np.all(np.isfinite(c)) for c in out.values()):
+        raise ComputationError(f"{setup.label}: the curve is not finite and positive at every time "
+                               f"(Theta_T from {float(res.theta_t[0]):.3g} to {float(res.theta_t[-1]):.3g} m^2/s^2)")
     return out, res.level
 
 
@@ -243,13 +396,18 @@ class CoolingProblem:
 
     ``free``: the names of the fitted parameters; ``values``: the value of every other
     parameter and the initial guess of the free ones (SI; missing guesses: the law's defaults,
-    theta_t0 from the first Theta_T, theta_r0 from the data or the equilibrium value);
-    ``bounds``: ``{name: (lo, hi)}`` narrowing a free parameter's domain (None keeps an end);
-    ``series``: which measured series to fit (default: all in ``data``).
+    theta_t0 from the first Theta_T, theta_r0 from the data or the equilibrium value; a guess
+    outside the search range is moved to its end); ``bounds``: ``{name: (lo, hi)}`` narrowing a
+    free parameter's domain (None keeps an end; a given end replaces the search end); ``series``:
+    which measured series to fit (default: all in ``data``).
 
     Residuals r_i = (y_i - m(t_i)) / sigma_i, with sigma_i the file's sigma, or s_k |y_i| for a
     series without one (s_k set by :mod:`continuum.fit.estimate`). The curve m comes from
-    :func:`continuum.homogeneous.cool` at rtol/atol (the ODE levels only).
+    :func:`continuum.homogeneous.cool` at rtol/atol (the ODE levels only). Bad input raises
+    :class:`FitInputError` (a ValueError naming the parameter): a model and law that do not go
+    together, a measured temperature outside :func:`temperature_range`, a time beyond T_MAX_S,
+    a sigma below SIGMA_MIN_RTOLS rtol of its value, a value outside
+    its domain, an unknown or repeated name, an impossible bound, fewer points than parameters.
     """
 
     def __init__(self, data: CoolingData, setup: ModelSetup, free, values=None, *, bounds=None,
@@ -258,34 +416,53 @@ class CoolingProblem:
             raise TypeError("data must be a continuum.fit.CoolingData (read_cooling_csv)")
         self.data, self.setup = data, setup
         self.rtol, self.atol = float(rtol), float(atol)
+        self._check_setup()
         self.series = self._select_series(series)
+        self._check_data()
         values = dict(values or {})
         guess_t0 = self._guess_theta_t0(values)
         self.theta_ref = guess_t0
-        self.params = parameters_of(setup, guess_t0)
+        self.data_range = self._data_range(guess_t0)
+        self.params = parameters_of(setup, guess_t0, self.data_range)
         free = [free] if isinstance(free, str) else list(free)
         self.free = self._check_free(free)
         self.values = self._complete_values(values, guess_t0)
         if self.setup.closure != "paper" and set(self.free) - {"theta_t0", "theta_r0", "phi"}:
-            raise ValueError("closure='exact' tabulates the collision integrals for one set of collision "
-                             "parameters: fit them with closure='paper' (or fix them)")
+            raise FitInputError("closure", "closure='exact' tabulates the collision integrals for one set of "
+                                "collision parameters: fit them with closure='paper' (or fix them)")
         self.bounds = dict(bounds or {})
-        self.z_lower, self.z_upper = self._z_bounds(self.bounds)
-        self.model0 = self.setup.make(self.values)  # validates every value by the constructors
+        self.z_lower, self.z_upper, self.end_kinds = self._z_bounds(self.bounds)
+        try:
+            self.model0 = self.setup.make(self.values)  # validates every value by the constructors
+        except ValueError as err:
+            which = "restitution" if "restitution" in str(err) else "model"
+            raise FitInputError(which, f"{self.setup.label}: {err}") from None
         self.t = data.t
         if not data.t.size or data.t[-1] <= 0:
-            raise ValueError("the data need a time t > 0 s")
+            raise FitInputError("data", f"{data.source}: the data need a time t > 0 s")
         self._build_residual_layout()
         n, p = self.n_points, len(self.free)
         if n <= p:
-            raise ValueError(f"{n} data points cannot determine {p} free parameters ({', '.join(self.free)})")
+            raise FitInputError("free", f"{n} data points cannot determine {p} free parameters "
+                                f"({', '.join(self.free)})")
         self.n_solves = 0
         self.level = None
         self.solve_time = 0.0
         self.n_failures = 0
         self.last_failure = ""
+        self._limit = None
+        self._penalty = None
 
     # -- set-up ----------------------------------------------------------------------------
+    def _check_setup(self):
+        """The model and law go together (e.g. the effective-restitution fits need a constant e)."""
+        probe = {k: 0.5 for k in self.setup.law_class.DOMAINS} | law_defaults(self.setup) | {"mu": 0.1, "beta0": 0.0}
+        try:
+            self.setup.make(probe)
+        except ValueError as err:
+            which = "restitution" if "restitution" in str(err) else "model"
+            raise FitInputError(which, f"{self.setup.label}: {err}") from None
+
     def _select_series(self, series):
         measured = self.data.series
         if series is None:
@@ -293,43 +470,97 @@ class CoolingProblem:
         series = [series] if isinstance(series, str) else list(series)
         for s in series:
             if s not in SERIES:
-                raise ValueError(f"unknown series {s!r}; valid names: {', '.join(SERIES)}")
+                raise FitInputError("series", f"unknown series {s!r}; valid names: {', '.join(SERIES)}")
             if s not in measured:
-                raise ValueError(f"series {s!r} ({SERIES[s].column}) is not in the data ({self.data.source})")
+                raise FitInputError("series", f"series {s!r} ({SERIES[s].column}) is not in the data "
+                                    f"({self.data.source})")
         if not series:
-            raise ValueError("no series to fit")
+            raise FitInputError("series", "no series to fit")
+        if len(set(series)) != len(series):
+            raise FitInputError("series", f"a series is listed twice: {', '.join(series)}")
         if not self.setup.rotating:
             rot = [s for s in series if s != "theta_t"]
             if rot:
-                raise ValueError(f"model {self.setup.model!r} has no rotational temperature, so it cannot fit "
-                                 f"{', '.join(SERIES[s].column for s in rot)}; fit the series theta_t only "
-                                 "(--series theta_t) or choose model-i or model-ii")
+                raise FitInputError("series", f"model {self.setup.model!r} has no rotational temperature, so it "
+                                    f"cannot fit {', '.join(SERIES[s].column for s in rot)}; fit the series "
+                                    "theta_t only (--series theta_t) or choose model-i or model-ii")
         return tuple(s for s in SERIES if s in series)
+
+    def _check_data(self):
+        """The fitted temperatures inside :func:`temperature_range`; every sigma at least
+        SIGMA_MIN_RTOLS rtol of its value (or of the series' largest value, where the value is 0)."""
+        lo, hi = temperature_range(self.setup.particles)
+        rel_min = SIGMA_MIN_RTOLS * self.rtol
+        d = self.data
+        if d.t.size and d.t[-1] > T_MAX_S:
+            i = int(np.flatnonzero(d.t > T_MAX_S)[0])
+            raise FitInputError("data", f"{d.source}: column t_s: {float(d.t[i])!r} s (data row {i + 1}) is later than "
+                                f"the age of the universe, {T_MAX_S:.3g} s; valid times [0, {T_MAX_S:.3g}] s (is "
+                                "the column in seconds?)")
+        for name in self.series:
+            kind = SERIES[name]
+            y = d.values[name]
+            m = d.measured(name)
+            if kind.unit == "m^2/s^2":
+                bad = m & ((y > hi) | ((y < lo) & (y != 0)))
+                if bad.any():
+                    i = int(np.flatnonzero(bad)[0])
+                    raise FitInputError("data", (
+                        f"{d.source}: column {kind.column}: {float(y[i])!r} m^2/s^2 at t = {float(d.t[i]):g} s "
+                        f"(data row {i + 1}) is not a granular temperature of these grains; valid range "
+                        f"[{lo:.3g}, {hi:.3g}] m^2/s^2, from their Brownian k_B T/m at 293 K (m = "
+                        f"{grain_mass(self.setup.particles):.3g} kg) to (c/10)^2 (is the column in m^2/s^2?)"))
+            s = d.sigma.get(name)
+            if s is None:
+                continue
+            scale = np.where(y != 0, np.abs(y), np.nanmax(np.abs(np.where(m, y, np.nan))))
+            small = m & (s < rel_min * scale)
+            if small.any():
+                i = int(np.flatnonzero(small)[0])
+                raise FitInputError("data", (
+                    f"{d.source}: column {kind.sigma_column}: {float(s[i])!r} at t = {float(d.t[i]):g} s "
+                    f"(data row {i + 1}) is below {rel_min:.0e} of the value {float(y[i]):.3g}: the curve is "
+                    f"computed to a relative accuracy of about {self.rtol:.0e}, so the sigma must be >= "
+                    f"{rel_min:.0e} |{kind.column}|"))
+
+    def _data_range(self, guess_t0):
+        """(smallest, largest) positive measured temperature of the fitted series (and theta_t0)."""
+        vals = [guess_t0]
+        for name in self.series:
+            if SERIES[name].unit == "m^2/s^2":
+                y = self.data.values[name][self.data.measured(name)]
+                vals.extend(y[y > 0].tolist())
+        return min(vals), max(vals)
 
     def _guess_theta_t0(self, values):
         if "theta_t0" in values:
-            return positive("theta_t0 (initial Theta_T)", values["theta_t0"], "m^2/s^2")
+            try:
+                return positive("theta_t0 (initial Theta_T)", values["theta_t0"], "m^2/s^2")
+            except ValueError as err:
+                raise FitInputError("theta_t0", str(err)) from None
         if "theta_t" in self.data.values and self.data.measured("theta_t").any():
             return float(self.data.values["theta_t"][self.data.measured("theta_t")][0])
-        raise ValueError("theta_t0: give its value or initial guess (the data have no Theta_T series)")
+        raise FitInputError("theta_t0", "theta_t0: give its value or initial guess (the data have no Theta_T series)")
 
     def _check_free(self, free):
         names = list(self.params)
         if not free:
-            raise ValueError(f"no free parameter; the parameters of {self.setup.label} are {', '.join(names)}")
+            raise FitInputError("free", f"no free parameter; the parameters of {self.setup.label} are "
+                                f"{', '.join(names)}")
         for name in free:
             if name not in self.params:
-                raise ValueError(f"{name!r} is not a parameter of {self.setup.label}; its parameters are "
-                                 f"{', '.join(names)}")
+                raise FitInputError("free", f"{name!r} is not a parameter of {self.setup.label}; its parameters "
+                                    f"are {', '.join(names)}")
         if len(set(free)) != len(free):
-            raise ValueError(f"a free parameter is listed twice: {', '.join(free)}")
+            raise FitInputError("free", f"a free parameter is listed twice: {', '.join(free)}")
         return tuple(free)
 
     def _complete_values(self, values, guess_t0):
         unknown = set(values) - set(self.params)
         if unknown:
-            raise ValueError(f"{', '.join(sorted(unknown))}: not a parameter of {self.setup.label} "
-                             f"(its parameters: {', '.join(self.params)})")
+            first = sorted(unknown)[0]
+            raise FitInputError(first, f"{', '.join(sorted(unknown))}: not a parameter of {self.setup.label} "
+                                f"(its parameters: {', '.join(self.params)})")
         out = {k: v for k, v in values.items() if k in self.params}
         for k, v in law_defaults(self.setup).items():
             out.setdefault(k, v)
@@ -340,12 +571,15 @@ class CoolingProblem:
             out.setdefault("theta_r0", EQUILIBRIUM)
         missing = [k for k in self.params if k not in out]
         if missing:
-            raise ValueError(f"{', '.join(missing)}: give a value (fixed, or the initial guess of a free "
-                             f"parameter) for {self.setup.label}")
+            raise FitInputError(missing[0], f"{', '.join(missing)}: give a value (fixed, or the initial guess of "
+                                f"a free parameter) for {self.setup.label}")
         for k in self.params:
             v = out[k]
             if not (k == "theta_r0" and v == EQUILIBRIUM):
-                out[k] = self.params[k].check(v)
+                try:
+                    out[k] = self.params[k].check(v)
+                except ValueError as err:
+                    raise FitInputError(k, str(err)) from None
         return out
 
     def _guess_theta_r0(self, values):
@@ -358,11 +592,11 @@ class CoolingProblem:
         return float(self.setup.make(trial).equilibrium_theta_r(values["theta_t0"]))
 
     def _z_bounds(self, bounds):
-        lower, upper = [], []
+        lower, upper, kinds = [], [], []
         for name in bounds:
             if name not in self.free:
-                raise ValueError(f"bounds given for {name!r}, which is not a free parameter "
-                                 f"(free: {', '.join(self.free)})")
+                raise FitInputError("bounds", f"bounds given for {name!r}, which is not a free parameter "
+                                    f"(free: {', '.join(self.free)})")
         for name in self.free:
             par = self.params[name]
             lo, hi = bounds.get(name, (None, None))
@@ -371,32 +605,39 @@ class CoolingProblem:
                     try:
                         par.check(v)
                     except ValueError as err:
-                        raise ValueError(f"the {end} bound of {name} is impossible: {err}") from None
+                        raise FitInputError("bounds", f"the {end} bound of {name} is impossible: {err}") from None
             if lo is not None and hi is not None and not float(lo) < float(hi):
-                raise ValueError(f"the bounds of {name} are impossible: lower {lo!r} >= upper {hi!r}")
-            z_lo, z_hi = par.z_limits(None if lo is None else float(lo), None if hi is None else float(hi))
+                raise FitInputError("bounds", f"the bounds of {name} are impossible: lower {lo!r} >= upper {hi!r}")
+            (z_lo, z_hi), ends = par.search_limits(lo, hi)
+            if not z_lo < z_hi:  # a given end beyond the other end's search range: that search end gives way
+                (z_lo, z_hi), ends = par.search_limits(lo if lo is not None else par.lo,
+                                                       hi if hi is not None else par.hi)
             z0 = par.to_z(self.values[name])
-            if not z_lo <= z0 <= z_hi:
-                raise ValueError(f"the initial value of {name} ({self.values[name]:g}) lies outside its "
-                                 f"bounds [{par.from_z(z_lo):g}, {par.from_z(z_hi):g}]; give --{name} inside them")
+            given = bounds.get(name, (None, None))
+            outside = (z0 < z_lo and (given[0] is not None)) or (z0 > z_hi and (given[1] is not None))
+            if outside:
+                raise FitInputError(name, f"the initial value of {name} ({self.values[name]:g}) lies outside its "
+                                    f"bounds [{par.from_z(z_lo):g}, {par.from_z(z_hi):g}]; give --{name} inside them")
+            if not z_lo <= z0 <= z_hi:  # a guess beyond a search end starts at that end
+                self.values[name] = par.from_z(min(max(z0, z_lo), z_hi))
             lower.append(z_lo)
             upper.append(z_hi)
-        return np.array(lower), np.array(upper)
+            kinds.append(ends)
+        return np.array(lower), np.array(upper), kinds
 
     def _build_residual_layout(self):
-        rows, ys, sig, kinds = [], [], [], []
-        for k, name in enumerate(self.series):
+        rows, ys, sig = [], [], []
+        for name in self.series:
             m = self.data.measured(name)
             idx = np.flatnonzero(m)
             y = self.data.values[name][idx]
             s = self.data.sigma.get(name)
             if s is None and np.any(y == 0):
-                raise ValueError(f"series {name}: a value 0 needs a given sigma (relative noise is assumed "
-                                 "without one)")
+                raise FitInputError("data", f"series {name}: a value 0 needs a given sigma (relative noise is "
+                                    "assumed without one)")
             rows.append(idx)
             ys.append(y)
             sig.append(None if s is None else s[idx])
-            kinds.append(np.full(idx.size, k))
         self._rows = rows
         self._y = ys
         self._given_sigma = sig
@@ -420,14 +661,37 @@ class CoolingProblem:
             out[name] = par.from_z(par.inside(float(zi), lo, hi))  # never exactly on an open end
         return out
 
+    # -- the evaluation bound --------------------------------------------------------------
+    @contextlib.contextmanager
+    def limit(self, solves: int, seconds: float, what: str):
+        """Within the block, at most ``solves`` model evaluations and ``seconds`` of wall time
+        (nested blocks take the tighter bound); beyond, :meth:`curves` raises EvaluationLimit."""
+        outer = self._limit
+        end_n, end_t = self.n_solves + int(solves), time.monotonic() + float(seconds)
+        text = f"{what}: its bound of {int(solves)} model evaluations or {seconds:g} s"
+        if outer is not None:
+            if outer[0] <= end_n:
+                end_n, text = outer[0], outer[2]
+            if outer[1] <= end_t:
+                end_t, text = outer[1], outer[2]
+        self._limit = (end_n, end_t, text)
+        try:
+            yield
+        finally:
+            self._limit = outer
+
     # -- the forward model -----------------------------------------------------------------
     def curves(self, values: dict, t=None) -> dict:
         """The model's series at times ``t`` [s] (default: the data's) for ``values``."""
+        if self._limit is not None and (self.n_solves >= self._limit[0] or time.monotonic() >= self._limit[1]):
+            raise EvaluationLimit(f"stopped at {self._limit[2]}")
         t = self.t if t is None else np.asarray(t, float)
         start = time.perf_counter()
-        out, self.level = model_curves(self.setup, values, t, self.rtol, self.atol)
-        self.solve_time += time.perf_counter() - start
         self.n_solves += 1
+        try:
+            out, self.level = model_curves(self.setup, values, t, self.rtol, self.atol)
+        finally:
+            self.solve_time += time.perf_counter() - start
         return out
 
     def weights(self) -> list:
@@ -438,24 +702,36 @@ class CoolingProblem:
         return out
 
     def residuals_of(self, curves: dict) -> np.ndarray:
-        """Weighted residuals (y - m)/sigma of all fitted series, concatenated in series order."""
+        """Weighted residuals (y - m)/sigma of all fitted series, concatenated in series order;
+        ComputationError if they are not finite or their squares overflow."""
         w = self.weights()
-        return np.concatenate([(y - curves[name][rows]) * wk
-                               for name, rows, y, wk in zip(self.series, self._rows, self._y, w)])
+        with np.errstate(over="ignore", invalid="ignore"):
+            r = np.concatenate([(y - curves[name][rows]) * wk
+                                for name, rows, y, wk in zip(self.series, self._rows, self._y, w)])
+            total = float(r @ r)
+        if not math.isfinite(total):
+            raise ComputationError(f"{self.setup.label}: the residuals are not finite")
+        return r
 
     def residuals(self, z) -> np.ndarray:
         """Weighted residuals at fit coordinates ``z`` (raises if the model cannot be evaluated)."""
-        return self.residuals_of(self.curves(self.values_at(z)))
+        r = self.residuals_of(self.curves(self.values_at(z)))
+        if self._penalty is None:
+            self._penalty = max(_PENALTY, 1e3 * math.sqrt(float(r @ r) / r.size))
+        return r
 
     def safe_residuals(self, z) -> np.ndarray:
-        """:meth:`residuals`, or a large constant vector where the model fails (the optimizer's
-        trial outside the region the model covers, e.g. a fit that heats instead of cooling)."""
+        """:meth:`residuals`, or a constant vector far above every residual seen (the optimizer's
+        trial outside the region the model covers, e.g. a fit that heats instead of cooling).
+        EvaluationLimit passes through."""
         try:
             return self.residuals(z)
-        except (ValueError, ComputationError, ZeroDivisionError, FloatingPointError) as err:
+        except EvaluationLimit:
+            raise
+        except (ValueError, ComputationError, ZeroDivisionError, FloatingPointError, OverflowError) as err:
             self.n_failures += 1
             self.last_failure = str(err)
-            return np.full(self.n_points, _PENALTY)
+            return np.full(self.n_points, self._penalty or _PENALTY)
 
     def series_slices(self) -> dict:
         """Slice of each series in the residual vector."""
@@ -473,4 +749,6 @@ class CoolingProblem:
                               rtol=self.rtol, atol=self.atol)
 
 
+#: the smallest residual of a trial the model cannot evaluate (raised to 1e3 times the rms of the
+#: first evaluated residuals, so that a failing trial is never better than an evaluated one)
 _PENALTY = 1e6
