@@ -207,8 +207,9 @@ def test_a_long_run_says_so(monkeypatch, tmp_path):
 
 
 def _sigint_after_first_frame(cmd, out, cwd):
-    """Start ``cmd``, send SIGINT once frame 1 is written; (exit status, stderr, seconds after the signal)."""
-    p = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    """Start ``cmd``, send SIGINT once frame 1 is written; (exit status, stderr, seconds from the
+    signal to the stderr line that reports it, seconds to the exit)."""
+    p = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 240
     while not (out / "field_00001.vtu").exists():
         assert p.poll() is None and time.time() < deadline, p.communicate()
@@ -216,8 +217,10 @@ def _sigint_after_first_frame(cmd, out, cwd):
     time.sleep(0.5)
     sent = time.perf_counter()
     p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=60)
-    return p.returncode, err, time.perf_counter() - sent
+    first = p.stderr.readline()
+    reported = time.perf_counter() - sent
+    rest = p.communicate(timeout=60)[1]
+    return p.returncode, first + rest, reported, time.perf_counter() - sent
 
 
 @pytest.mark.parametrize("scene,extra", [
@@ -227,11 +230,12 @@ def _sigint_after_first_frame(cmd, out, cwd):
 ], ids=["hydro", "fused", "rkl2"])
 def test_sigint_exits_130_and_resume_is_bit_identical(scene, extra, tmp_path):
     run = [sys.executable, "-m", "cases.cli", "run", scene, *extra, "--no-progress", "--output"]
-    code, err, after = _sigint_after_first_frame(run + [str(tmp_path / "a")], tmp_path / "a", ROOT)
+    code, err, reported, ended = _sigint_after_first_frame(run + [str(tmp_path / "a")], tmp_path / "a", ROOT)
     lines = err.strip().splitlines()
     assert code == 130, err
     assert len(lines) == 1 and "interrupted" in lines[0] and "Traceback" not in err, err
-    assert after < 3.0, after
+    assert reported < 1.0, reported  # honoured within a second (the compiled loops return or yield)
+    assert ended < 10.0, ended  # then the interpreter's shutdown (about 0.5 s on an idle machine)
     assert (tmp_path / "a" / "checkpoint.npz").exists()
     assert (tmp_path / "a" / "INCOMPLETE.txt").exists()  # the marker of an unfinished run
     done = subprocess.run(run + [str(tmp_path / "a"), "--resume"], cwd=ROOT, capture_output=True, text=True)

@@ -10,6 +10,7 @@ the Scene's validation, so that no table of solver names lives anywhere else.
 
 from __future__ import annotations
 
+import signal
 import threading
 import time
 
@@ -116,6 +117,41 @@ class StepBudget:
             self.size = int(min(max(self.size * min(max(factor, 0.1), 10.0), 1), 1e9))
 
 
+class SigintFlag:
+    """Context manager: while it is active, SIGINT sets :attr:`raised` instead of raising
+    KeyboardInterrupt wherever the main thread happens to be (inside a weakref or GC callback
+    the interrupt would be printed as "Exception ignored" and lost); :meth:`check` raises it at
+    a point of the caller's choosing. Only Python's default handler is replaced, on the main
+    thread; under any other handler (or off the main thread) it does nothing."""
+
+    def __init__(self):
+        self.raised = False
+        self._previous = None
+
+    def __enter__(self):
+        if (threading.current_thread() is threading.main_thread()
+                and signal.getsignal(signal.SIGINT) is signal.default_int_handler):
+            self._previous = signal.signal(signal.SIGINT, self._record)
+        return self
+
+    def _record(self, signum, frame):
+        self.raised = True
+
+    def check(self):
+        """Raise KeyboardInterrupt if SIGINT arrived."""
+        if self.raised:
+            self.raised = False
+            raise KeyboardInterrupt
+
+    def __exit__(self, *exc):
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+            self._previous = None
+        if exc[0] is None:
+            self.check()  # a SIGINT in the last moment is raised, not dropped
+        return False
+
+
 def interruptible(loop, *args):
     """``loop(*args)``, a compiled step loop that releases the GIL (``nogil=True``), run in a
     worker thread while this thread waits in slices of 0.1 s, so that Ctrl-C raises
@@ -132,9 +168,11 @@ def interruptible(loop, *args):
             box["err"] = err
 
     worker = threading.Thread(target=work, name="step-loop", daemon=True)
-    worker.start()
-    while worker.is_alive():
-        worker.join(0.1)
+    with SigintFlag() as sigint:
+        worker.start()
+        while worker.is_alive():
+            worker.join(0.1)
+            sigint.check()
     if "err" in box:
         raise box["err"]
     return box["out"]

@@ -14,7 +14,7 @@ import numpy as np
 from continuum.discretisation import hydro_kernels as hk
 from continuum.equations.hydro import HydroPDE, status_message
 from continuum.errors import SolverFailure
-from continuum.steppers.base import StepBudget, Stepper, controller_dt
+from continuum.steppers.base import SigintFlag, StepBudget, Stepper, controller_dt
 
 
 class HydroSolver(Stepper):
@@ -85,22 +85,24 @@ class HydroSolver(Stepper):
             carry = np.zeros(hk.CARRY)
             budget = StepBudget(U[0].size, solver.max_steps)
             t, steps = float(t_start), 0
-            while True:
-                out = hk.advance_from(U, t, float(t_end), dt_fixed, solver.cfl, solver.cfl_diff,
-                                      solver.accuracy, 0.0, budget.next(), pr.nd, pr.ncomp, pr.rot,
-                                      float(pr.n_dof), pr.rho, pr.packing, pr.h, pr.g, pr.n, pr.periodic,
-                                      solver.viscous, pr.transport_args, pr.sink, pr.wall_args, carry)
-                t, n_steps, rejected, removed, status, ci, cj, ck, dmin, dmax = out
-                budget.spent(n_steps)
-                steps += int(n_steps)
-                solver.info["steps"] += int(n_steps)
-                solver.info["rejected"] += int(rejected)
-                solver.info["dt_min"] = min(solver.info["dt_min"], float(dmin))
-                solver.info["dt_max"] = max(solver.info["dt_max"], float(dmax))
-                if status != hk.MAX_STEPS or budget.left <= 0:
-                    break
-                if solver.partial is not None:
-                    solver.partial(t)
+            with SigintFlag() as sigint:  # Ctrl-C raised between the calls, never lost in a callback
+                while True:
+                    out = hk.advance_from(U, t, float(t_end), dt_fixed, solver.cfl, solver.cfl_diff,
+                                          solver.accuracy, 0.0, budget.next(), pr.nd, pr.ncomp, pr.rot,
+                                          float(pr.n_dof), pr.rho, pr.packing, pr.h, pr.g, pr.n, pr.periodic,
+                                          solver.viscous, pr.transport_args, pr.sink, pr.wall_args, carry)
+                    t, n_steps, rejected, removed, status, ci, cj, ck, dmin, dmax = out
+                    budget.spent(n_steps)
+                    steps += int(n_steps)
+                    solver.info["steps"] += int(n_steps)
+                    solver.info["rejected"] += int(rejected)
+                    solver.info["dt_min"] = min(solver.info["dt_min"], float(dmin))
+                    solver.info["dt_max"] = max(solver.info["dt_max"], float(dmax))
+                    if status != hk.MAX_STEPS or budget.left <= 0:
+                        break
+                    sigint.check()
+                    if solver.partial is not None:
+                        solver.partial(t)
             eq.dissipated_J += float(removed) * vol  # the segment's, summed as by one call
             solver.info["dt"] = controller_dt(t_start, t, steps, dt_fixed)  # py-pde's time tolerances
             if status != hk.OK:
