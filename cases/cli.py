@@ -233,6 +233,7 @@ def _own_stepper_options(scene, args):
                                    f"({backend.own_stepper_summary}; --dt sets its largest step)")
     if args.dt is not None:
         scene.solver_options["dt"] = args.dt
+        scene.solver_options.pop("accuracy", None)  # --dt alone: fixed steps (not the scene's accuracy)
     if args.accuracy is not None:
         if not backend.own_stepper_accuracy:
             raise UsageError("--accuracy", f"--accuracy: the {backend.name} solver takes fixed steps here; choose its "

@@ -236,6 +236,12 @@ def hot_slab(model: Model = "classical", restitution: Restitution = "constant", 
         level=level)
 
 
+#: the time accuracy of the mesh scenes (round_cell, cylinder_3d) on the FEniCSx backend: a step
+#: error well below their mesh's (1.1e-3 and 1.5 % in the mean Theta_T) at a third of the steps of
+#: the backend's default 1e-4 (docs/fenicsx.md, "Defaults")
+MESH_SCENE_ACCURACY = 1e-3
+
+
 @scene
 def round_cell(model: Model = "model-i", restitution: Restitution = "velocity", closure: Closure = "paper",
                radial: Radial = "torquato", conductivity: Conductivity = None,
@@ -262,6 +268,8 @@ def round_cell(model: Model = "model-i", restitution: Restitution = "velocity", 
     by t_end to 0.7 R (the command line prints it); in a square box of the same size with the same
     walls the hydrodynamic level differs from the conduction level by 1.3 % in the mean Theta_T
     and 3.4 % pointwise at 0.2 s (phi itself then varies by 25 %), and by more at longer times.
+    The time step's accuracy is MESH_SCENE_ACCURACY (1e-3): its mean Theta_T at t_end is 3.5e-4
+    from the backend's default 1e-4, below the mesh's 1.1e-3, in 165 steps instead of 488.
     """
     from continuum.backends.fenicsx.meshes import DiskMesh
 
@@ -269,7 +277,8 @@ def round_cell(model: Model = "model-i", restitution: Restitution = "velocity", 
         conductivity=conductivity, name="round_cell", description=__doc_line(round_cell),
         model=make_model(monolayer(), model, restitution, closure, radial=radial), box=None, cells=None,
         walls={"rim": JohnsonJacksonWall(e_w)}, phi=phi, theta_t0=theta0, t_end=t_end, n_frames=21,
-        frame_spacing="linear", level="conduction", mesh=DiskMesh(radius, h))
+        frame_spacing="linear", level="conduction", mesh=DiskMesh(radius, h),
+        solver_options={"accuracy": MESH_SCENE_ACCURACY})
 
 
 @scene
@@ -296,7 +305,8 @@ def cylinder_3d(model: Model = "model-i", restitution: Restitution = "constant",
     command line prints it). The default h = R/8 = 2.5 mm (about 15 000 tetrahedra) puts the mean
     Theta_T at t_end within about 1.5 % of the converged value (h = 5, 2.5, 1.25 mm: 7.664, 7.435,
     7.360e-4 m^2/s^2, observed order 1.6, extrapolated 7.324e-4; at R/4 the error was 4.6 %); the
-    time step's share is 1.2e-4 (benchmarks/fenicsx_default_accuracy.py cylinder_3d).
+    time step at MESH_SCENE_ACCURACY (1e-3) is 1.4e-4 from the backend's default 1e-4 in the mean
+    (2.9e-4 in the coldest value), in 181 steps instead of 534.
     """
     from continuum.backends.fenicsx.meshes import CylinderMesh
 
@@ -305,7 +315,7 @@ def cylinder_3d(model: Model = "model-i", restitution: Restitution = "constant",
         model=make_model(steel_spheres(), model, restitution, closure, radial=radial), box=None, cells=None,
         walls={"side": JohnsonJacksonWall(e_w), "bottom": ThermalWall(theta_bottom), "top": JohnsonJacksonWall(e_w)},
         phi=phi, theta_t0=theta0, t_end=t_end, n_frames=21, frame_spacing="linear", level="conduction",
-        mesh=CylinderMesh(radius, height, h))
+        mesh=CylinderMesh(radius, height, h), solver_options={"accuracy": MESH_SCENE_ACCURACY})
 
 
 #: the parameters that set each scene's box (the command line names them when the box is refused)

@@ -191,13 +191,17 @@ def test_a_damaged_checkpoint_is_refused(tmp_path, damage):
 
 @needs_dolfinx
 def test_a_long_run_takes_logarithmically_many_steps():
-    """The default step follows the Haff time as the gas cools: 1000 s (5000 initial Haff times)
-    with two frames 500 s apart takes a few hundred steps (about 40 per e-fold of time, 10 steps
-    per chunk), not the 2e5 of the initial step."""
+    """The default (adaptive) step grows as the gas cools: 1000 s (5000 initial Haff times, Theta
+    falls by more than 1e6) with two frames 500 s apart takes a few thousand steps (measured 2695:
+    each step changes Theta by about the same fraction, some 0.5 %, at the backend's default accuracy), not the
+    1e8 of the first step."""
+    from continuum.backends.fenicsx import DEFAULT_ACCURACY
+
     s = round_cell(h=0.005, t_end=1000.0)
     s.n_frames = 3
+    s.solver_options = {"accuracy": DEFAULT_ACCURACY}  # the backend's default (the scene sets 1e-3)
     res, _ = s.run_field()
-    assert 100 < res.info["steps"] < 1000, res.info
+    assert 1000 < res.info["steps"] < 5000, res.info
     assert res.info["dt_largest_s"] > 1e3 * res.info["dt_smallest_s"]
     th = res.stats["theta_t_mean_m2_s2"]
     assert np.all(np.diff(th) < 0) and th[-1] < 1e-6 * th[0]

@@ -49,15 +49,15 @@ def _orders(errs):
 @pytest.mark.parametrize("restitution", [ConstantRestitution(0.9), VelocityDependentRestitution()],
                          ids=["constant-e", "e(v)"])
 def test_model_ii_homogeneous_limit_equals_the_ode(restitution):
-    """Model II (friction, Theta_R evolved at the nodes): BDF2 with 800 steps over one cooling time
-    equals continuum.homogeneous.cool to 1e-6 in Theta_T and Theta_R (measured: constant e 5.7e-7,
-    1.5e-8; e(v) 4.1e-7, 8.7e-7); BDF2 converges at second order (Theta_T: 2.00 per halving with
-    constant e, 2.1-2.2 with e(v); Theta_R: 2.54, 2.38 with constant e, whose Theta_R error is a
-    small difference of second-order terms, 2.0-2.1 with e(v)), backward Euler at first (0.97-1.0)."""
+    """Model II (friction, Theta_R evolved at the nodes, its BDF equation solved implicitly): BDF2
+    with 800 steps over one cooling time equals continuum.homogeneous.cool to 1e-6 in Theta_T and
+    2e-6 in Theta_R (measured: constant e 4.6e-7, 7.9e-7; e(v) 5.5e-7, 1.5e-6: BDF2's own error,
+    which its error estimate sees); BDF2 converges at second order (Theta_T: 1.99-2.00 per halving
+    with constant e, 2.04-2.13 with e(v); Theta_R: 2.00-2.01), backward Euler at first (0.98-1.0)."""
     model = ModelII(MONO, restitution, FRIC)
     ref_t, ref_r = _ode(model)
     th, tr, _ = _uniform(model, "bdf2", 800)
-    assert abs(th / ref_t - 1) < 1e-6 and abs(tr / ref_r - 1) < 1e-6, (th / ref_t - 1, tr / ref_r - 1)
+    assert abs(th / ref_t - 1) < 1e-6 and abs(tr / ref_r - 1) < 2e-6, (th / ref_t - 1, tr / ref_r - 1)
     runs = [_uniform(model, "bdf2", n) for n in (100, 200, 400)]
     orders_t = _orders([r[0] / ref_t - 1 for r in runs])
     orders_r = _orders([r[1] / ref_r - 1 for r in runs])
@@ -70,12 +70,13 @@ def test_model_ii_homogeneous_limit_equals_the_ode(restitution):
 
 @needs_dolfinx
 def test_adaptive_accuracy_binds():
-    """The adaptive step (Milne's device, error per unit step): the global error against the ODE is
-    proportional to the accuracy (analysis: each step adds at most accuracy x its relative change,
-    so 10x per decade for BE and BDF2 alike; measured 9.3x, 9.7x for BDF2, 9.9x for BE), while the
-    number of steps grows like accuracy^(-1/k) (BDF2: sqrt(10) = 3.2x per decade, measured 2.7x,
-    3.0x, the start phase weighing at loose accuracy; backward Euler: 10x, measured 9.4x). The error
-    stays within 10 x accuracy (measured 3.7-4.0 x accuracy over this cooling by 4x)."""
+    """The adaptive step (Milne's device, error per unit of relative change): the global error against
+    the ODE is proportional to the accuracy (analysis: each step adds at most accuracy/2 x its
+    relative change, so 10x per decade for BE and BDF2 alike; measured 9.6x, 9.9x for BDF2, 9.9x for
+    BE), while the number of steps grows like accuracy^(-1/k) (BDF2: sqrt(10) = 3.2x per decade,
+    measured 2.9x, 3.1x, the start phase weighing at loose accuracy; backward Euler: 10x, measured
+    9.9x). The error stays within 10 x accuracy (measured 0.69-0.72 x accuracy for BDF2, 1.0 x for
+    BE, whose lag of b is of its own order, over this cooling by 4x)."""
     model = ModelII(MONO, VelocityDependentRestitution(), FRIC)
     ref_t, ref_r = _ode(model)
     acc = [1e-3, 1e-4, 1e-5]

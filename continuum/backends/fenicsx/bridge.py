@@ -11,30 +11,34 @@ advances it between frames, so continuum.run.loop.FieldRun writes what a py-pde 
 - ``field.pvd`` + ``field_<k>.vtu``: the P1 mesh with point data ``Theta_T_m2_s2`` and ``phi``
   (continuum.backends.fenicsx.VTKFrames), written atomically after each frame;
 - ``checkpoint.npz`` after each frame: the nodal arrays Theta_T^n and Theta_T^{n-1} (BDF2's
-  history; Theta_R where the solver has one), the time, the frame, the statistics so far and
-  ``fenicsx_scalars`` = [previous step (0: none), steps, rejected steps, Newton iterations];
-  read without pickle, refused if damaged or of another scene (FieldRun's checks). A resumed run
-  continues with exactly the arrays and step history of the uninterrupted one, so it reproduces it
-  bit for bit (serial; tests/test_fenicsx_scene.py);
+  history; Theta_R where the solver has one), the time, the frame, the statistics so far,
+  ``fenicsx_scalars`` = [previous step (0: none), steps, rejected steps, Newton iterations] and the
+  adaptive stepper's state: ``fenicsx_control`` = [proposed next step (0: none), steps rejected by
+  the error estimate, accepted states in the estimate's history (1-3), their times t_{n-1} and
+  t_{n-2}, smallest and largest step so far (0: none)] and ``fenicsx_history`` = the state at
+  t_{n-2} (Theta_T, and Theta_R where the solver has one); read without pickle, refused if damaged
+  or of another scene (FieldRun's checks). A resumed run continues with exactly the arrays, step
+  history and step proposal of the uninterrupted one, so it reproduces it bit for bit (serial;
+  tests/test_fenicsx_scene.py);
 - ``snapshots.npz`` (the nodal Theta_T of the frames snapshots.png shows), and at the end, through
   continuum.scene.outputs, ``statistics.csv`` (the py-pde side's columns), ``cooling.png``,
   ``snapshots.png`` (continuum.io.plots.mesh_snapshots_png: tripcolor on the triangles, a
   mid-plane slice in 3D) and ``params.json``.
 
-Time step: at most ``solver_options["dt"]`` [s] if given; by default DT_HAFF_FRACTION of the Haff
-time (closures.scales.haff_time) at the hottest node, taken again every STEPS_PER_CHUNK steps, so
-that the step grows with the Haff time as the gas cools (about 40 steps per e-fold of time late in
-the run, t0 ~ t) and a long t_end costs steps logarithmically. Frames are landed on; the solver
-halves a step whose Newton iteration fails or goes negative. The schedule restarts at every frame
-from the state there, so a resumed run takes the same steps. ``solver_options["scheme"]``:
-"bdf2" (default) or "bdf1"; ``solver_options["accuracy"]`` is passed on where the solver takes one.
-Serial only (the VTK writer is).
+Time step: by default the solver's adaptive step at its default accuracy
+(continuum.backends.fenicsx.conduction.DEFAULT_ACCURACY = 1e-4: the global relative error in time
+stays below it, FenicsxConduction.error_estimate); ``solver_options["accuracy"]`` sets it, and
+``solver_options["dt"]`` [s] with it is the largest step. ``solver_options["dt"]`` alone gives fixed
+steps of at most dt. Frames are landed on; the solver halves a step whose Newton iteration fails or
+goes negative. ``solver_options["scheme"]``: "bdf2" (default) or "bdf1". Serial only (the VTK
+writer is).
 """
 
 from __future__ import annotations
 
 import inspect
 import math
+import time
 from types import SimpleNamespace
 
 import numpy as np
@@ -42,13 +46,10 @@ import numpy as np
 from continuum.backends.base import Backend, Driver, register
 from continuum.equations.units import STATS_COLUMNS, per_extent
 from continuum.errors import ParameterError, SolverFailure
-from continuum.run.loop import MAX_FIXED_STEPS
 from continuum.run.progress import ProgressLine
 
-#: the default largest step, as a fraction of the Haff time of the initial state at its hottest node
+#: the step of :func:`default_dt`, as a fraction of the Haff time at the hottest node
 DT_HAFF_FRACTION = 0.025
-#: steps between two evaluations of the default step
-STEPS_PER_CHUNK = 10
 DEFAULT_SCHEME = "bdf2"
 #: Bytes per cell of a FEniCSx run, about (P1 mesh, forms, the LU factors of MUMPS).
 BYTES_PER_CELL = 4000.0
@@ -140,23 +141,50 @@ class FenicsxEquation:
         lumped P1, whose sink points are the nodes) [m^2/s^2]."""
         return _NodalState(np.array(self._history(), float))
 
-    def load(self, state, t, scalars):
-        """Put a checkpoint's arrays and step history back into the solver."""
+    def load(self, state, t, scalars, control=None, history=None):
+        """Put a checkpoint's arrays, step history and step control back into the solver
+        (``control``, ``history``: :meth:`control` and :meth:`history`'s arrays)."""
         s = self.solver
         s.u_n.x.array[:] = state.data[0]
         s.u.x.array[:] = state.data[0]
         s.u_nm1.x.array[:] = state.data[1]
-        if self.rotating:
+        rot = self.rotating
+        if rot:
             s.theta_r[:] = state.data[2]
             s._r = [np.array(state.data[2], float), np.array(state.data[3], float)]
         dt_prev, steps, rejected, newton = (float(v) for v in scalars)
         s._dt_prev = dt_prev if dt_prev > 0 else None
         s.steps, s.rejected, s.newton_iterations = int(steps), int(rejected), int(newton)
         s.t = float(t)
+        if control is None:
+            return
+        h, rejected_error, n_hist, t1, t2, dt_small, dt_large = (float(v) for v in control)
+        s._h = h if h > 0 else None
+        s.rejected_error = int(rejected_error)
+        s.dt_range = [dt_small if dt_small > 0 else math.inf, dt_large]
+        hist = [(s.t, np.array(state.data[0], float), s._r[0].copy() if rot else None),
+                (t1, np.array(state.data[1], float), s._r[1].copy() if rot else None),
+                (t2, np.array(history[0], float), np.array(history[1], float) if rot else None)]
+        s._hist = hist[: int(n_hist)]
 
     def scalars(self):
         s = self.solver
         return np.array([s._dt_prev or 0.0, s.steps, s.rejected, s.newton_iterations], float)
+
+    def control(self):
+        """The adaptive stepper's state (the module's ``fenicsx_control``)."""
+        s = self.solver
+        times = [h[0] for h in s._hist[1:3]] + [0.0] * (3 - len(s._hist))
+        small, large = s.dt_range
+        return np.array([s._h or 0.0, s.rejected_error, len(s._hist), *times,
+                         small if math.isfinite(small) else 0.0, large], float)
+
+    def history(self):
+        """The state at t_{n-2} (Theta_T, and Theta_R where the solver has one; the module's
+        ``fenicsx_history``), the state at t_n while the history is shorter."""
+        s = self.solver
+        old = s._hist[2] if len(s._hist) > 2 else s._hist[0]
+        return np.array([old[1]] + ([old[2]] if self.rotating else []), float)
 
     def frame_statistics(self, state):
         return self.solver.statistics()
@@ -182,19 +210,25 @@ class FenicsxEquation:
         return None
 
 
+#: the most fixed steps a FEniCSx run may need (each is a Newton solve on the mesh, milliseconds to
+#: seconds: a longer run is refused before it starts)
+MAX_STEPS = 1e7
+#: how often [s] the run loop hears of the steps between frames (its progress line and estimate)
+PROGRESS_EVERY_S = 0.25
+
+
 class FenicsxDriver(Driver):
     """Advances a :class:`FenicsxEquation`'s solver between frames for the one run loop
-    (continuum.run.loop.FieldRun): the fixed largest step ``dt`` [s], or the default one
-    (``step_of_state(solver)``) taken again every STEPS_PER_CHUNK steps; its checkpoint adds
-    ``fenicsx_scalars`` = [previous step (0: none), steps, rejected steps, Newton iterations]."""
+    (continuum.run.loop.FieldRun), with the largest step ``dt`` [s] (None: none): adaptive steps
+    where the solver has an accuracy or no ``dt`` is given, else fixed steps of at most ``dt``
+    (FenicsxConduction.advance); its checkpoint adds ``fenicsx_scalars``, ``fenicsx_control`` and
+    ``fenicsx_history`` (the module)."""
 
-    checkpoint_names = ("fenicsx_scalars",)
+    checkpoint_names = ("fenicsx_scalars", "fenicsx_control", "fenicsx_history")
 
-    def __init__(self, eq, dt, step_of_state):
+    def __init__(self, eq, dt):
         self.eq = eq
         self.dt = None if dt is None else float(dt)
-        self.step_of_state = step_of_state
-        self.dt_range = [np.inf, 0.0]
 
     def comm(self):
         return None  # serial: the VTK writer is (check refuses mpirun with an output folder)
@@ -208,39 +242,46 @@ class FenicsxDriver(Driver):
         return 0.0  # frames are landed on exactly
 
     def checkpoint_extra(self, run):
-        return {"fenicsx_scalars": self.eq.scalars()}
+        return {"fenicsx_scalars": self.eq.scalars(), "fenicsx_control": self.eq.control(),
+                "fenicsx_history": self.eq.history()}
 
     def restore(self, run, state, t0, extra):
-        scalars = extra["fenicsx_scalars"]
-        if scalars.shape != (4,) or scalars[0] < 0 or np.any(scalars[1:] < 0):
+        scalars, control, history = (extra[n] for n in self.checkpoint_names)
+        rows = 2 if self.eq.rotating else 1
+        if (scalars.shape != (4,) or scalars[0] < 0 or np.any(scalars[1:] < 0) or control.shape != (7,)
+                or np.any(control < 0) or control[2] not in (1.0, 2.0, 3.0)
+                or history.shape != (rows,) + state.data.shape[1:]):
             raise ValueError(f"--resume: the checkpoint in {run.out_dir} is damaged (fenicsx_scalars "
-                             f"{scalars!r}); run the scene again with --force")
-        self.eq.load(state, t0, scalars)
+                             f"{scalars!r}, fenicsx_control {control!r}, fenicsx_history of shape "
+                             f"{history.shape}); run the scene again with --force")
+        self.eq.load(state, t0, scalars, control, history)
 
     def check(self, run, state):
         if self.eq.solver.comm.size > 1 and run.out_dir is not None:
             raise ParameterError("backend", "{backend=fenicsx} writes its output from serial runs only (no mpirun)")
-        if self.dt is not None and run.frame_times[-1] / self.dt > MAX_FIXED_STEPS:
+        fixed = self.dt is not None and self.eq.solver.accuracy is None
+        if fixed and run.frame_times[-1] / self.dt > MAX_STEPS:
             raise ParameterError("dt", f"dt = {self.dt:g} s needs {run.frame_times[-1] / self.dt:.3g} steps to reach "
-                                 f"t_end = {run.frame_times[-1]:g} s (at most {MAX_FIXED_STEPS:.0e}); use a larger "
-                                 "dt or the default step")
-
-    def _advance(self, t_frame):
-        """Steps up to ``t_frame`` [s]: the fixed largest step, or the default one taken again every
-        STEPS_PER_CHUNK steps from the state (see the module)."""
-        solver = self.eq.solver
-        while solver.t < t_frame:
-            dt = self.dt if self.dt is not None else self.step_of_state(solver)
-            self.dt_range = [min(self.dt_range[0], dt), max(self.dt_range[1], dt)]
-            solver.advance(min(t_frame, solver.t + STEPS_PER_CHUNK * dt), dt)
+                                 f"t_end = {run.frame_times[-1]:g} s (at most {MAX_STEPS:.0e}: each is a Newton solve "
+                                 "on the mesh); use a larger dt or the default adaptive step")
 
     def integrate(self, run, state, t0, remaining):
         from continuum.backends.fenicsx import FenicsxFailure
 
         progress = ProgressLine(remaining) if run.progress else None
+        run.progress_line = progress
+        last = [time.perf_counter()]
+
+        def on_step(t):  # the progress and the long-run estimate between frames, every ~0.25 s
+            now = time.perf_counter()
+            if now - last[0] >= PROGRESS_EVERY_S:
+                last[0] = now
+                run.partial(t)
+
+        self.eq.solver.on_step = on_step
         try:
             for t in remaining:
-                self._advance(float(t))
+                self.eq.solver.advance(float(t), self.dt)
                 run.on_frame(self.eq.state(), float(t))
                 if progress is not None:
                     progress.handle(None, float(t))
@@ -251,9 +292,11 @@ class FenicsxDriver(Driver):
                 progress.finalize()
         s = self.eq.solver
         t_end = float(run.frame_times[-1])
-        info = {"solver": "fenicsx", "scheme": s.scheme, "dt_fixed_s": self.dt, "dt_largest_s": self.dt_range[1],
-                "dt_smallest_s": self.dt_range[0], "steps": s.steps, "rejected": s.rejected,
-                "newton_iterations": s.newton_iterations, "dofs": s.V.dofmap.index_map.size_global,
+        info = {"solver": "fenicsx", "scheme": s.scheme, "accuracy": s.accuracy,
+                "dt_fixed_s": self.dt if s.accuracy is None else None, "dt_largest_s": s.dt_range[1],
+                "dt_smallest_s": s.dt_range[0], "steps": s.steps, "rejected": s.rejected,
+                "rejected_error": s.rejected_error, "newton_iterations": s.newton_iterations,
+                "dofs": s.V.dofmap.index_map.size_global,
                 "cells": s.mesh.topology.index_map(s.mesh.topology.dim).size_global, "t_final": t_end}
         return self.eq.state(), t_end, info
 
@@ -286,8 +329,11 @@ def build_solver(scene):
 
 
 def default_dt(scene, solver):
-    """The default step of the solver's state [s]: DT_HAFF_FRACTION of the Haff time at its hottest
-    node (closures.scales.haff_time at the mean phi)."""
+    """A step on the scale of the state's cooling [s]: DT_HAFF_FRACTION of the Haff time at the
+    solver's hottest node (closures.scales.haff_time at the mean phi). A starting point for a fixed
+    ``dt``: taken again every 10 steps on uniform_box with adiabatic walls, it ends 2.6e-3 off the
+    homogeneous ODE, where the default adaptive step (FenicsxConduction.advance) ends 7.9e-5 off in
+    5.5 times the steps (docs/fenicsx.md)."""
     from closures.scales import haff_time
 
     phi = float(np.mean(solver.phi_nodes))
@@ -298,7 +344,7 @@ def build(scene):
     """(FenicsxEquation, its nodal state, FenicsxDriver) of a scene on the FEniCSx backend."""
     solver, _ = build_solver(scene)
     eq = FenicsxEquation(solver, scene.model)
-    driver = FenicsxDriver(eq, scene.solver_options.get("dt"), lambda s: default_dt(scene, s))
+    driver = FenicsxDriver(eq, scene.solver_options.get("dt"))
     return eq, eq.state(), driver
 
 
@@ -343,6 +389,14 @@ class FenicsxBackend(Backend):
         if not self.available():
             raise ParameterError("backend", "{backend=fenicsx} needs DOLFINx, which is not installed here: "
                                  + self.install_hint)
+        accuracy = (scene.solver_options or {}).get("accuracy")
+        if accuracy is not None:
+            from continuum.backends.fenicsx.conduction import check_accuracy
+
+            try:
+                check_accuracy(accuracy)
+            except ValueError as err:
+                raise ParameterError("accuracy", str(err)) from None
 
     def memory_estimate(self, scene, kept_snapshots):
         """BYTES_PER_CELL per cell (a box's cells count as the simplices they make)."""

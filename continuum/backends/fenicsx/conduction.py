@@ -24,29 +24,36 @@ interpolated by a dolfinx.fem.Expression) and Model II's Theta_R, which has no c
 (kappa_R = 0), is an array over the sink points: no second copy of the physics in UFL. kappa_hat
 and phi at the dofs come from the closures too (phi from the scene's function of the coordinates).
 
-b (and P, D) are lagged: taken at the start of the step (BE) or at the linear extrapolation of the
-last two states (BDF2, limited below by half the last state), so Newton solves a problem whose
-sink coefficient is frozen. The lag is O(dt) (BE) or O(dt^2) (BDF2) in the coefficient, so each
-scheme keeps its order (tests/test_fenicsx_verification.py measures 1 and 2 with e(v) and Model II,
-where b depends on the state); it is exact for a constant X (constant e, Model I's paper closure).
-Theta_R' = (dt P - a1 Theta_R^n - a2 Theta_R^{n-1}) / (a0 + dt D) with P, D at (the new Theta_T,
-the extrapolated Theta_R): backward Euler's is positive for any dt (closures.kernels.rotational_step's
-form), BDF2's is checked like Theta_T.
+b is lagged: taken at the start of the step (BE) or at the linear extrapolation (Theta_T*,
+Theta_R*) of the last two states (BDF2, limited below by half the last state), so Newton solves a
+problem whose sink coefficient is frozen. The lag is O(dt) (BE) or O(dt^2) (BDF2) in the
+coefficient, so each scheme keeps its order (tests/test_fenicsx_verification.py measures 1 and 2
+with e(v) and Model II, where b depends on the state); it is exact for a constant X (constant e,
+Model I's paper closure). Model II's Theta_R is implicit: at each sink point the BDF equation
+    a0 Theta_R' + a1 Theta_R^n + a2 Theta_R^{n-1} = dt (P - D Theta_R'),   P, D at (Theta_T', Theta_R')   (S1)
+is solved by the fixed-point iteration Theta_R' = (dt P - a1 Theta_R^n - a2 Theta_R^{n-1}) / (a0 + dt D)
+from Theta_R*, after the Newton solve of Theta_T' (:meth:`FenicsxConduction._spin_update`):
+backward Euler's iterates are positive for any dt (closures.kernels.rotational_step's form),
+BDF2's result is checked like Theta_T. (P, D lagged at Theta_R* instead would add an O(dt^3) error
+to Theta_R' that is not BDF2's C y^(3) and that the error estimate below does not see: on the
+uniform box it made Theta_R's global error 1.6x the accuracy.)
 
 Walls state their own condition (closures.walls): each wall's ``py_pde_condition`` becomes a
 Dirichlet condition or a weak term -int kappa dTheta/dn v ds as
 continuum.backends.fenicsx.domain.wall_condition reads it (its docstring lists the conditions);
 periodic walls are refused.
 
-Time stepping: backward Euler or variable-step BDF2 (first step backward Euler), one Newton solve per
-step through PETSc SNES (newtonls, LU by MUMPS; converged at snes_rtol 1e-10 or an update below
-1e-12 of the state). Fixed steps (``dt`` without ``accuracy``) or adaptive: the local error by
-Milne's device (the step against the extrapolation of the last k + 1 states), per unit step, held
-below ``accuracy`` (:meth:`FenicsxConduction.error_estimate`). A step whose Newton iteration fails
-or whose result is negative or non-finite anywhere is rejected and retried with half the step (no
-clipping); one over the error bound is retried with a smaller one. Ctrl-C during a solve is not a
-failed step: it ends the solve at the next Newton or Krylov iteration and comes out as
-KeyboardInterrupt (continuum.backends.fenicsx.interrupt).
+Time stepping: backward Euler or variable-step BDF2 (default; first step backward Euler), one Newton
+solve per step through PETSc SNES (newtonls, LU by MUMPS; converged at snes_rtol 1e-10 or an update
+below 1e-12 of the state). Fixed steps (``dt`` without ``accuracy``) or adaptive (the default, at
+DEFAULT_ACCURACY): the error a step adds to the global error, by Milne's device (the step against
+the extrapolation of the last k + 1 states, times a0), per unit of relative change, held below
+ERROR_PER_CHANGE x ``accuracy`` (:meth:`FenicsxConduction.error_estimate`), so that the global
+relative error in time stays below ``accuracy``. A step whose Newton iteration fails, whose Theta_R
+iteration does not converge, or whose result is negative or non-finite anywhere is rejected and
+retried with half the step (no clipping); one over the error bound is retried with a smaller one.
+Ctrl-C during a solve is not a failed step: it ends the solve at the next Newton or Krylov
+iteration and comes out as KeyboardInterrupt (continuum.backends.fenicsx.interrupt).
 
 Runs under MPI: the statistics and the error estimate reduce over the ranks, and a run on several
 ranks equals the serial one (tests/test_fenicsx.py asserts it); the VTK series
@@ -73,6 +80,8 @@ from continuum.backends.fenicsx.runtime import import_dolfinx, mpi_lor, mpi_max,
 from continuum.homogeneous import rotational_temperature
 
 SCHEMES = ("bdf1", "bdf2")
+#: Model II's implicit Theta_R update: per-point relative tolerance and most fixed-point iterations
+SPIN_RTOL, SPIN_ITERATIONS = 1e-13, 60
 _PREFIX = itertools.count()
 
 
@@ -94,9 +103,16 @@ class FenicsxResult:
     frames_r: list = field(default_factory=list)
 
 
-#: relative local error per step of the adaptive stepper when neither ``accuracy`` nor a fixed
-#: ``dt`` is given (docs/fenicsx.md: the error this gives on the hot spot)
+#: the accuracy of the adaptive stepper when neither ``accuracy`` nor a fixed ``dt`` is given: the
+#: relative error in time it holds (a uniform adiabatic box within 0.8e-4 of the homogeneous ODE,
+#: tests/test_fenicsx_default_accuracy.py; docs/fenicsx.md)
 DEFAULT_ACCURACY = 1e-4
+#: the tightest accuracy the error control meets (the Newton solves converge to snes_rtol 1e-10; at
+#: 1e-8 round_cell's first steps collapse to 1e-17 s)
+MIN_ACCURACY = 1e-7
+#: the share of the accuracy one step may add per unit of relative change (error_estimate, (E3)):
+#: 1/2, since the error of a gas cooling by Haff's law sums to at most 2 units (r(t) t <= 2)
+ERROR_PER_CHANGE = 0.5
 _SAFETY, _GROW, _SHRINK = 0.9, 2.0, 0.2  # step controller; growth 2 < 1 + sqrt(2) keeps BDF2 zero-stable
 
 
@@ -108,17 +124,20 @@ class FenicsxConduction:
     axis, as continuum.scene.Scene's fields); ``theta_r0`` (Model II only) [m^2/s^2]: a number, a
     function of the coordinates or ``"equilibrium"`` (Gamma_R = 0 at theta_t0, as
     continuum.homogeneous.cool). ``conductivity``: None (the model's default), a registry name or a
-    closure (continuum.equations.conduction.as_conductivity). ``degree``: 1 or 2 (Lagrange). ``lumped``:
+    closure (continuum.equations.conduction.as_conductivity). ``scheme``: "bdf2" (default, variable-step
+    BDF2) or "bdf1" (backward Euler). ``degree``: 1 or 2 (Lagrange). ``lumped``:
     vertex-rule mass and sink terms (P1 only); else consistent mass and the sink at the points of
     a degree-``quadrature_degree`` rule (default 2 degree + 1), see the module docstring.
-    ``accuracy``: relative local error per step of the adaptive stepper (see :meth:`advance`).
+    ``accuracy``: the global relative error in time the adaptive stepper holds (error per unit of
+    relative change, :meth:`error_estimate`; default :data:`DEFAULT_ACCURACY` where no fixed ``dt`` is
+    given to :meth:`run` or :meth:`advance`).
     ``forcing(x, t)``: an added dTheta_T/dt [m^2/s^3] as a UFL expression of the coordinates x
     (ufl.SpatialCoordinate) and the time t (a UFL constant [s]), e.g. a manufactured solution's
     source; ``wall_flux``: {tag: f(x, t)} an added heat flux INTO the gas through that wall [W/m^2
     in 3D, W/m in 2D]. ``petsc_options`` are added to the SNES defaults.
     """
 
-    def __init__(self, model, domain: Domain, phi, theta_t0, *, conductivity=None, scheme="bdf1",
+    def __init__(self, model, domain: Domain, phi, theta_t0, *, conductivity=None, scheme="bdf2",
                  lumped=True, petsc_options=None, theta_r0="equilibrium", degree=1, quadrature_degree=None,
                  accuracy=None, forcing=None, wall_flux=None):
         dolfinx = import_dolfinx()  # noqa: F841
@@ -137,7 +156,9 @@ class FenicsxConduction:
         qdeg = 2 * degree + 1 if quadrature_degree is None else int(quadrature_degree)
         if not lumped and not 1 <= qdeg <= 20:
             raise ValueError(f"quadrature_degree must be in 1..20, got {quadrature_degree!r}")
-        self.accuracy = None if accuracy is None else _check_accuracy(accuracy)
+        self.accuracy = None if accuracy is None else check_accuracy(accuracy)
+        #: called as ``on_step(t)`` [s] after every accepted adaptive step (the run loop's progress)
+        self.on_step = None
         p = model.particles
         mesh = domain.mesh
         tdim = mesh.topology.dim
@@ -268,6 +289,7 @@ class FenicsxConduction:
         self.steps = 0
         self.rejected = 0
         self.rejected_error = 0
+        self.dt_range = [math.inf, 0.0]  # smallest and largest accepted step [s]
 
     # -- helpers ---------------------------------------------------------------------------------
     def _initial_theta_r(self, theta_r0, tp, pcoords):
@@ -387,12 +409,9 @@ class FenicsxConduction:
         state (BE) or at the linear extrapolation (BDF2, limited below by half the last state).
         Theta_R (Model II): the same BDF formula for (N_r/2) rho phi dTheta_R/dt = Gamma_R written
         as dTheta_R/dt = P - D Theta_R (closures.kernels.spin_coefficients_on_arrays, P, D >= 0),
-        D Theta_R implicit and P, D at (the new Theta_T, the extrapolated Theta_R):
-            Theta_R' = (dt P - a1 Theta_R^n - a2 Theta_R^{n-1}) / (a0 + dt D),
-        which for BE (a = 1, -1, 0) is positive for any dt; BDF2's a2 > 0 can make it negative,
-        and then the step is rejected like a negative Theta_T."""
-        from closures.kernels import spin_coefficients_on_arrays
-
+        implicit, (S1) of the module: :meth:`_spin_update`. For BE (a = 1, -1, 0) it is positive for
+        any dt; BDF2's a2 > 0 can make it negative, and then the step is rejected like a negative
+        Theta_T."""
         self._sync()
         bdf2 = self.scheme == "bdf2" and self._dt_prev is not None
         tp_n, tp_nm1 = self._at_points(self.u_n), self._at_points(self.u_nm1)
@@ -441,13 +460,36 @@ class FenicsxConduction:
             tp = self._at_points(self.u)
             self.u.x.array[:] = self.u_n.x.array
             if self.rotating:
-                pg, dg = np.empty_like(tp), np.empty_like(tp)
-                spin_coefficients_on_arrays(np.ascontiguousarray(np.abs(tp)), r_star, self.coef_nodes,
-                                            self.sink_args, pg, dg)
-                r = (dt * pg - a[1] * self._r[0] - a[2] * self._r[1]) / (a[0] + dt * dg)
-                ok = bool(np.all(np.isfinite(r))) and bool(np.all(r >= 0))
+                r = self._spin_update(dt, a, tp, r_star)
+                ok = r is not None and bool(np.all(np.isfinite(r))) and bool(np.all(r >= 0))
         ok = bool(self.comm.allreduce(ok, op=mpi_min()))
         return ok, th, tp, r
+
+    def _spin_update(self, dt, a, tp, r_star):
+        """Model II's Theta_R at the sink points after the step (a: the BDF weights, tp: Theta_T' at
+        the sink points, r_star: the start value Theta_R*): the implicit BDF equation (S1) of the
+        module, solved point by point by the fixed-point iteration
+            Theta_R <- (dt P - a1 Theta_R^n - a2 Theta_R^{n-1}) / (a0 + dt D),   P, D at (Theta_T', max(Theta_R, 0)),
+        each point until its update is below SPIN_RTOL of its value (a point's iterates depend on
+        that point alone: the same on every rank). None if a point has not converged in
+        SPIN_ITERATIONS (the step is then refused like a failed Newton solve)."""
+        from closures.kernels import spin_coefficients_on_arrays
+
+        tt = np.ascontiguousarray(np.abs(tp))
+        rhs = -a[1] * self._r[0] - a[2] * self._r[1]
+        r = np.array(r_star, float, copy=True)
+        active = np.arange(r.size)
+        for _ in range(SPIN_ITERATIONS):
+            if not active.size:
+                return r
+            pg, dg = np.empty(active.size), np.empty(active.size)
+            spin_coefficients_on_arrays(tt[active], np.maximum(r[active], 0.0), self.coef_nodes[active],
+                                        self.sink_args, pg, dg)
+            new = (dt * pg + rhs[active]) / (a[0] + dt * dg)
+            done = np.abs(new - r[active]) <= SPIN_RTOL * np.abs(new)
+            r[active] = new
+            active = active[~done & np.isfinite(new)]
+        return r if not active.size else None
 
     def _commit(self, dt, th, tp, r):
         self.newton_iterations += self._last_iterations
@@ -459,21 +501,27 @@ class FenicsxConduction:
             self._r = [r, self._r[0]]
             self.theta_r_function.x.array[:] = r
         self._dt_prev = dt
+        self.dt_range = [min(self.dt_range[0], dt), max(self.dt_range[1], dt)]
         self.t += dt
         self._hist = [(self.t, th.copy(), None if r is None else r.copy())] + self._hist[:2]
 
     def _sync(self):
-        """Follow a state written from outside (a checkpoint put into u_n, u_nm1, theta_r, t and
-        _dt_prev, as continuum.backends.fenicsx.bridge does): Theta_T's history is read from u_n and u_nm1 at
-        every step; Theta_R's previous value and the error estimate's history restart when the
-        arrays are not the ones this solver left (BDF2's Theta_R extrapolation is then constant
-        for one step, the estimate waits for new history)."""
+        """Follow a state written from outside (u_n, u_nm1, theta_r, t and _dt_prev): Theta_T's
+        history is read from u_n and u_nm1 at every step; Theta_R's previous value and the error
+        estimate's history restart when the arrays are not the ones this solver left (BDF2's
+        Theta_R extrapolation is then constant for one step; the estimate's history is the states
+        at t and, with _dt_prev, t - _dt_prev, and BDF2's estimate waits one step for a third).
+        continuum.backends.fenicsx.bridge puts a checkpoint's whole history back instead, so that a
+        resumed run takes the uninterrupted run's steps."""
         if self.rotating and not np.array_equal(self._r[0], self.theta_r_function.x.array):
             r = self.theta_r_function.x.array.copy()
             self._r = [r, r.copy()]
         h = self._hist[0]
         if h[0] != self.t or not np.array_equal(h[1], self.u_n.x.array):
             self._hist = [(self.t, self.u_n.x.array.copy(), self._r[0].copy() if self.rotating else None)]
+            if self._dt_prev is not None:
+                self._hist.append((self.t - self._dt_prev, self.u_nm1.x.array.copy(),
+                                   self._r[1].copy() if self.rotating else None))
 
     def step(self, dt):
         """One step of length dt [s]; returns False (state unchanged) if Newton failed or the new
@@ -487,23 +535,36 @@ class FenicsxConduction:
         return True
 
     def error_estimate(self, dt, th, r):
-        """The local error of a candidate step (``th`` at the dofs, ``r`` Theta_R at the sink points)
-        by Milne's device, per unit step, scaled by the accuracy; or None without enough history.
+        """The error a candidate step (``th`` at the dofs, ``r`` Theta_R at the sink points) adds to
+        the global error, by Milne's device, per unit of relative change, scaled by the accuracy; or
+        None without enough history.
 
         The scheme of order k (BE: 1, BDF2: 2) and the extrapolation p of degree k through the last
         k + 1 accepted states both err by a multiple of the (k+1)-th derivative y^(k+1):
             y_scheme - y = C_s y^(k+1),   C_s = -dt r / a0, r = sum_i a_i s(t_i)/dt for s = (t - t')^(k+1)/(k+1)!
-            p - y        = C_p y^(k+1),   C_p = -prod_j (t' - t_j) / (k+1)!
-        (t' = t + dt; constant steps: BE C_s = dt^2/2, C_p = -dt^2; BDF2 C_s = 2 dt^3/9, C_p = -dt^3), so
-        the local error of the step is est = C_s/(C_s - C_p) (y_scheme - p). It is measured relative
-        to Theta (|y'| + atol, atol = 1e-9 max Theta_T) and per unit step: against the relative change
-        the step makes, u = max(dt r_max, max |y' - y|/|y'|) with r_max the fastest local relaxation
-        rate at the start (closures.kernels.relaxation_on_arrays). Returned:
-            err = max_nodes |est| / |y'| / (accuracy u),
+            p - y        = C_p y^(k+1),   C_p = -prod_j (t' - t_j) / (k+1)!                       (E1)
+        (t' = t + dt; constant steps: BE C_s = dt^2/2, C_p = -dt^2; BDF2 C_s = 2 dt^3/9, C_p = -dt^3).
+        Theta_R is implicit ((S1) of the module), so its one-step error is C_s y^(k+1); Theta_T's
+        also carries the lag of b, an error of the same order but not of this form (BDF2, uniform box
+        with e(v): the true one-step error is 0.8-1.3 times the estimate, Theta_R's 0.5-1.0). What a
+        step adds to the global error is a0 times its one-step error: a constant defect d per step,
+        sum_i a_i e_i = d, makes the global error e grow by d per step (sum_i a_i = 0,
+        sum_i a_i t_i = dt), while the one-step error is d/a0; so
+            est = a0 C_s/(C_s - C_p) (y_scheme - p)                                               (E2)
+        (BDF2, constant steps: a0 = 3/2, est = (3/11) (y_scheme - p); BE: a0 = 1). It is measured
+        relative to Theta (|y'| + atol, atol = 1e-9 max Theta_T) and per unit of change: against
+        u = max(dt r_c, max |y' - y|/|y'|), the relative change the step makes, at least dt times the
+        fastest local cooling rate r_c = b sqrt(Theta_T) at the start (which a state near a steady
+        one still has). Returned:
+            err = max_points |est| / |y'| / (ERROR_PER_CHANGE accuracy u),                        (E3)
         the max over the dofs (Theta_T) and the sink points (Model II's Theta_R). A step is accepted
-        when err <= 1: every step adds a relative error of at most accuracy per unit of relative
-        change (per e-fold of cooling), so the global error is proportional to the accuracy (error
-        per unit step), and the number of steps grows like accuracy^(-1/k)."""
+        when err <= 1: it adds a relative error of at most ERROR_PER_CHANGE x accuracy per unit of
+        relative change. The slowest error mode of a cooling gas is the shift along its own
+        trajectory, whose relative size decays like the relative cooling rate r(t) = |dln Theta/dt|;
+        the error at t is then at most ERROR_PER_CHANGE accuracy r(t) t, and r(t) t <= 2 under Haff's
+        law (Theta ~ t^-2; less where e(v) slows the cooling): the global relative error stays below
+        accuracy however long the run, proportional to it, and the number of steps grows like
+        accuracy^(-1/k) (tests/test_fenicsx_default_accuracy.py)."""
         k = 2 if (self.scheme == "bdf2" and self._dt_prev is not None) else 1
         if self.scheme == "bdf2" and k == 1:
             return None  # the BE start of BDF2: no estimate of its own order (see advance)
@@ -520,7 +581,7 @@ class FenicsxConduction:
         res = sum(ai * (ti - t1) ** (k + 1) / fact for ai, ti in zip(a[1:], ts[:k])) / dt
         c_s = -dt * res / a[0]
         c_p = -np.prod(t1 - ts) / fact
-        ratio = c_s / (c_s - c_p)
+        ratio = a[0] * c_s / (c_s - c_p)
         lag = [np.prod([(t1 - ts[m]) / (ts[j] - ts[m]) for m in range(k + 1) if m != j]) for j in range(k + 1)]
         th_own = self._owned(th)
         red_max = lambda x: self.comm.allreduce(float(x), op=mpi_max())  # noqa: E731
@@ -539,8 +600,17 @@ class FenicsxConduction:
         if self.rotating:
             e_r, c_r = scaled(r, [h[2] for h in self._hist[: k + 1]], self._owned_points)
             err, change = max(err, e_r), max(change, c_r)
-        unit = max(dt * self._relaxation_rate(), red_max(change))
-        return red_max(err) / (self.accuracy * unit) if unit > 0 else 0.0
+        unit = max(dt * self._cooling_rate(), red_max(change))
+        return red_max(err) / (ERROR_PER_CHANGE * self.accuracy * unit) if unit > 0 else 0.0
+
+    def _cooling_rate(self):
+        """The fastest local cooling rate b sqrt(Theta_T) at the last accepted state [1/s]
+        (closures.kernels.sink_b_on_arrays at the sink points), max over ranks."""
+        tp = np.ascontiguousarray(np.abs(self._at_points(self.u_n)))
+        rr = np.ascontiguousarray(self.theta_r_function.x.array if self.rotating else np.zeros_like(tp))
+        out = np.empty_like(tp)
+        sink_b_on_arrays(tp, rr, self.coef_nodes, self.sink_args, out)
+        return self.comm.allreduce(float(np.max(out * np.sqrt(tp))) if out.size else 0.0, op=mpi_max())
 
     def _relaxation_rate(self):
         """The fastest local relaxation rate at the last accepted state [1/s] (closures.kernels
@@ -565,12 +635,17 @@ class FenicsxConduction:
         Fixed steps (``dt`` given and no ``accuracy``): steps of at most ``dt``; a rejected step
         (Newton failed, Theta negative or non-finite) is retried with half the step, and the step
         grows back by 2x after a success. Adaptive (``accuracy`` set, or neither given: then
-        :data:`DEFAULT_ACCURACY`; ``dt`` is then the largest step): the local error of every step
-        (:meth:`error_estimate`) is held below ``accuracy`` relative to Theta; a step above it is
-        rejected and retried with dt (0.9/err)^(1/(k+1)) (at least 0.2 dt), an accepted one
-        grows the next step by the same factor (at most 2x). A failed Newton solve or a negative
-        state halves the step (no clipping). Until the scheme has the history of its estimate
-        (BE: 1 step, BDF2: 2 steps) the step stays at its start value."""
+        :data:`DEFAULT_ACCURACY`; ``dt`` is then the largest step): every step's error
+        (:meth:`error_estimate`, err of (E3)) is held below 1; a step above it is rejected and
+        retried with dt 0.9 err^(-1/k) (at least 0.2 dt), an accepted one sets the next step to
+        dt 0.9 err^(-1/k) (at most 2 dt, inside variable-step BDF2's zero-stability, ratio
+        < 1 + sqrt(2)); k the scheme's order, the exponent of an error per unit step ~ dt^k. Where
+        the proposed step would overshoot t_end it lands on it, and where it covers more than half of
+        what is left the rest is taken in two equal steps (no sliver of a last step, whose ratio to the
+        next would cost steps). A failed Newton solve or a negative state halves the step (no
+        clipping). The first step (BDF2: the first two) has no estimate and is accuracy / r_max
+        (:meth:`_initial_step`); the proposed step is kept for the next call (and checkpointed by
+        continuum.backends.fenicsx.bridge)."""
         if self.accuracy is None and dt is not None:
             return self._advance_fixed(t_end, dt, max_halvings)
         if self.accuracy is None:
@@ -580,7 +655,12 @@ class FenicsxConduction:
         h = self._h if self._h is not None else self._initial_step(dt_max)
         halvings = 0
         while self.t < t_end * (1 - 1e-12):
-            step = min(h, dt_max, t_end - self.t)
+            left = t_end - self.t
+            step = min(h, dt_max)
+            if step >= left * (1 - 1e-12):
+                step = left
+            elif step > 0.5 * left:
+                step = 0.5 * left
             ok, th, tp, r = self._solve(step)
             if not ok:
                 self.rejected += 1
@@ -594,9 +674,14 @@ class FenicsxConduction:
             if err is not None and err > 1.0:
                 self.rejected_error += 1
                 h = step * max(_SHRINK, _SAFETY * err ** (-1.0 / k))
+                if h < 1e-12 * max(t_end, self.t):
+                    raise FenicsxFailure(f"the error control cannot meet accuracy {self.accuracy:g} at t = {self.t:g} s: "
+                                         f"the step fell to {h:.3g} s (a larger accuracy)")
                 continue
             halvings = 0
             self._commit(step, th, tp, r)
+            if self.on_step is not None:
+                self.on_step(self.t)
             if err is not None:
                 h = step * min(_GROW, _SAFETY * err ** (-1.0 / k)) if err > 0 else _GROW * step
         self._h = h
@@ -691,10 +776,12 @@ def _field_values(spec, coords, name):
     return arr
 
 
-def _check_accuracy(accuracy):
+def check_accuracy(accuracy):
+    """``accuracy`` as a float in [MIN_ACCURACY, 1) (ValueError naming it otherwise)."""
     a = float(accuracy)
-    if not (math.isfinite(a) and 0 < a < 1):
-        raise ValueError(f"accuracy must be a relative local error per step in (0, 1), got {accuracy!r}")
+    if not (math.isfinite(a) and MIN_ACCURACY <= a < 1):
+        raise ValueError(f"accuracy must be a relative error in [{MIN_ACCURACY:g}, 1), got {accuracy!r} (the Newton "
+                         "solves converge to 1e-10: a tighter error cannot be met)")
     return a
 
 
