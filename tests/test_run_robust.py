@@ -52,11 +52,18 @@ REFUSED = [
     (["hot_slab", "--theta-cold", "1e300"], "--theta-cold"),  # blamed --t-end (a Haff time of 0)
     (["hot_slab", "--theta-cold", "1e-300"], "--theta-cold"),  # blamed --e (a Haff time of inf)
     (["hot_spot", "--level", "conduction", "--solver", "scipy", "--accuracy", "1e-14"], "--accuracy"),  # scipy warned
+    (["round_cell", "--dt", "1e-9"], "--dt"),  # 2e8 Newton solves (ran for days)
+    (["round_cell", "--accuracy", "1e-12"], "--accuracy"),  # the error control cannot meet it (hung)
 ]
 
 
 @pytest.mark.parametrize("args,named", REFUSED, ids=[" ".join(a) for a, _ in REFUSED])
 def test_refused_up_front_one_line_exit_2(args, named, tmp_path, monkeypatch, capsys):
+    if args[0] in ("round_cell", "cylinder_3d"):
+        from continuum.backends import fenicsx
+
+        if not fenicsx.available():
+            pytest.skip("DOLFINx is not installed")
     monkeypatch.chdir(tmp_path)
     before = _tree(tmp_path)
     start = time.perf_counter()
