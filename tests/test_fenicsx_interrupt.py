@@ -30,9 +30,9 @@ ROOT = Path(__file__).resolve().parent.parent
 needs_dolfinx = pytest.mark.skipif(not fx.available(), reason="DOLFINx is not installed (pip install "
                                    "\".[fenicsx]\", Python >= 3.12)")
 
-# a round cell whose run computes for a few seconds after its first frames (serial, about 9 s; at the
+# a round cell whose run computes for a few seconds after its first frames (serial, about 5 s; at the
 # default accuracy 1e-4 it takes 3x the steps, most of them in the rim's initial cooling layer)
-CELL = ["--h", "0.0006", "--t-end", "2", "--frames", "6", "--accuracy", "1e-3"]
+CELL = ["--h", "0.001", "--t-end", "2", "--frames", "6", "--accuracy", "1e-3"]
 
 
 def _solver():
