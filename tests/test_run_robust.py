@@ -234,7 +234,9 @@ def _sigint_after_first_frame(cmd, out, cwd):
     ("hot_slab", ["--cells", "512", "--frames", "4"]),  # the hydrodynamic level (chunked loop)
     ("hot_spot", ["--level", "conduction", "--cells", "192", "--frames", "4", "--solver", "fused"]),  # worker thread
     ("hot_spot", ["--level", "conduction", "--cells", "256", "--frames", "4"]),  # rkl2, the conduction default
-], ids=["hydro", "fused", "rkl2"])
+    ("hot_spot", ["--level", "conduction", "--cells", "128", "--solver", "runge-kutta", "--dt", "2e-4",
+                  "--t-end", "0.5", "--frames", "4"]),  # py-pde's compiled fixed stepper, its calls cut at whole steps
+], ids=["hydro", "fused", "rkl2", "py-pde"])
 def test_sigint_exits_130_and_resume_is_bit_identical(scene, extra, tmp_path):
     run = [sys.executable, "-m", "cases.cli", "run", scene, *extra, "--no-progress", "--output"]
     code, err, reported, ended = _sigint_after_first_frame(run + [str(tmp_path / "a")], tmp_path / "a", ROOT)

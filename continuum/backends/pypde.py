@@ -40,6 +40,39 @@ class _FrameTracker(TrackerBase):
         self.runner.on_frame(state, t)
 
 
+class _PulseTracker(TrackerBase):
+    """Does nothing at its times: they cut the calls of py-pde's compiled fixed-step steppers,
+    which honour Ctrl-C only when a call returns, into calls of about PULSE_CELL_STEPS cell
+    updates. The times are whole multiples of the fixed dt after each frame, so the calls take the
+    steps they would have taken (py-pde's fixed stepper takes round((t_end - t_start)/dt) steps of
+    dt) and a resumed run meets the same times."""
+
+    def __init__(self, times):
+        super().__init__(interrupts=FixedInterrupts(times))
+
+    def handle(self, state, t):
+        pass
+
+
+#: cell updates per call of a py-pde fixed-step stepper between the pulses (_PulseTracker)
+PULSE_CELL_STEPS = 2e5
+#: the most pulse times of one run (beyond, the calls get longer)
+MAX_PULSES = 10 ** 6
+
+
+def _pulse_times(frames, dt, cells):
+    """Times after each frame at whole multiples of ``dt`` [s], every K steps, K such that a call
+    updates about PULSE_CELL_STEPS cells (at most MAX_PULSES times)."""
+    frames = np.asarray(frames, float)
+    steps = float(np.sum(np.round(np.diff(frames) / dt)))
+    k = max(1, int(PULSE_CELL_STEPS // max(cells, 1)), int(math.ceil(steps / MAX_PULSES)))
+    out = []
+    for a, b in zip(frames[:-1], frames[1:]):
+        n = int(round((b - a) / dt))
+        out.extend(a + dt * k * np.arange(1, (n - 1) // k + 1))
+    return np.array(out, float)
+
+
 class _QuietTrackerTime(logging.Filter):
     """py-pde warns "Spent more time on handling trackers ... than on the actual simulation" when
     the frames (VTK, checkpoint) take longer than the steps, i.e. on every short run: not a problem."""
@@ -193,6 +226,12 @@ class PyPDEDriver(Driver):
         solver = self.solver_cls(run.eq, **opts)
         if isinstance(solver, Stepper):  # the package's steppers report between frames too
             solver.partial = run.partial
+        elif (dt is not None and not opts.get("adaptive", self.traits.adaptive_default) and self.traits.stability
+              and not self.traits.mpi):  # (under MPI every rank's controller must meet the same times)
+            # py-pde's compiled fixed steppers: calls cut at whole steps, so that Ctrl-C is honoured
+            pulses = _pulse_times(np.concatenate(([t0], remaining)), float(dt), int(np.prod(run.eq.grid.shape)))
+            if pulses.size:
+                trackers.append(_PulseTracker(pulses))
         _publish_dt(solver)
         controller = pde.Controller(solver, t_range=(t0, t_end), tracker=trackers)
         final = controller.run(state, dt=dt)
