@@ -41,11 +41,13 @@ class _FrameTracker(TrackerBase):
 
 
 class _PulseTracker(TrackerBase):
-    """Does nothing at its times: they cut the calls of py-pde's compiled fixed-step steppers,
-    which honour Ctrl-C only when a call returns, into calls of about PULSE_CELL_STEPS cell
-    updates. The times are whole multiples of the fixed dt after each frame, so the calls take the
-    steps they would have taken (py-pde's fixed stepper takes round((t_end - t_start)/dt) steps of
-    dt) and a resumed run meets the same times."""
+    """Does nothing at its times: they cut the calls of py-pde's compiled steppers, which honour
+    Ctrl-C only when a call returns. For a fixed step the times are whole multiples of dt after
+    each frame (:func:`_pulse_times`), so the calls take the steps they would have taken (py-pde's
+    fixed stepper takes round((t_end - t_start)/dt) steps of dt): the states are bit for bit those
+    of uncut calls, the clock (summed per call) may differ in its last digits (measured 8e-15 at
+    t = 0.5 s), and a resumed run meets the same times. (py-pde's adaptive steppers are not cut: cuts evenly spaced in their frame intervals
+    lost a frame of py-pde's controller.)"""
 
     def __init__(self, times):
         super().__init__(interrupts=FixedInterrupts(times))
@@ -227,8 +229,8 @@ class PyPDEDriver(Driver):
         if isinstance(solver, Stepper):  # the package's steppers report between frames too
             solver.partial = run.partial
         elif (dt is not None and not opts.get("adaptive", self.traits.adaptive_default) and self.traits.stability
-              and not self.traits.mpi):  # (under MPI every rank's controller must meet the same times)
-            # py-pde's compiled fixed steppers: calls cut at whole steps, so that Ctrl-C is honoured
+              and not self.traits.mpi):  # (under MPI the main rank's controller alone has trackers)
+            # py-pde's compiled fixed steppers see Ctrl-C when a call returns: calls cut at whole steps
             pulses = _pulse_times(np.concatenate(([t0], remaining)), float(dt), int(np.prod(run.eq.grid.shape)))
             if pulses.size:
                 trackers.append(_PulseTracker(pulses))
