@@ -269,7 +269,7 @@ def round_cell(model: Model = "model-i", restitution: Restitution = "velocity", 
     walls the hydrodynamic level differs from the conduction level by 1.3 % in the mean Theta_T
     and 3.4 % pointwise at 0.2 s (phi itself then varies by 25 %), and by more at longer times.
     The time step's accuracy is MESH_SCENE_ACCURACY (1e-3): its mean Theta_T at t_end is 3.5e-4
-    from the backend's default 1e-4, below the mesh's 1.1e-3, in 165 steps instead of 488.
+    from the backend's default 1e-4, below the mesh's 1.1e-3, in 165 steps (488 at 1e-4).
     """
     from continuum.backends.fenicsx.meshes import DiskMesh
 
@@ -306,7 +306,7 @@ def cylinder_3d(model: Model = "model-i", restitution: Restitution = "constant",
     Theta_T at t_end within about 1.5 % of the converged value (h = 5, 2.5, 1.25 mm: 7.664, 7.435,
     7.360e-4 m^2/s^2, observed order 1.6, extrapolated 7.324e-4; at R/4 the error was 4.6 %); the
     time step at MESH_SCENE_ACCURACY (1e-3) is 1.4e-4 from the backend's default 1e-4 in the mean
-    (2.9e-4 in the coldest value), in 181 steps instead of 534.
+    (2.9e-4 in the coldest value), in 181 steps (534 at 1e-4).
     """
     from continuum.backends.fenicsx.meshes import CylinderMesh
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 
 from ._validate import positive, scalar_in_range
@@ -72,6 +74,12 @@ class Particles:
         """
         return self.density * np.asarray(phi) * (0.5 * self.dim * np.asarray(theta_t)
                                                  + 0.5 * self.n_rot * np.asarray(theta_r))
+
+    @property
+    def mass(self) -> float:
+        """The mass of one grain [kg]: density pi d^3/6 in 3D, the areal density times pi d^2/4 in 2D."""
+        d = self.diameter
+        return self.density * (math.pi * d ** 3 / 6.0 if self.dim == 3 else math.pi * d ** 2 / 4.0)
 
     @property
     def packing(self) -> float:

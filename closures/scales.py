@@ -4,7 +4,9 @@
   8 phi/(pi d) (2D, sigma = 2 d): l = d/(6 sqrt(2) phi g0) (3D), pi d/(8 sqrt(2) phi g0) (2D);
 * Haff time t0 = 2/(b sqrt(Theta)) with dTheta/dt = -b Theta^{3/2} (Theta(t) = Theta0/(1 + t/t0)^2);
 * acoustic time L/c, c the sound speed of the pressure closure (closures.transport);
-* conduction time L^2/chi, chi = kappa/((N/2) rho phi) the thermal diffusivity.
+* conduction time L^2/chi, chi = kappa/((N/2) rho phi) the thermal diffusivity;
+* Brownian temperature k_B T/m of one grain in a medium at T: below it the medium, not the
+  collisions, sets the grains' agitation.
 """
 
 from __future__ import annotations
@@ -12,6 +14,16 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+
+#: Boltzmann's constant [J/K] and the ambient temperature [K] of :func:`brownian_temperature`
+K_BOLTZMANN = 1.380649e-23
+T_AMBIENT_K = 293.15
+
+
+def brownian_temperature(particles, temperature_k=T_AMBIENT_K) -> float:
+    """k_B T/m [m^2/s^2] of one grain (closures.Particles.mass) at ``temperature_k`` [K]."""
+    return K_BOLTZMANN * float(temperature_k) / particles.mass
 
 
 def mean_free_path(model, phi) -> float:

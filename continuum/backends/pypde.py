@@ -46,8 +46,9 @@ class _PulseTracker(TrackerBase):
     each frame (:func:`_pulse_times`), so the calls take the steps they would have taken (py-pde's
     fixed stepper takes round((t_end - t_start)/dt) steps of dt): the states are bit for bit those
     of uncut calls, the clock (summed per call) may differ in its last digits (measured 8e-15 at
-    t = 0.5 s), and a resumed run meets the same times. (py-pde's adaptive steppers are not cut:
-    cuts evenly spaced in their frame intervals lost a frame of py-pde's controller.)"""
+    t = 0.5 s), and a resumed run meets the same times. py-pde's adaptive steppers are not cut:
+    py-pde's controller fires a tracker within half a step of its time, so cuts closer than a step
+    would move or drop frames."""
 
     def __init__(self, times):
         super().__init__(interrupts=FixedInterrupts(times))

@@ -217,17 +217,25 @@ class HydroPDE(pde.PDEBase):
     #: runs at 0.9 and fails at 1.2; the adaptive step rejects above 1.5 cfl = 0.6)
     FIXED_STEP_FACTOR = 0.9
 
-    def explicit_step_limit(self, state):
-        """The largest fixed step [s] accepted for ``state``: FIXED_STEP_FACTOR times the smaller of
-        the acoustic (1/max((|u|+c)/dx)) and diffusive limits of continuum.discretisation.hydro_kernels."""
+    def step_rates(self, state, viscous=True):
+        """(acoustic, diffusive) rates [1/s] of ``state``: max sum_a (|u_a| + c)/h_a and
+        max 2 D sum_a 1/h_a^2 of continuum.discretisation.hydro_kernels (their inverses are the
+        explicit step's limits), and the fastest local relaxation rate of the sink [1/s]."""
         pr = self.problem
         U = pr.padded(np.asarray(state.data, float))
         nw, nv = pr.nd + 3, U.shape[0]
         amax, dmax = hk._stage(U, np.zeros((nw,) + U.shape[1:]), np.zeros((6,) + U.shape[1:]), np.zeros_like(U),
-                               pr.nd, pr.ncomp, pr.rot, pr.n_dof, pr.rho, pr.h, pr.g, pr.n, pr.periodic, True,
+                               pr.nd, pr.ncomp, pr.rot, pr.n_dof, pr.rho, pr.h, pr.g, pr.n, pr.periodic, viscous,
                                pr.transport_args, pr.wall_args, np.empty(nw), np.empty(nw), np.empty(nv),
                                np.empty(nv), np.empty(nv))
-        rate = max(float(amax), float(dmax))
+        relax = float(hk.sink_half(U, 0.0, pr.nd, pr.ncomp, pr.rot, pr.rho, pr.sink, pr.g, pr.n)[1])
+        return float(amax), float(dmax), relax
+
+    def explicit_step_limit(self, state):
+        """The largest fixed step [s] accepted for ``state``: FIXED_STEP_FACTOR times the smaller of
+        the acoustic (1/max((|u|+c)/dx)) and diffusive limits of continuum.discretisation.hydro_kernels."""
+        amax, dmax, _ = self.step_rates(state)
+        rate = max(amax, dmax)
         return self.FIXED_STEP_FACTOR / rate if rate > 0 else float("inf")
 
     # -- frames ---------------------------------------------------------------------

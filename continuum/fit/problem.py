@@ -63,6 +63,7 @@ from closures.errors import ComputationError
 from closures.models import REGISTRY as MODELS
 from closures.radial_distribution import as_radial
 from closures.restitution import REGISTRY as RESTITUTIONS
+from closures.scales import brownian_temperature
 from continuum.homogeneous import cool
 
 from .data import SERIES, CoolingData
@@ -74,9 +75,6 @@ SPEED_OF_LIGHT = 299_792_458.0
 #: the largest temperature a fit accepts [m^2/s^2]: a thermal speed sqrt(Theta) below c/10, where
 #: the Newtonian kinetic theory holds (gamma - 1 < 0.5 %); 8.99e14 m^2/s^2
 THETA_MAX = (0.1 * SPEED_OF_LIGHT) ** 2
-#: Boltzmann's constant [J/K] and the ambient temperature [K] of the Brownian floor k_B T/m
-K_BOLTZMANN = 1.380649e-23
-T_AMBIENT_K = 293.15
 #: a temperature's search range: SEARCH_FACTOR beyond the measured temperatures either way
 SEARCH_FACTOR = 1e6
 #: mu's search range [0, MU_SEARCH_MAX]
@@ -135,20 +133,14 @@ class BoundedDOP853(DOP853):
         return ok, message
 
 
-def grain_mass(particles: Particles) -> float:
-    """The mass of one grain [kg]: density pi d^3/6 (3D) or the areal density pi d^2/4 (2D)."""
-    d = particles.diameter
-    return particles.density * (math.pi * d ** 3 / 6.0 if particles.dim == 3 else math.pi * d ** 2 / 4.0)
-
-
 def temperature_range(particles: Particles) -> tuple[float, float]:
     """(lo, hi) [m^2/s^2]: the granular temperatures a fit accepts for ``particles``.
 
-    lo = k_B T/m at T = 293 K, the Brownian temperature of one grain: below it the grains are
-    agitated by the surrounding medium more than by their collisions, and the cooling this
-    package models (Theta_T -> 0) does not happen. hi = THETA_MAX = (c/10)^2.
+    lo = k_B T/m at T = 293 K (closures.scales.brownian_temperature), the Brownian temperature of
+    one grain: below it the grains are agitated by the surrounding medium more than by their
+    collisions, and the cooling this package models (Theta_T -> 0) does not happen. hi = THETA_MAX = (c/10)^2.
     """
-    return K_BOLTZMANN * T_AMBIENT_K / grain_mass(particles), THETA_MAX
+    return brownian_temperature(particles), THETA_MAX
 
 
 @dataclass(frozen=True)
@@ -509,7 +501,7 @@ class CoolingProblem:
                         f"{d.source}: column {kind.column}: {float(y[i])!r} m^2/s^2 at t = {float(d.t[i]):g} s "
                         f"(data row {i + 1}) is not a granular temperature of these grains; valid range "
                         f"[{lo:.3g}, {hi:.3g}] m^2/s^2, from their Brownian k_B T/m at 293 K (m = "
-                        f"{grain_mass(self.setup.particles):.3g} kg) to (c/10)^2 (is the column in m^2/s^2?)"))
+                        f"{self.setup.particles.mass:.3g} kg) to (c/10)^2 (is the column in m^2/s^2?)"))
             s = d.sigma.get(name)
             if s is None:
                 continue

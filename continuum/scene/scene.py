@@ -250,7 +250,10 @@ class Scene:
         grid = self.grid() if grid is None else grid
         return [grid.cell_coords[..., i] for i in range(grid.num_axes)], grid.shape
 
-    def _evaluate(self, spec, grid, name):
+    def evaluate(self, spec, grid, name):
+        """``spec`` (a number or a function of the cell coordinates, the declaration ``name``) on
+        the cell centres of ``grid`` (None: the scene's grid, or a mesh scene's sample points), as
+        a finite array of the grid's shape (ParameterError naming ``name`` otherwise)."""
         coords, shape = self._points(grid)
         try:
             arr = np.asarray(spec(*coords), float) if callable(spec) else np.full(shape, float(spec))
@@ -269,12 +272,12 @@ class Scene:
     def fields(self, grid=None):
         """(phi, Theta_T0, Theta_R0) cell arrays, validated (``grid`` None: the scene's grid, or
         a mesh scene's sample points)."""
-        phi = self._evaluate(self.phi, grid, "phi")
+        phi = self.evaluate(self.phi, grid, "phi")
         try:
             self.model.check_phi(phi)
         except ValueError as err:
             raise SceneParameterError("phi", str(err)) from None
-        th = self._evaluate(self.theta_t0, grid, "theta_t0")
+        th = self.evaluate(self.theta_t0, grid, "theta_t0")
         if np.any(th <= 0):
             raise SceneParameterError("theta_t0", f"theta_t0 must be > 0 everywhere (m^2/s^2); minimum is {th.min():g}")
         if isinstance(self.theta_r0, str):
@@ -283,7 +286,7 @@ class Scene:
                                           f"'equilibrium', got {self.theta_r0!r}")
             tr = np.asarray(self.model.equilibrium_theta_r(th)) if self.model.carries_rotation else np.zeros_like(th)
         else:
-            tr = self._evaluate(self.theta_r0, grid, "theta_r0")
+            tr = self.evaluate(self.theta_r0, grid, "theta_r0")
             if np.any(tr < 0):
                 raise SceneParameterError("theta_r0", f"theta_r0 must be >= 0 everywhere (m^2/s^2); minimum is "
                                           f"{tr.min():g}")

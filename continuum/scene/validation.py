@@ -163,11 +163,11 @@ def _mean_phi(scene):
     if not callable(scene.phi):
         return float(scene.phi)
     if scene.mesh is not None:
-        return float(np.mean(scene._evaluate(scene.phi, None, "phi")))
+        return float(np.mean(scene.evaluate(scene.phi, None, "phi")))
     import pde
 
     coarse = pde.CartesianGrid([tuple(b) for b in scene.box], [min(int(c), 32) for c in scene.cells])
-    return float(np.mean(scene._evaluate(scene.phi, coarse, "phi")))
+    return float(np.mean(scene.evaluate(scene.phi, coarse, "phi")))
 
 
 #: the refinement per axis of the check for features between the cell centres, and the most
@@ -193,10 +193,10 @@ def _check_features_between_centres(scene):
     coarse = pde.CartesianGrid(box, [int(c) for c in scene.cells])
     fine = pde.CartesianGrid(box, [int(c) * FEATURE_REFINE for c in scene.cells])
     for name, f in specs:
-        at_centres = scene._evaluate(f, coarse, name)
+        at_centres = scene.evaluate(f, coarse, name)
         if np.ptp(at_centres) > 0:
             continue
-        between = scene._evaluate(f, fine, name)
+        between = scene.evaluate(f, fine, name)
         if np.ptp(between) > 1e-12 * max(abs(float(at_centres.flat[0])), 1e-300):
             dx = max((hi - lo) / c for (lo, hi), c in zip(box, scene.cells))
             raise SceneParameterError("cells", f"{name} varies between the cell centres but is uniform at them: its "

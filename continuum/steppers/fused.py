@@ -345,11 +345,9 @@ class FusedSolver(Stepper):
         rotating = problem.rotating
         th = state.data[0] if rotating else state.data
         rate = start_rate(problem, th, state.data[1] if rotating else np.zeros_like(th))
-        lam = conduction_bound_hat(problem, state.grid) * float(np.sqrt(np.max(th)))
-        limits = {"cells": self.cfl * 2.0 / lam if lam > 0 else np.inf,
-                  "accuracy": self.accuracy / rate if rate > 0 else np.inf}
-        name = min(limits, key=limits.get)
-        return float(limits[name]), name, rate
+        dt = float(_next_dt(0.0, np.inf, float(np.max(th)), rate, conduction_bound_hat(problem, state.grid),
+                            self.cfl, self.accuracy, 0.0))  # the loop's own first step
+        return dt, "accuracy" if rate > 0 and dt == self.accuracy / rate else "cells", rate
 
     def make_stepper(self, state, dt=None):
         problem = self.pde.problem

@@ -47,16 +47,9 @@ class HydroSolver(Stepper):
         self.adaptive, self.viscous, self.max_steps = bool(adaptive), bool(viscous), int(max_steps)
 
     def first_step(self, state):
-        """(dt [s], limit) of the first adaptive step from ``state``: the acoustic CFL or the
+        """(dt [s], limit, rate [1/s]) of the first adaptive step from ``state``: the acoustic CFL or the
         explicit diffusion limit ("cells": set by the grid) or the accuracy ("accuracy")."""
-        pr = self.pde.problem
-        U = pr.padded(np.asarray(state.data, float))
-        nw, nv = pr.nd + 3, U.shape[0]
-        amax, dmax = hk._stage(U, np.zeros((nw,) + U.shape[1:]), np.zeros((6,) + U.shape[1:]), np.zeros_like(U),
-                               pr.nd, pr.ncomp, pr.rot, pr.n_dof, pr.rho, pr.h, pr.g, pr.n, pr.periodic,
-                               self.viscous, pr.transport_args, pr.wall_args, np.empty(nw), np.empty(nw),
-                               np.empty(nv), np.empty(nv), np.empty(nv))
-        rate = float(hk.sink_half(U.copy(), 0.0, pr.nd, pr.ncomp, pr.rot, pr.rho, pr.sink, pr.g, pr.n)[1])
+        amax, dmax, rate = self.pde.step_rates(state, self.viscous)
         limits = {"cells": min(self.cfl / amax if amax > 0 else np.inf,
                                self.cfl_diff / dmax if self.viscous and dmax > 0 else np.inf),
                   "accuracy": self.accuracy / rate if rate > 0 else np.inf}
