@@ -350,7 +350,7 @@ def _main(argv):
     except (FileExistsError, FileNotFoundError) as err:
         return _fail(comm, f"error: {err}", 2)
     except RunInterrupted as err:  # Ctrl-C: the last frame's checkpoint is kept for --resume
-        return _fail(comm, str(err), 130)
+        return _fail(None if err.every_rank else comm, str(err), 130)
     except SolverFailure as err:
         return _fail(comm, str(err), 1)
     except ComputationError as err:

@@ -54,4 +54,9 @@ class SolverFailure(ComputationError):
 
 
 class RunInterrupted(ComputationError):
-    """The run stopped before its end (Ctrl-C); the last checkpoint allows ``--resume``."""
+    """The run stopped before its end (Ctrl-C); the last checkpoint allows ``--resume``.
+    ``every_rank``: under MPI, every rank stopped with it (none is left waiting)."""
+
+    def __init__(self, message, every_rank=False):
+        super().__init__(message)
+        self.every_rank = every_rank

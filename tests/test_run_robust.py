@@ -255,3 +255,65 @@ def test_sigint_exits_130_and_resume_is_bit_identical(scene, extra, tmp_path):
     assert (tmp_path / "a" / "statistics.csv").read_bytes() == (tmp_path / "b" / "statistics.csv").read_bytes()
     last = sorted((tmp_path / "b").glob("field_*.vtu"))[-1].name
     assert (tmp_path / "a" / last).read_bytes() == (tmp_path / "b" / last).read_bytes()
+
+
+@pytest.mark.parametrize("mpi", [False, True], ids=["adaptive", "explicit_mpi"])
+def test_sigint_in_pypde_adaptive_and_mpi_runs(mpi, tmp_path):
+    """py-pde's adaptive stepper and its MPI stepper (two ranks) honour Ctrl-C within a second:
+    their calls are cut and the ranks agree on the interrupt (one line, exit 130, the checkpoint
+    and the marker kept, no rank stopping alone); the resumed run completes. (An adaptive
+    stepper restarts its step size on a resume, so it agrees to its tolerance, not bit for bit.)"""
+    extra = ["--level", "conduction", "--cells", "128", "--t-end", "2", "--frames", "4"]
+    if mpi:
+        from test_mpi import _mpi_command
+
+        launch = _mpi_command(2)
+        extra = ["--level", "conduction", "--cells", "256", "--solver", "explicit_mpi", "--dt", "8e-6",
+                 "--t-end", "0.02", "--frames", "4"]
+    else:
+        launch = []
+        extra += ["--solver", "runge-kutta", "--adaptive"]
+    run = [*launch, sys.executable, "-m", "cases.cli", "run", "hot_spot", *extra, "--no-progress", "--output",
+           str(tmp_path / "a")]
+    code, err, reported, ended = _sigint_after_first_frame(run, tmp_path / "a", ROOT)
+    assert code == 130, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "interrupted at frame" in lines[0] and "rank" not in err, err
+    assert reported < 1.0, reported
+    assert (tmp_path / "a" / "checkpoint.npz").exists() and (tmp_path / "a" / "INCOMPLETE.txt").exists()
+    done = subprocess.run(run + ["--resume"], cwd=ROOT, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert not (tmp_path / "a" / "INCOMPLETE.txt").exists()
+
+
+def test_cut_calls_take_the_steps_of_one_call():
+    """py-pde's fixed stepper cut for Ctrl-C (continuum.backends.pypde._cut_calls) gives the state
+    of one uncut call bit for bit; its adaptive stepper cut the same way twice gives the same
+    state twice, within its tolerance of the uncut call."""
+    import pde
+
+    from continuum.backends.pypde import _cut_calls
+    from continuum.steppers.base import SigintFlag
+
+    eq, state0 = SCENES["hot_spot"](cells=32, level="conduction").field_pde()
+    th = float(state0.data.max())
+    dt = 0.5 / eq.explicit_rate_bound(th)
+
+    def advance(cut, **opts):
+        solver = pde.solvers.RungeKuttaSolver(eq, backend="numpy", **opts)  # no compile per solver
+        state = state0.copy()
+        step = solver.make_stepper(state, dt)
+        if cut:
+            step = _cut_calls(solver, step, 32 * 32 * 50, SigintFlag())  # 4 steps per call
+        t = step(state, 0.0, 203 * dt)
+        return state.data, t, solver.info["steps"]
+
+    whole, t_whole, n_whole = advance(False)
+    cut, t_cut, n_cut = advance(True)
+    assert n_whole == n_cut == 203 and np.array_equal(whole, cut)
+    assert abs(t_cut - t_whole) <= 1e-12 * t_whole
+    tol = 1e-6 * th
+    a = advance(False, adaptive=True, tolerance=tol)[0]
+    b, c = advance(True, adaptive=True, tolerance=tol)[0], advance(True, adaptive=True, tolerance=tol)[0]
+    assert np.array_equal(b, c)
+    assert 0 < np.max(np.abs(b - a)) < 100 * tol

@@ -7,6 +7,7 @@ name from continuum.steppers and a tracker that hands every frame to the run loo
 
 from __future__ import annotations
 
+import contextlib
 import inspect
 import logging
 import math
@@ -23,7 +24,7 @@ from continuum.run.loop import MAX_FIXED_STEPS, plain
 from continuum.run.mpi import mpi_comm
 from continuum.run.progress import ProgressLine
 from continuum.steppers import solver_class, traits
-from continuum.steppers.base import Stepper, controller_dt
+from continuum.steppers.base import SigintFlag, Stepper, controller_dt
 
 #: Default tolerance of py-pde's adaptive steppers, relative to the initial maximum of Theta_T.
 ADAPTIVE_RTOL = 1e-6
@@ -40,40 +41,64 @@ class _FrameTracker(TrackerBase):
         self.runner.on_frame(state, t)
 
 
-class _PulseTracker(TrackerBase):
-    """Does nothing at its times: they cut the calls of py-pde's compiled steppers, which honour
-    Ctrl-C only when a call returns. For a fixed step the times are whole multiples of dt after
-    each frame (:func:`_pulse_times`), so the calls take the steps they would have taken (py-pde's
-    fixed stepper takes round((t_end - t_start)/dt) steps of dt): the states are bit for bit those
-    of uncut calls, the clock (summed per call) may differ in its last digits (measured 8e-15 at
-    t = 0.5 s), and a resumed run meets the same times. py-pde's adaptive steppers are not cut:
-    py-pde's controller fires a tracker within half a step of its time, so cuts closer than a step
-    would move or drop frames."""
-
-    def __init__(self, times):
-        super().__init__(interrupts=FixedInterrupts(times))
-
-    def handle(self, state, t):
-        pass
+#: cell updates per call of py-pde's own compiled steppers between two looks at Ctrl-C (_cut_calls)
+CUT_CELL_STEPS = 2e5
+#: the fewest steps per call under MPI (each call scatters and gathers the field)
+MPI_CUT_STEPS = 8
 
 
-#: cell updates per call of a py-pde fixed-step stepper between the pulses (_PulseTracker)
-PULSE_CELL_STEPS = 2e5
-#: the most pulse times of one run (beyond, the calls get longer)
-MAX_PULSES = 10 ** 6
+def _cut_calls(solver, step, cells, sigint, comm=None):
+    """``step`` (a py-pde stepper: state, t_start, t_end -> t), its calls cut into calls of about
+    CUT_CELL_STEPS cell updates (``cells`` per rank; at least MPI_CUT_STEPS steps under MPI),
+    with Ctrl-C looked at between them: py-pde's compiled loops see SIGINT only when a call
+    returns. A fixed step is cut at whole multiples of dt from the call's start (py-pde's fixed
+    stepper takes round((t_end - t_start)/dt) steps), so the states are bit for bit those of an
+    uncut call and the clock, summed per call, may differ in its last digits (measured 8e-15 at
+    t = 0.5 s); an adaptive stepper carries its step size across the cuts (py-pde's
+    ``info["dt"]``) and is cut every K of its current steps, the same cuts on every run.
+    ``sigint`` (a :class:`SigintFlag`, active over the whole controller run) records the signal;
+    under MPI (``comm``) the ranks agree on it after each cut, so that none stops alone: rank 0
+    raises KeyboardInterrupt, the others return early and meet py-pde's stop broadcast."""
+    k = max(1, int(CUT_CELL_STEPS // max(cells, 1)))
+    if comm is not None:
+        k = max(k, MPI_CUT_STEPS)
+    # py-pde's adaptive steppers count their steps in a numba jitclass that its controller turns
+    # into a dict when it stops, a 4 s compile (measured) that would hold up an interrupt: it is
+    # kept out of the controller's sight between the calls, its summary published as a dict.
+    stats = solver.info.pop("dt_statistics", None)
 
+    def call(state, t0, t1):
+        if stats is not None:
+            solver.info["dt_statistics"] = stats
+        try:
+            return step(state, t0, t1)
+        finally:
+            if stats is not None:
+                solver.info.pop("dt_statistics", None)
+                solver.info["dt_summary"] = {"min": stats.min, "max": stats.max, "mean": stats.mean,
+                                             "count": stats.count}
 
-def _pulse_times(frames, dt, cells):
-    """Times after each frame at whole multiples of ``dt`` [s], every K steps, K such that a call
-    updates about PULSE_CELL_STEPS cells (at most MAX_PULSES times)."""
-    frames = np.asarray(frames, float)
-    steps = float(np.sum(np.round(np.diff(frames) / dt)))
-    k = max(1, int(PULSE_CELL_STEPS // max(cells, 1)), int(math.ceil(steps / MAX_PULSES)))
-    out = []
-    for a, b in zip(frames[:-1], frames[1:]):
-        n = int(round((b - a) / dt))
-        out.extend(a + dt * k * np.arange(1, (n - 1) // k + 1))
-    return np.array(out, float)
+    def cut(state, t_start, t_end):
+        t = t_start
+        while True:
+            dt = float(solver.info["dt"])
+            if solver.info.get("dt_adaptive"):
+                last = t + 1.5 * k * dt >= t_end
+            else:
+                last = round((t_end - t) / dt) <= k
+            t = call(state, t, t_end if last else t + k * dt)
+            stop = sigint.raised
+            if comm is not None:
+                stop = comm.allreduce(int(stop)) > 0
+            if stop:
+                sigint.raised = False
+                if comm is not None and comm.rank != 0:
+                    return t
+                raise KeyboardInterrupt
+            if last:
+                return t
+
+    return cut
 
 
 class _QuietTrackerTime(logging.Filter):
@@ -227,37 +252,43 @@ class PyPDEDriver(Driver):
             trackers.append(run.progress_line)
         opts, dt = self._options(run)
         solver = self.solver_cls(run.eq, **opts)
+        comm = self.comm()
+        cells = None  # the package's steppers and scipy's (Python callbacks) see Ctrl-C themselves
         if isinstance(solver, Stepper):  # the package's steppers report between frames too
             solver.partial = run.partial
-        elif (dt is not None and not opts.get("adaptive", self.traits.adaptive_default) and self.traits.stability
-              and not self.traits.mpi):  # (under MPI the main rank's controller alone has trackers)
-            # py-pde's compiled fixed steppers see Ctrl-C when a call returns: calls cut at whole steps
-            pulses = _pulse_times(np.concatenate(([t0], remaining)), float(dt), int(np.prod(run.eq.grid.shape)))
-            if pulses.size:
-                trackers.append(_PulseTracker(pulses))
-        _publish_dt(solver)
+        elif not isinstance(solver, pde.solvers.ScipySolver):
+            cells = math.prod(run.eq.grid.shape) // (comm.size if comm is not None else 1)
         controller = pde.Controller(solver, t_range=(t0, t_end), tracker=trackers)
-        final = controller.run(state, dt=dt)
-        comm = self.comm()
+        # a cut stepper looks at Ctrl-C between its calls; the flag is up over the whole run (the
+        # frames included), so that no MPI rank is interrupted alone, e.g. waiting for rank 0
+        with SigintFlag() if cells is not None else contextlib.nullcontext() as sigint:
+            _publish_dt(solver, cells, sigint, comm)
+            final = controller.run(state, dt=dt)
+            if comm is not None:
+                sigint.raised = False  # after the ranks' last agreement: not acted on alone
         if comm is not None and comm.rank != 0:
             return None, t_end, {}
         info = {"solver": str(self.solver), **plain(controller.info), "solver_info": plain(solver.info)}
         if "interrupted" in str(controller.info.get("stop_reason", "")):
-            raise RunInterrupted(run._interrupted())
+            # a cut stepper's ranks stopped together (the others returned from their calls)
+            raise RunInterrupted(run._interrupted(), every_rank=cells is not None)
         if final is None or not controller.info.get("successful", True):
             raise SolverFailure(f"the field solver stopped early: {controller.info.get('stop_reason')}")
         return final, float(controller.info.get("t_final", t_end)), info
 
 
-def _publish_dt(solver):
+def _publish_dt(solver, cells=None, sigint=None, comm=None):
     """Make ``solver``'s steppers publish a time step in ``info["dt"]`` when the solver itself does
     not (py-pde's scipy solver without a first step): py-pde's Controller takes its time
     tolerances from it, else they are absolute and fall below one ulp of late frame times
-    (continuum.steppers.base.controller_dt). The package's solvers and py-pde's explicit ones publish it."""
+    (continuum.steppers.base.controller_dt). The package's solvers and py-pde's explicit ones
+    publish it. With ``cells`` (per rank) the calls are also cut for Ctrl-C (:func:`_cut_calls`)."""
     make = solver.make_stepper
 
     def make_stepper(state, dt=None):
         step = make(state, dt)
+        if cells is not None:
+            step = _cut_calls(solver, step, cells, sigint, comm)
 
         def stepper(state, t_start, t_end):
             t = step(state, t_start, t_end)
