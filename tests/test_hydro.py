@@ -10,15 +10,15 @@ import numpy as np
 import pde
 import pytest
 
-from closures import (ChialvoSundaresan, ClassicalKT, ConstantRestitution, CoulombFriction, ModelI,
+from closures import (ChialvoSundaresan, ClassicalKT, ConstantRestitution, ModelI,
                       ModelII, Particles, VelocityDependentRestitution)
-from closures.walls import NoSlipWall, SpecularWall
+from closures.walls import SpecularWall
 from continuum.errors import SolverFailure
 from continuum.homogeneous import cool
 from continuum.equations.hydro import HydroPDE, build_hydro_problem
 from continuum.steppers.hydro import HydroSolver
 
-from field_helpers import FRIC, MONO, SPHERES
+from field_helpers import FRIC, MONO, SPHERES, shear_wave_between_walls
 from riemann_exact import sample
 
 THETA0 = 2.5e-3
@@ -139,16 +139,8 @@ def test_shock_tube_converges_to_the_ideal_gas_riemann_solution(dim):
 def test_no_slip_walls_decay_a_shear_flow_at_the_viscous_rate():
     """Elastic gas at rest between no-slip walls at x = 0, L with u_y = U sin(pi x/L): the wall
     velocity vanishes and the profile decays at nu (pi/L)^2 (nu = eta/(rho phi)), to 1 %."""
-    particles = Particles(3, 2e-3, 7800.0)
-    model = ClassicalKT(particles, ConstantRestitution(1.0))
-    length, n, phi = 0.04, 64, 0.1
-    grid = pde.CartesianGrid([[0.0, length], [0.0, length / 8]], [n, 8], periodic=[False, True])
-    x = grid.cell_coords[..., 0]
-    u0 = 1e-3 * math.sqrt(THETA0)
-    vel = np.stack([np.zeros(grid.shape), u0 * np.sin(np.pi * x / length)])
-    problem = build_hydro_problem(model, grid, [NoSlipWall(), "periodic"], phi, THETA0, velocity0=vel)
-    nu = float(problem.transport.shear_viscosity.shear_viscosity(phi, THETA0)) / (particles.density * phi)
-    rate = nu * (np.pi / length) ** 2
+    problem, x, u0, rate = shear_wave_between_walls(64, 8, THETA0)
+    length = 0.04
     t_end = 0.5 / rate
     eq, state, _ = _run(problem, t_end)
     _, u, _, _ = problem.primitive(state.data)

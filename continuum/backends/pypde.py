@@ -158,11 +158,15 @@ class PyPDEDriver(Driver):
             raise ParameterError("dt", f"dt = {dt:g} s needs {steps:.3g} fixed steps to reach t_end = "
                                  f"{times[-1]:g} s (at most {MAX_FIXED_STEPS:.0e}); use a larger "
                                  "dt or the adaptive default")
-        if hasattr(eq, "explicit_step_limit"):
+        dt_max = None
+        if issubclass(self.solver_cls, Stepper):
+            dt_max = self.solver_cls(eq, **self._options(run)[0]).fixed_step_limit(state)
+        if dt_max is None and hasattr(eq, "explicit_step_limit"):
             dt_max = eq.explicit_step_limit(state)
+        if dt_max is not None:
             if dt > dt_max:
                 raise ParameterError("dt", f"dt = {dt:g} s cannot be stable for the fixed-step '{name}' solver: the "
-                                     f"acoustic and diffusive limit of the initial state is {dt_max:.3g} s; use a "
+                                     f"stability limit of the initial state is {dt_max:.3g} s; use a "
                                      "smaller dt or the adaptive default")
         if not t.lands_on_frames:
             gap = float(np.min(np.diff(times)))

@@ -4,7 +4,8 @@ Holds: :mod:`~continuum.discretisation.stencils` (ghost cells and the conservati
 flux), :mod:`~continuum.discretisation.hydro_kernels` (the hydrodynamic level's finite volumes),
 :mod:`~continuum.discretisation.hydro_mpi` and :mod:`~continuum.discretisation.halo` (MPI halo
 exchanges), :mod:`~continuum.discretisation.floatbits` (bit-pattern reductions and the compile
-flags of the vectorised kernels).
+flags of the vectorised kernels), :mod:`~continuum.discretisation.rkl2` (the RKL2 coefficients of
+the super-time-stepped diffusion, shared by both field levels).
 
 May import: closures (kernels and records), numba, numpy. Nothing else of continuum.
 """

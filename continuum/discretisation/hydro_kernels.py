@@ -37,9 +37,13 @@ from closures.kernels import (collision_coefficient_kernel, haff_step, homogeneo
                               sink_coefficients)
 from closures.transport import transport_hats
 from closures.walls import wall_theta_ghost
+from continuum.discretisation.rkl2 import rkl2_coefficients, stages_for
 
 # status codes of the step loop
 OK, BAD_STATE, PACKING, MAX_STEPS, COLLAPSE = 0, 1, 2, 3, 4
+#: the parts of the transport operator rhs evaluates: the hyperbolic (HLL) fluxes, the diffusive
+#: (viscous stress, its work and the heat flux) fluxes, or both
+HYPERBOLIC, DIFFUSIVE, BOTH = 1, 2, 3
 #: the loop state advance_from carries between calls (continue flag, amax, dmax, rmax, shrink,
 #: steps and rejections so far, the energy removed so far)
 CARRY = 8
@@ -211,9 +215,12 @@ def cell_coefficients(W, C, nd, ncomp, rho, transport, h, g, n):
 
 
 @kernel
-def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux):
-    """dU/dt of the transport operator (hyperbolic HLL + centred viscous and heat fluxes) for the
-    interior cells; W, C with filled ghosts. n_dof = N (translational dof for the (2/N) of tau)."""
+def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wl, wr, fl, fr, flux):
+    """dU/dt of the transport operator for the interior cells, its ``parts`` (HYPERBOLIC: the HLL
+    fluxes, DIFFUSIVE: the centred viscous and heat fluxes, BOTH); W, C with filled ghosts.
+    n_dof = N (translational dof for the (2/N) of tau)."""
+    hyperbolic = (parts & HYPERBOLIC) != 0
+    viscous = (parts & DIFFUSIVE) != 0
     nv = dU.shape[0]
     nw = nd + 3 if rot > 0.0 else nd + 2  # reconstructed primitives (Theta_R only when carried)
     G = np.empty(9)
@@ -231,68 +238,72 @@ def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux)
             for j in range(g[1], g[1] + n[1] + o1):
                 for k in range(g[2], g[2] + n[2] + o2):
                     iL, jL, kL = i - o0, j - o1, k - o2
-                    # limited reconstruction of the primitives and of p_hat, c^2/Theta
-                    for v in range(nw):
-                        wL = W[v, iL, jL, kL]
-                        wR = W[v, i, j, k]
-                        dc = wR - wL
-                        sL = _mc(wL - W[v, iL - o0, jL - o1, kL - o2], dc)
-                        sR = _mc(dc, W[v, i + o0, j + o1, k + o2] - wR)
-                        wl[v] = wL + 0.5 * sL
-                        wr[v] = wR - 0.5 * sR
-                    pcL = C[0, iL, jL, kL]
-                    pcR = C[0, i, j, k]
-                    dc = pcR - pcL
-                    phl = pcL + 0.5 * _mc(pcL - C[0, iL - o0, jL - o1, kL - o2], dc)
-                    phr = pcR - 0.5 * _mc(dc, C[0, i + o0, j + o1, k + o2] - pcR)
-                    c2L = C[1, iL, jL, kL]
-                    c2R = C[1, i, j, k]
-                    dc = c2R - c2L
-                    c2l = c2L + 0.5 * _mc(c2L - C[1, iL - o0, jL - o1, kL - o2], dc)
-                    c2r = c2R - 0.5 * _mc(dc, C[1, i + o0, j + o1, k + o2] - c2R)
-                    ml, mr = wl[0], wr[0]
-                    thl, thr = wl[nd + 1], wr[nd + 1]
-                    pl, pr = phl * thl, phr * thr
-                    unl, unr = wl[1 + a], wr[1 + a]
-                    cl = math.sqrt(max(c2l * thl, 0.0))
-                    cr = math.sqrt(max(c2r * thr, 0.0))
-                    s_l = min(unl - cl, unr - cr)
-                    s_r = max(unl + cl, unr + cr)
-                    kel = 0.0
-                    ker = 0.0
-                    for c in range(nd):
-                        kel += wl[1 + c] * wl[1 + c]
-                        ker += wr[1 + c] * wr[1 + c]
-                    el = 0.5 * ml * kel + ncomp * ml * thl
-                    er = 0.5 * mr * ker + ncomp * mr * thr
-                    # physical fluxes and conserved states (left: fl/wl, right: fr/wr)
-                    fl[0] = ml * unl
-                    fr[0] = mr * unr
-                    for c in range(nd):
-                        fl[1 + c] = ml * unl * wl[1 + c]
-                        fr[1 + c] = mr * unr * wr[1 + c]
-                    fl[1 + a] += pl
-                    fr[1 + a] += pr
-                    fl[nd + 1] = unl * (el + pl)
-                    fr[nd + 1] = unr * (er + pr)
-                    if rot > 0.0:
-                        fl[nd + 2] = unl * rot * ml * wl[nd + 2]
-                        fr[nd + 2] = unr * rot * mr * wr[nd + 2]
-                    for v in range(nv):
-                        if v == 0:
-                            ul_, ur_ = ml, mr
-                        elif v <= nd:
-                            ul_, ur_ = ml * wl[v], mr * wr[v]
-                        elif v == nd + 1:
-                            ul_, ur_ = el, er
-                        else:
-                            ul_, ur_ = rot * ml * wl[nd + 2], rot * mr * wr[nd + 2]
-                        if s_l >= 0.0:
-                            flux[v] = fl[v]
-                        elif s_r <= 0.0:
-                            flux[v] = fr[v]
-                        else:
-                            flux[v] = (s_r * fl[v] - s_l * fr[v] + s_l * s_r * (ur_ - ul_)) / (s_r - s_l)
+                    if hyperbolic:
+                        # limited reconstruction of the primitives and of p_hat, c^2/Theta
+                        for v in range(nw):
+                            wL = W[v, iL, jL, kL]
+                            wR = W[v, i, j, k]
+                            dc = wR - wL
+                            sL = _mc(wL - W[v, iL - o0, jL - o1, kL - o2], dc)
+                            sR = _mc(dc, W[v, i + o0, j + o1, k + o2] - wR)
+                            wl[v] = wL + 0.5 * sL
+                            wr[v] = wR - 0.5 * sR
+                        pcL = C[0, iL, jL, kL]
+                        pcR = C[0, i, j, k]
+                        dc = pcR - pcL
+                        phl = pcL + 0.5 * _mc(pcL - C[0, iL - o0, jL - o1, kL - o2], dc)
+                        phr = pcR - 0.5 * _mc(dc, C[0, i + o0, j + o1, k + o2] - pcR)
+                        c2L = C[1, iL, jL, kL]
+                        c2R = C[1, i, j, k]
+                        dc = c2R - c2L
+                        c2l = c2L + 0.5 * _mc(c2L - C[1, iL - o0, jL - o1, kL - o2], dc)
+                        c2r = c2R - 0.5 * _mc(dc, C[1, i + o0, j + o1, k + o2] - c2R)
+                        ml, mr = wl[0], wr[0]
+                        thl, thr = wl[nd + 1], wr[nd + 1]
+                        pl, pr = phl * thl, phr * thr
+                        unl, unr = wl[1 + a], wr[1 + a]
+                        cl = math.sqrt(max(c2l * thl, 0.0))
+                        cr = math.sqrt(max(c2r * thr, 0.0))
+                        s_l = min(unl - cl, unr - cr)
+                        s_r = max(unl + cl, unr + cr)
+                        kel = 0.0
+                        ker = 0.0
+                        for c in range(nd):
+                            kel += wl[1 + c] * wl[1 + c]
+                            ker += wr[1 + c] * wr[1 + c]
+                        el = 0.5 * ml * kel + ncomp * ml * thl
+                        er = 0.5 * mr * ker + ncomp * mr * thr
+                        # physical fluxes and conserved states (left: fl/wl, right: fr/wr)
+                        fl[0] = ml * unl
+                        fr[0] = mr * unr
+                        for c in range(nd):
+                            fl[1 + c] = ml * unl * wl[1 + c]
+                            fr[1 + c] = mr * unr * wr[1 + c]
+                        fl[1 + a] += pl
+                        fr[1 + a] += pr
+                        fl[nd + 1] = unl * (el + pl)
+                        fr[nd + 1] = unr * (er + pr)
+                        if rot > 0.0:
+                            fl[nd + 2] = unl * rot * ml * wl[nd + 2]
+                            fr[nd + 2] = unr * rot * mr * wr[nd + 2]
+                        for v in range(nv):
+                            if v == 0:
+                                ul_, ur_ = ml, mr
+                            elif v <= nd:
+                                ul_, ur_ = ml * wl[v], mr * wr[v]
+                            elif v == nd + 1:
+                                ul_, ur_ = el, er
+                            else:
+                                ul_, ur_ = rot * ml * wl[nd + 2], rot * mr * wr[nd + 2]
+                            if s_l >= 0.0:
+                                flux[v] = fl[v]
+                            elif s_r <= 0.0:
+                                flux[v] = fr[v]
+                            else:
+                                flux[v] = (s_r * fl[v] - s_l * fr[v] + s_l * s_r * (ur_ - ul_)) / (s_r - s_l)
+                    else:
+                        for v in range(nv):
+                            flux[v] = 0.0
                     if viscous:
                         eta = 0.5 * (C[2, iL, jL, kL] + C[2, i, j, k])
                         zeta = 0.5 * (C[3, iL, jL, kL] + C[3, i, j, k])
@@ -404,28 +415,73 @@ def check_state(U, nd, ncomp, rot, rho, packing, g, n):
 
 
 @kernel
-def _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, viscous, transport, walls,
+def _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, parts, transport, walls,
            wl, wr, fl, fr, flux):
+    """dU = the ``parts`` of the transport operator at U; returns cell_coefficients' two rates."""
     primitives(U, W, nd, ncomp, rot, g, n)
     fill_ghosts(W, nd, g, n, periodic, h, rho, walls)
     rates = cell_coefficients(W, C, nd, ncomp, rho, transport, h, g, n)
-    rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux)
+    rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wl, wr, fl, fr, flux)
     return rates
 
 
 @kernel
+def diffusion_sts(U, tau, cfl_diff, sts_max, Y0, Ya, Yb, L0, Lj, W, C, nd, ncomp, rot, n_dof, rho, h, g, n,
+                  periodic, transport, walls, wl, wr, fl, fr, flux):
+    """U <- U advanced by ``tau`` [s] under the diffusive fluxes alone (viscous stress, its work, the
+    heat flux) by RKL2 super-time-stepping (continuum.discretisation.rkl2), the stage count s the
+    least with tau rho <= cfl_diff (s^2 + s - 2)/2 for the spectral bound rho = 2 dmax of U (its
+    diffusive rate, cell_coefficients). Returns (s, dmax); s > sts_max: U untouched (too long)."""
+    d = _stage(U, W, C, L0, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, DIFFUSIVE, transport, walls,
+               wl, wr, fl, fr, flux)[1]
+    s = stages_for(tau * 2.0 * d, cfl_diff, sts_max)
+    if s > sts_max:
+        return s, d
+    nv = U.shape[0]
+    w1 = 4.0 / (s * s + s - 2.0)
+    for v in range(nv):
+        for i in range(g[0], g[0] + n[0]):
+            for j in range(g[1], g[1] + n[1]):
+                for k in range(g[2], g[2] + n[2]):
+                    y0 = U[v, i, j, k]
+                    Y0[v, i, j, k] = y0
+                    Yb[v, i, j, k] = y0
+                    Ya[v, i, j, k] = y0 + (w1 / 3.0) * tau * L0[v, i, j, k]
+    # Ya holds Y_{j-1}, Yb Y_{j-2}; stage j writes Y_j over Y_{j-2} and the two swap
+    for st in range(2, s + 1):
+        _stage(Ya, W, C, Lj, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, DIFFUSIVE, transport, walls,
+               wl, wr, fl, fr, flux)
+        mu, nu, mut, gt = rkl2_coefficients(st, s)
+        for v in range(nv):
+            for i in range(g[0], g[0] + n[0]):
+                for j in range(g[1], g[1] + n[1]):
+                    for k in range(g[2], g[2] + n[2]):
+                        Yb[v, i, j, k] = (mu * Ya[v, i, j, k] + nu * Yb[v, i, j, k]
+                                          + (1.0 - mu - nu) * Y0[v, i, j, k]
+                                          + tau * (mut * Lj[v, i, j, k] + gt * L0[v, i, j, k]))
+        Ya, Yb = Yb, Ya
+    for v in range(nv):
+        for i in range(g[0], g[0] + n[0]):
+            for j in range(g[1], g[1] + n[1]):
+                for k in range(g[2], g[2] + n[2]):
+                    U[v, i, j, k] = Ya[v, i, j, k]
+    return s, d
+
+
+@kernel
 def advance(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_steps, nd, ncomp, rot, n_dof,
-            rho, packing, h, g, n, periodic, viscous, transport, sink, walls):
+            rho, packing, h, g, n, periodic, viscous, transport, sink, walls, sts_max=0, sts_switch=math.inf):
     """Advance U from t to t_end (module docstring). Returns (t, steps, rejected, removed, status,
     cell i, j, k, dt_min, dt_max); status OK or the reason the loop stopped."""
     return advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_steps, nd, ncomp, rot,
                         n_dof, rho, packing, h, g, n, periodic, viscous, transport, sink, walls,
-                        np.zeros(CARRY))
+                        np.zeros(CARRY), sts_max, sts_switch)
 
 
 @kernel
 def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_steps, nd, ncomp, rot, n_dof,
-                 rho, packing, h, g, n, periodic, viscous, transport, sink, walls, carry):
+                 rho, packing, h, g, n, periodic, viscous, transport, sink, walls, carry, sts_max=0,
+                 sts_switch=math.inf):
     """:func:`advance` that continues the step loop of an earlier call: ``carry`` (CARRY floats,
     zeros at the start of a segment) holds the loop's state (the rates of the last stage, the
     relaxation rate, the step's shrink factor, the step and rejection counts, the energy removed)
@@ -433,7 +489,15 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
     one call (the caller returns to Python between calls, where Ctrl-C is honoured); the removed
     energy returned is the segment's so far, summed in the order of one call. A step ``shrink`` below
     MIN_SHRINK of its stability and accuracy limits that still leaves the fluid range is a
-    collapse: status COLLAPSE with the cell of the last rejected step."""
+    collapse: status COLLAPSE with the cell of the last rejected step.
+
+    Diffusion: a step whose hyperbolic limit is more than ``sts_switch`` times the explicit
+    diffusion limit (and ``sts_max`` > 0) is the split step
+        sink(dt/2) -> D(dt/2) -> SSP-RK2 of the hyperbolic fluxes (dt) -> D(dt/2) -> sink(dt/2)
+    with D the diffusive fluxes super-time-stepped by RKL2 (:func:`diffusion_sts`, at most sts_max
+    stages), so that dt is set by the acoustic CFL and the accuracy; the other steps treat the
+    diffusive fluxes explicitly inside the SSP-RK2 stages. Both are second order; a step whose
+    result leaves the fluid range is rejected either way."""
     nv = U.shape[0]
     nw = nd + 3
     W = np.zeros((nw,) + U.shape[1:])
@@ -441,8 +505,14 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
     dU = np.zeros(U.shape)
     U0 = np.empty(U.shape)
     U1 = np.empty(U.shape)
+    # RKL2's work arrays (Y_0, Y_{j-1}, Y_{j-2}, L(Y_0), L(Y_{j-1})), allocated only when used
+    ns = 1 if sts_max > 0 and viscous else 0
+    sts_shape = (nv * ns, U.shape[1] * ns, U.shape[2] * ns, U.shape[3] * ns)
+    Y0, Ya, Yb = np.empty(sts_shape), np.empty(sts_shape), np.empty(sts_shape)
+    L0, Lj = np.zeros(sts_shape), np.zeros(sts_shape)
     wl, wr = np.empty(nw), np.empty(nw)
     fl, fr, flux = np.empty(nv), np.empty(nv), np.empty(nv)
+    full = BOTH if viscous else HYPERBOLIC
     steps = 0
     rejected = 0
     removed = 0.0
@@ -454,49 +524,80 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
     else:
         rmax = rate0
         amax, dmax = 0.0, 0.0
-        if dt_fixed <= 0.0:  # (a fixed step needs neither)
+        if dt_fixed <= 0.0 or ns > 0:  # (a fixed explicit step needs neither)
             if rmax <= 0.0:  # the local relaxation rate of the start (a step of length 0 changes nothing)
                 rmax = sink_half(U, 0.0, nd, ncomp, rot, rho, sink, g, n)[1]
             # the rates of the state for the first step; later the rates of the second RK stage
-            amax, dmax = _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, viscous,
+            amax, dmax = _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, full,
                                 transport, walls, wl, wr, fl, fr, flux)
         shrink = 1.0
         done, undone = 0.0, 0.0  # steps and rejections of the segment before this call
     while t < t_end * (1.0 - 1e-14) and steps < max_steps:
+        # the hyperbolic and accuracy limit, and whether the diffusion is super-time-stepped
+        dt_h = cfl / amax if amax > 0.0 else math.inf
+        if rmax > 0.0:
+            dt_h = min(dt_h, accuracy / rmax)
+        if dt_fixed > 0.0:
+            dt_h = dt_fixed
+        q = dt_h * dmax / cfl_diff if viscous else 0.0  # explicit diffusion steps per hyperbolic step
+        sts = ns > 0 and q > (min(sts_switch, 1.0) if dt_fixed > 0.0 else sts_switch)
         if dt_fixed > 0.0:
             dt = dt_fixed
         else:
-            dt = cfl / amax if amax > 0.0 else math.inf
+            dt = dt_h
             if viscous and dmax > 0.0:
-                dt = min(dt, cfl_diff / dmax)
-            if rmax > 0.0:
-                dt = min(dt, accuracy / rmax)
+                if sts:  # at most sts_max stages in each half step
+                    dt = min(dt, cfl_diff * 0.5 * (sts_max * sts_max + sts_max - 2.0) / dmax)
+                else:
+                    dt = min(dt, cfl_diff / dmax)
             dt *= shrink
         dt = min(dt, t_end - t)
         U0[...] = U
         rem1, r1 = sink_half(U, 0.5 * dt, nd, ncomp, rot, rho, sink, g, n)
-        # SSP-RK2 (Heun): U1 = U + dt L(U); U = (U + U1 + dt L(U1)) / 2
-        a1, d1 = _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, viscous,
-                        transport, walls, wl, wr, fl, fr, flux)
-        too_long = dt_fixed <= 0.0 and (dt * a1 > 1.5 * cfl or (viscous and dt * d1 > 1.5 * cfl_diff))
-        for v in range(nv):
-            for i in range(g[0], g[0] + n[0]):
-                for j in range(g[1], g[1] + n[1]):
-                    for k in range(g[2], g[2] + n[2]):
-                        U1[v, i, j, k] = U[v, i, j, k] + dt * dU[v, i, j, k]
-        status, ci, cj, ck = check_state(U1, nd, ncomp, rot, rho, packing, g, n)
+        status = OK
+        too_long = False
+        ta, td = amax, dmax  # the rates that show a step too long (its retry's limits)
+        part = full
+        if sts:
+            part = HYPERBOLIC
+            s1, td = diffusion_sts(U, 0.5 * dt, cfl_diff, sts_max, Y0, Ya, Yb, L0, Lj, W, C, nd, ncomp, rot,
+                                   n_dof, rho, h, g, n, periodic, transport, walls, wl, wr, fl, fr, flux)
+            too_long = s1 > sts_max
+            if not too_long:
+                status, ci, cj, ck = check_state(U, nd, ncomp, rot, rho, packing, g, n)
+        if status == OK and not too_long:
+            # SSP-RK2 (Heun): U1 = U + dt L(U); U = (U + U1 + dt L(U1)) / 2
+            ta, td = _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, part,
+                            transport, walls, wl, wr, fl, fr, flux)
+            too_long = dt_fixed <= 0.0 and (dt * ta > 1.5 * cfl or (viscous and not sts and dt * td > 1.5 * cfl_diff))
+        if status == OK and not too_long:
+            for v in range(nv):
+                for i in range(g[0], g[0] + n[0]):
+                    for j in range(g[1], g[1] + n[1]):
+                        for k in range(g[2], g[2] + n[2]):
+                            U1[v, i, j, k] = U[v, i, j, k] + dt * dU[v, i, j, k]
+            status, ci, cj, ck = check_state(U1, nd, ncomp, rot, rho, packing, g, n)
         rem2 = 0.0
         r2 = 0.0
+        a2, d2 = amax, dmax
         if status == OK and not too_long:
-            amax, dmax = _stage(U1, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, viscous,
-                                transport, walls, wl, wr, fl, fr, flux)
+            a2, d2 = _stage(U1, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, part,
+                            transport, walls, wl, wr, fl, fr, flux)
             for v in range(nv):
                 for i in range(g[0], g[0] + n[0]):
                     for j in range(g[1], g[1] + n[1]):
                         for k in range(g[2], g[2] + n[2]):
                             U[v, i, j, k] = 0.5 * (U[v, i, j, k] + U1[v, i, j, k] + dt * dU[v, i, j, k])
             status, ci, cj, ck = check_state(U, nd, ncomp, rot, rho, packing, g, n)
-            if status == OK:
+            if status == OK and sts:
+                s2, d2 = diffusion_sts(U, 0.5 * dt, cfl_diff, sts_max, Y0, Ya, Yb, L0, Lj, W, C, nd, ncomp, rot,
+                                       n_dof, rho, h, g, n, periodic, transport, walls, wl, wr, fl, fr, flux)
+                if s2 > sts_max:
+                    too_long = True
+                    ta, td = a2, d2
+                else:
+                    status, ci, cj, ck = check_state(U, nd, ncomp, rot, rho, packing, g, n)
+            if status == OK and not too_long:
                 rem2, r2 = sink_half(U, 0.5 * dt, nd, ncomp, rot, rho, sink, g, n)
                 status, ci, cj, ck = check_state(U, nd, ncomp, rot, rho, packing, g, n)
         if status == PACKING:
@@ -510,12 +611,13 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
             if dt_fixed > 0.0 or rejected + undone > 60 + steps + done:
                 return t, steps, rejected, removed, BAD_STATE, ci, cj, ck, dt_min, dt_max
             if too_long:
-                amax, dmax = a1, d1
+                amax, dmax = ta, td
             else:
                 shrink *= 0.5
                 if shrink < MIN_SHRINK:
                     return t, steps, rejected, removed, COLLAPSE, fi, fj, fk, dt_min, dt_max
             continue
+        amax, dmax = a2, d2
         removed += rem1 + rem2
         rmax = max(r1, r2)
         t += dt

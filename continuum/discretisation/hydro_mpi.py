@@ -157,7 +157,7 @@ def make_rate(problem, state):
             hk.fill_axis(W, 2, nd, g, n, p2, h, rho, walls, lo2, hi2)
             ex2(W)
         hk.cell_coefficients(W, C, nd, ncomp, rho, transport, h, g, n)
-        hk.rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, True, np.empty(nw), np.empty(nw), np.empty(nv),
+        hk.rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, hk.BOTH, np.empty(nw), np.empty(nw), np.empty(nv),
                np.empty(nv), np.empty(nv))
         hk.add_sink_rates(U, dU, nd, ncomp, rot, rho, sink, g, n)
         out = np.empty((nv, n0_, n1_, n2_))

@@ -225,7 +225,8 @@ class HydroPDE(pde.PDEBase):
         U = pr.padded(np.asarray(state.data, float))
         nw, nv = pr.nd + 3, U.shape[0]
         amax, dmax = hk._stage(U, np.zeros((nw,) + U.shape[1:]), np.zeros((6,) + U.shape[1:]), np.zeros_like(U),
-                               pr.nd, pr.ncomp, pr.rot, pr.n_dof, pr.rho, pr.h, pr.g, pr.n, pr.periodic, viscous,
+                               pr.nd, pr.ncomp, pr.rot, pr.n_dof, pr.rho, pr.h, pr.g, pr.n, pr.periodic,
+                               hk.BOTH if viscous else hk.HYPERBOLIC,
                                pr.transport_args, pr.wall_args, np.empty(nw), np.empty(nw), np.empty(nv),
                                np.empty(nv), np.empty(nv))
         relax = float(hk.sink_half(U, 0.0, pr.nd, pr.ncomp, pr.rot, pr.rho, pr.sink, pr.g, pr.n)[1])
@@ -304,7 +305,7 @@ def _stage_rate(pr, U, dU):
     C = np.zeros((6,) + U.shape[1:])
     nv = U.shape[0]
     hk._stage(U, W, C, dU, pr.nd, pr.ncomp, pr.rot, pr.n_dof, pr.rho, pr.h, pr.g, pr.n, pr.periodic,
-              True, pr.transport_args, pr.wall_args, np.empty(nw), np.empty(nw), np.empty(nv),
+              hk.BOTH, pr.transport_args, pr.wall_args, np.empty(nw), np.empty(nw), np.empty(nv),
               np.empty(nv), np.empty(nv))
     hk.add_sink_rates(U, dU, pr.nd, pr.ncomp, pr.rot, pr.rho, pr.sink, pr.g, pr.n)
 

@@ -82,6 +82,11 @@ class Stepper(SolverBase):
         cannot reach t_end (continuum.backends.pypde.PyPDEDriver.check)."""
         return None
 
+    def fixed_step_limit(self, state):
+        """The largest fixed step [s] this stepper accepts from ``state``, or None: the equation's
+        own limit (``explicit_step_limit``) applies."""
+        return None
+
     def check_level(self):
         """Refuse (ValueError) a PDE of a level this stepper does not integrate."""
         level = getattr(self.pde, "level", None)

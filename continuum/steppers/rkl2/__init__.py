@@ -34,11 +34,12 @@ continuum.steppers.base, and nothing else of continuum; its modules import only 
 public names. Measurements (timings, errors, step counts): docs/performance/rkl2.md.
 """
 
+from continuum.discretisation.rkl2 import MAX_STAGES, rkl2_coefficients, stability_bound, stages_for
 from continuum.steppers.rkl2.estimators import ESTIMATORS, HISTORY_FACTOR
 from continuum.steppers.rkl2.loop import grid_record, loop_record, row_record
 from continuum.steppers.rkl2.solver import RKL2Solver
-from continuum.steppers.rkl2.tableau import (DP5_COST, DP5_STABILITY, DP_A, DP_E, MAX_STAGES, RKL2_STEP_COST,
-                                             error_constant, rkl2_coefficients, stability_bound, stages_for)
+from continuum.steppers.rkl2.tableau import (DP5_COST, DP5_STABILITY, DP_A, DP_E, RKL2_STEP_COST,
+                                             error_constant)
 
 __all__ = ["RKL2Solver", "MAX_STAGES", "ESTIMATORS", "HISTORY_FACTOR", "stability_bound", "stages_for",
            "rkl2_coefficients", "error_constant", "DP_A", "DP_E", "DP5_STABILITY", "DP5_COST", "RKL2_STEP_COST",

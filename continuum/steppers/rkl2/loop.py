@@ -24,13 +24,14 @@ import numpy as np
 
 from closures._compile import kernel
 
+from continuum.discretisation.rkl2 import MAX_STAGES, stages_for
 from continuum.steppers.base import conduction_bound_hat, is_uniform
 from continuum.steppers.rkl2.dp5 import dp5
 from continuum.steppers.rkl2.estimators import (CHECK_EVERY, RKC_ROUNDOFF, difference, extrapolate, history_estimate,
                                                 rates, rkc_estimate)
 from continuum.steppers.rkl2.rate import full_rate, state_rates
 from continuum.steppers.rkl2.sink import strang
-from continuum.steppers.rkl2.tableau import DP5_COST, DP5_STABILITY, MAX_STAGES, RKL2_STEP_COST, stages_for
+from continuum.steppers.rkl2.tableau import DP5_COST, DP5_STABILITY, RKL2_STEP_COST
 
 @kernel(nogil=True)  # run in a worker thread (steppers.base.interruptible)
 def loop(F, R, t, t_end, dt_start, dt_fixed, accuracy, max_steps, estimator, factor, high_order, G, S):

@@ -44,8 +44,8 @@ from closures._compile import kernel
 from closures.kernels import haff_conduction_time, haff_step, local_sink_step
 
 from continuum.discretisation.floatbits import ERROR_MODEL, FASTMATH, INF_BITS, bits, from_bits
+from continuum.discretisation.rkl2 import stages_for
 from continuum.steppers.rkl2.stages import rkl2_rows
-from continuum.steppers.rkl2.tableau import stages_for
 
 @kernel(error_model=ERROR_MODEL)
 def sink(Fin, Rin, Fout, Rout, vidx, coef, p, b_const, rot, h):

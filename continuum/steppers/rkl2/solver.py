@@ -9,11 +9,11 @@ import math
 
 import numpy as np
 
+from continuum.discretisation.rkl2 import MAX_STAGES, stability_bound
 from continuum.errors import SolverFailure
 from continuum.steppers.base import Stepper, controller_dt, interruptible, padded_theta, start_rate
 from continuum.steppers.rkl2.estimators import ESTIMATORS, HISTORY_FACTOR
 from continuum.steppers.rkl2.loop import loop, loop_record
-from continuum.steppers.rkl2.tableau import MAX_STAGES, stability_bound
 
 class RKL2Solver(Stepper):
     """py-pde solver "rkl2": Strang-split RKL2 super-time-stepping with the local sink step,

@@ -28,7 +28,7 @@ from closures._compile import kernel
 from closures.conductivity import flux_potential
 
 from continuum.discretisation.floatbits import ERROR_MODEL, FASTMATH
-from continuum.steppers.rkl2.tableau import rkl2_coefficients
+from continuum.discretisation.rkl2 import rkl2_coefficients
 
 # -- passes over the flat, ghost-padded arrays -----------------------------------------------
 @kernel(fastmath=FASTMATH, error_model=ERROR_MODEL)

@@ -1,5 +1,6 @@
-"""The coefficients of the rkl2 stepper: the RKL2 scheme, its stability interval and stage count,
-its error constant, the Dormand-Prince 5(4) tableau, and the work constants of the step choice.
+"""The coefficients of the rkl2 stepper beyond RKL2's own: its error constant, the Dormand-Prince
+5(4) tableau, and the work constants of the step choice. RKL2's coefficients, stability interval
+and stage count are continuum.discretisation.rkl2 (shared with the hydrodynamic level):
 
 RKL2, the Runge-Kutta-Legendre method of second order (Meyer, Balsara & Aslam 2014, J. Comput.
 Phys. 257, 594, Eqs. 16-18), for dY/dt = L(Y): with w1 = 4/(s^2 + s - 2), b_0 = b_1 = b_2 = 1/3,
@@ -7,10 +8,10 @@ b_j = (j^2 + j - 2)/(2 j (j + 1)), a_j = 1 - b_j,
     Y_1 = Y_0 + mu~_1 dt L(Y_0),                                       mu~_1 = b_1 w1,
     Y_j = mu_j Y_{j-1} + nu_j Y_{j-2} + (1 - mu_j - nu_j) Y_0 + mu~_j dt L(Y_{j-1}) + gamma~_j dt L(Y_0),
     mu_j = (2j - 1)/j b_j/b_{j-1},  nu_j = -(j - 1)/j b_j/b_{j-2},  mu~_j = mu_j w1,  gamma~_j = -a_{j-1} mu~_j,
-and the step is Y_s (:func:`rkl2_coefficients`; the passes that take it: stages.py). Its stability
+and the step is Y_s (``rkl2_coefficients``; the passes that take it: stages.py). Its stability
 polynomial a_s + b_s P_s(1 + w1 z) (P_s Legendre) is bounded by 1 on [-(s^2 + s - 2)/2, 0]
-(:func:`stability_bound`): s stages are stable for dt <= dt_expl (s^2 + s - 2)/4 with dt_expl =
-2/rho forward Euler's limit, rho the operator's spectral bound. :func:`stages_for` gives the least
+(``stability_bound``): s stages are stable for dt <= dt_expl (s^2 + s - 2)/4 with dt_expl =
+2/rho forward Euler's limit, rho the operator's spectral bound. ``stages_for`` gives the least
 s with dt rho <= cfl (s^2 + s - 2)/2; the stepper chooses it anew every step (sink.py's
 :func:`~continuum.steppers.rkl2.sink.strang`), so s grows like sqrt(dt) and, as the gas cools,
 shrinks like Theta^{1/4}. :func:`error_constant` is the s-stage step's local error constant
@@ -24,14 +25,10 @@ measured by benchmarks/bench_step_costs.py (docs/performance/rkl2.md).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from closures._compile import kernel
 
-#: default most stages of one RKL2 step (dt rho <= cfl (s^2 + s - 2)/2 ~ 1.25e5 cfl at 500 stages)
-MAX_STAGES = 500
 
 #: Dormand-Prince 5(4) (Dormand & Prince 1980, J. Comput. Appl. Math. 6, 19): the stages' matrix (row
 #: 6 holds the fifth-order weights b, FSAL) and the weights of the error estimate b - b_hat
@@ -51,38 +48,6 @@ DP5_STABILITY = 3.3065
 #: estimate), measured by benchmarks/bench_step_costs.py (docs/performance/rkl2.md)
 DP5_COST = 14.5
 RKL2_STEP_COST = 8.0
-
-
-def stability_bound(stages):
-    """Largest dt * rho on the negative real axis for ``stages`` RKL2 stages: (s^2 + s - 2)/2."""
-    return 0.5 * (stages * stages + stages - 2.0)
-
-
-# -- RKL2 coefficients ----------------------------------------------------------------------
-@kernel(inline="always")
-def _b(j):
-    return 1.0 / 3.0 if j < 2 else (j * j + j - 2.0) / (2.0 * j * (j + 1.0))
-
-
-@kernel(inline="always")
-def stages_for(dt_rho, cfl, max_stages):
-    """The least s >= 2 with dt rho <= cfl (s^2 + s - 2)/2, or max_stages + 1 if more are needed."""
-    x = dt_rho / cfl
-    s = max(2, int(math.ceil(0.5 * (-1.0 + math.sqrt(9.0 + 8.0 * x)))))
-    while 0.5 * (s * s + s - 2.0) < x:  # rounding of the square root
-        s += 1
-    return min(s, max_stages + 1)
-
-
-@kernel(inline="always")
-def rkl2_coefficients(j, s):
-    """(mu_j, nu_j, mu~_j, gamma~_j) of stage j >= 2 of an s-stage RKL2 step (this module's docstring)."""
-    w1 = 4.0 / (s * s + s - 2.0)
-    bj, b1, b2 = _b(j), _b(j - 1), _b(j - 2)
-    mu = (2.0 * j - 1.0) / j * bj / b1
-    nu = -(j - 1.0) / j * bj / b2
-    mut = mu * w1
-    return mu, nu, mut, -(1.0 - b1) * mut
 
 
 @kernel(inline="always")
