@@ -62,7 +62,7 @@ import numpy as np  # noqa: E402
 import pde  # noqa: E402
 
 from benchmarks._bench import measure  # noqa: E402
-from cases.scenes import clustering_2d  # noqa: E402
+from cases.scenes import CLUSTER_HAFF_TIMES, clustering_2d  # noqa: E402
 from closures.conductivity import flux_potential  # noqa: E402
 from closures.kernels import collision_coefficient_kernel, haff_step, sink_coefficients  # noqa: E402
 from closures.transport import transport_hats  # noqa: E402
@@ -599,7 +599,7 @@ def shear_mode(n, cfl, ratio=0.6):
 def clustering(n, t_stop_t0, frames=160):
     """Run clustering_2d at n^2 to t_stop_t0 Haff times; frames log-spaced. Returns a dict."""
     scene = clustering_2d(cells=n, level="hydrodynamic")
-    t0h = scene.t_end / 40.0  # the scene's t_end is 40 Haff times
+    t0h = scene.t_end / CLUSTER_HAFF_TIMES  # the scene's t_end in Haff times
     eq, state = scene.field_pde()
     pr = eq.problem
     solver = HydroSolver(eq)

@@ -349,11 +349,15 @@ def _random_velocity(shape_axes, length, amplitude, seed, k_max=6):
     return field
 
 
+#: the clustering scenes' default end time in Haff times of the initial state (clustering_2d's docstring)
+CLUSTER_HAFF_TIMES = 400.0
+
+
 @scene
 def clustering_2d(model: Model = "model-i", restitution: Restitution = "constant", closure: Closure = "paper",
              radial: Radial = "torquato", conductivity: Conductivity = None,
                   cells: Cells = 128,
-                  t_end: duration("end time", optional=True, none_means="40 Haff times") = None,
+                  t_end: duration("end time", optional=True, none_means="400 Haff times") = None,
                   phi: Phi2 = DEFAULT_PHI, theta0: temperature("initial Theta_T0") = DEFAULT_THETA_T0,
                   length: length("side of the box", optional=True,
                                  none_means="4 times the larger critical length") = None,
@@ -363,14 +367,18 @@ def clustering_2d(model: Model = "model-i", restitution: Restitution = "constant
     velocities: the homogeneous cooling state is unstable, clusters and vortices form.
 
     ``length`` defaults to 4 times the larger critical length (shear and heat modes,
-    closures.stability); ``noise``: rms initial velocity over sqrt(Theta0); ``t_end``: 40 Haff times.
+    closures.stability); ``noise``: rms initial velocity over sqrt(Theta0); ``t_end``: 400 Haff times
+    (CLUSTER_HAFF_TIMES), long enough for clusters: the homogeneous cooling state's instability grows
+    in the gas's own clock, ln(1 + t/t0), so clusters need decades of cooling, not a few Haff
+    times (at 128^2 the variance of phi ends about 1000 times its level after the acoustic
+    transient, max/min phi about 15; at 40 Haff times only tenfold, max/min 1.7).
     """
     particles = monolayer()
     m = make_model(particles, model, restitution, closure, radial=radial)
     if length is None:
         length = 4.0 * _critical_length(m, phi, theta0)
     if t_end is None:
-        t_end = 40.0 * haff_time(m, phi, theta0)
+        t_end = CLUSTER_HAFF_TIMES * haff_time(m, phi, theta0)
     return Scene(
         conductivity=conductivity,
         name="clustering_2d", description=__doc_line(clustering_2d), model=m, box=[(0.0, length)] * 2,
@@ -382,20 +390,22 @@ def clustering_2d(model: Model = "model-i", restitution: Restitution = "constant
 def clustering_3d(model: Model = "model-i", restitution: Restitution = "constant", closure: Closure = "paper",
              radial: Radial = "torquato", conductivity: Conductivity = None,
                   cells: Cells = 32,
-                  t_end: duration("end time", optional=True, none_means="40 Haff times") = None,
+                  t_end: duration("end time", optional=True, none_means="400 Haff times") = None,
                   phi: Phi3 = 0.1, theta0: temperature("initial Theta_T0") = DEFAULT_THETA_T0,
                   length: length("side of the cube", optional=True,
                                  none_means="4 times the larger critical length") = None,
                   noise: number("rms initial velocity over sqrt(theta0)", lo=0.0) = 0.05,
                   seed: whole("seed of the random initial velocity") = 1, level: Level = None):
     """3D steel spheres in a periodic cube larger than its critical size, from small random
-    velocities: clustering in three dimensions (defaults as clustering_2d; phi = 0.1)."""
+    velocities: clustering in three dimensions (defaults as clustering_2d; phi = 0.1; at 32^3 the
+    default run ends at max/min phi about 16, the variance of phi about 700 times its level after
+    the acoustic transient)."""
     particles = steel_spheres()
     m = make_model(particles, model, restitution, closure, radial=radial)
     if length is None:
         length = 4.0 * _critical_length(m, phi, theta0)
     if t_end is None:
-        t_end = 40.0 * haff_time(m, phi, theta0)
+        t_end = CLUSTER_HAFF_TIMES * haff_time(m, phi, theta0)
     return Scene(
         conductivity=conductivity,
         name="clustering_3d", description=__doc_line(clustering_3d), model=m, box=[(0.0, length)] * 3,

@@ -100,3 +100,18 @@ def test_hydrodynamic_resume_is_bit_identical(tmp_path):
     np.testing.assert_array_equal(resumed.final.data, full.final.data)
     for k in full.stats:
         np.testing.assert_array_equal(resumed.stats[k], full.stats[k])
+
+
+@pytest.mark.parametrize("name,cells", [("clustering_2d", 32), ("clustering_3d", 16)])
+def test_default_clustering_run_ends_clustered(name, cells):
+    """At its default end time (CLUSTER_HAFF_TIMES Haff times) a clustering scene, on a coarse grid,
+    ends clustered: the variance of phi at least 100 times its smallest value after the first
+    acoustic peak (the transient), max/min phi above 5."""
+    from cases.scenes import SCENES
+
+    res, eq = SCENES[name](cells=cells).run_field()
+    var = np.asarray(res.stats["phi_variance"])
+    after = var[int(np.argmax(var[: max(2, len(var) // 3)])):]  # from the transient's peak on
+    phi = eq.problem.primitive(res.final.data)[0]
+    assert var[-1] > 100 * np.min(after), var
+    assert phi.max() / phi.min() > 5.0

@@ -107,16 +107,18 @@ def test_super_time_stepped_shear_wave_decays_at_the_viscous_rate():
 
 
 def test_steps_of_a_finer_grid_follow_the_acoustic_limit():
-    """hot_slab over 5 % of its t_end at the defaults: from 256 to 1024 cells the steps grow at most
-    6x (the acoustic CFL's 4x), where explicit diffusion's grow more than 12x (its dx^2 limit)."""
+    """hot_slab over 5 % of its t_end: from 256 to 1024 cells the split step's steps grow at most
+    6x (the acoustic CFL's 4x), where explicit diffusion's grow more than 12x (its dx^2 limit); at
+    1024 cells (the acoustic limit 20x the diffusive one) the default takes the split step."""
     steps = {}
     for cells in (256, 1024):
         sc = hot_slab(cells=cells)
         eq, state = sc.field_pde()
-        for mode in ("auto", "explicit"):
+        for mode in ("sts", "explicit") + (("auto",) if cells == 1024 else ()):
             steps[cells, mode] = _advance(eq, state, 0.05 * sc.t_end, diffusion=mode)[1]["steps"]
-    assert steps[1024, "auto"] <= 6 * steps[256, "auto"], steps
+    assert steps[1024, "sts"] <= 6 * steps[256, "sts"], steps
     assert steps[1024, "explicit"] > 12 * steps[256, "explicit"], steps
+    assert steps[1024, "auto"] == steps[1024, "sts"], steps
 
 
 def test_auto_equals_explicit_where_diffusion_is_not_the_limit():
@@ -150,3 +152,18 @@ def test_fixed_step_limits_and_bad_options(tmp_path):
         HydroSolver(eq, diffusion="implicit")
     with pytest.raises(ValueError, match="sts_max"):
         HydroSolver(eq, sts_max=1)
+
+
+def test_pypde_tolerances_on_the_hydrodynamic_level_follow_the_energy():
+    """py-pde's adaptive steppers on the hydrodynamic state get an absolute tolerance relative to
+    the energy density (HydroPDE.error_scale), not to the state's largest entry, the mass density
+    (hundreds of kg/m^3, a tolerance that left a linear mode 400 % off unnoticed)."""
+    from continuum.backends.pypde import ADAPTIVE_RTOL, PyPDEDriver
+
+    sc = hot_slab(cells=32)
+    eq, state = sc.field_pde()
+    run = FieldRun(eq, state, np.array([0.0, 0.01]), solver="runge-kutta", solver_options={"adaptive": True})
+    opts, _ = PyPDEDriver("runge-kutta", {"adaptive": True})._options(run)
+    energy = state.data[eq.problem.nd + 1]
+    assert opts["tolerance"] == pytest.approx(ADAPTIVE_RTOL * np.max(energy), rel=1e-12)
+    assert opts["tolerance"] < 0.05 * ADAPTIVE_RTOL * np.max(state.data[0])

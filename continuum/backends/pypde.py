@@ -218,14 +218,17 @@ class PyPDEDriver(Driver):
         opts = dict(self.solver_options)
         dt = opts.pop("dt", None)
         solver_cls, eq, state0 = self.solver_cls, run.eq, run.state0
+        # the scale of py-pde's absolute tolerances: the level's own (the hydrodynamic level's energy
+        # density), else the largest temperature (the conduction level's state is Theta)
         th0 = state0[0].data if eq.rotating else state0.data
+        scale = float(eq.error_scale(state0)) if hasattr(eq, "error_scale") else float(np.max(th0))
         # scipy by name or a subclass of py-pde's (benchmarks/bench_levels.py passes one)
         scipy = self.solver == "scipy" or issubclass(solver_cls, pde.solvers.ScipySolver)
         if scipy and "atol" not in opts:
             # scipy's default atol = 1e-6 m^2/s^2 exceeds cooled temperatures; this one keeps
             # the relative error control meaningful over six decades of cooling.
             # From the initial state, not the resume point: the same run must see the same atol.
-            opts["atol"] = 1e-6 * opts.setdefault("rtol", 1e-6) * float(np.max(th0))
+            opts["atol"] = 1e-6 * opts.setdefault("rtol", 1e-6) * scale
         # ``rtol`` is scipy's own option; for the other py-pde solvers it sets tolerance or maxerror
         rtol = opts.pop("rtol", ADAPTIVE_RTOL) if not scipy else ADAPTIVE_RTOL
         signature = inspect.signature(solver_cls).parameters
@@ -233,12 +236,12 @@ class PyPDEDriver(Driver):
                 and ("tolerance" in signature or "kwargs" in signature)):
             # py-pde's adaptive tolerance is an absolute error per step in m^2/s^2; its
             # default (1e-4) exceeds the temperatures themselves. Relative to the initial state.
-            opts["tolerance"] = rtol * float(np.max(th0))
+            opts["tolerance"] = rtol * scale
         if "maxerror" not in opts and "maxerror" in signature:
             # implicit / crank-nicolson: py-pde stops the fixed-point iteration when the rms
             # change is below maxerror = 1e-4 m^2/s^2, above the temperatures themselves, so
             # the "implicit" step would stop after one explicit iteration. Relative instead.
-            opts["maxerror"] = rtol * float(np.max(th0))
+            opts["maxerror"] = rtol * scale
         # py-pde's own steppers run the hydrodynamic PDE through its rate on arrays (numpy
         # backend; the rate itself is compiled), the package's "hydro" solver natively
         default = ("numba_mpi" if self.traits.mpi

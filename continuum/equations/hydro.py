@@ -232,6 +232,17 @@ class HydroPDE(pde.PDEBase):
         relax = float(hk.sink_half(U, 0.0, pr.nd, pr.ncomp, pr.rot, pr.rho, pr.sink, pr.g, pr.n)[1])
         return float(amax), float(dmax), relax
 
+    def error_scale(self, state):
+        """The scale of py-pde's absolute step tolerances on this state [J/m^3 in 3D]: the smallest
+        largest magnitude of the energies (E, and R when carried) over the grid, so that a relative
+        tolerance on it bounds the temperatures' errors (the mass density, hundreds of kg/m^3,
+        would leave them unchecked)."""
+        pr = self.problem
+        data = np.asarray(state.data, float)
+        rows = [pr.nd + 1] + ([pr.nd + 2] if pr.rotating else [])
+        scales = [float(np.max(np.abs(data[r]))) for r in rows]
+        return min(x for x in scales if x > 0) if any(x > 0 for x in scales) else scales[0]
+
     def explicit_step_limit(self, state):
         """The largest fixed step [s] accepted for ``state``: FIXED_STEP_FACTOR times the smaller of
         the acoustic (1/max((|u|+c)/dx)) and diffusive limits of continuum.discretisation.hydro_kernels."""

@@ -43,8 +43,9 @@ class HydroSolver(Stepper):
     options = ("accuracy", "adaptive", "backend", "dt", "cfl", "cfl_diff", "viscous", "diffusion", "sts_max",
                "max_steps")
     #: "auto" super-time-steps a step whose acoustic limit is more than this multiple of the explicit
-    #: diffusion limit (benchmarks/bench_hydro_sts.py: the ratio above which it is the faster)
-    STS_SWITCH = 3.0
+    #: diffusion limit: the ratio above which it is the faster at equal accuracy (docs/design.md 4.7,
+    #: benchmarks/bench_hydro_sts.py)
+    STS_SWITCH = 6.0
     DIFFUSION = ("auto", "explicit", "sts")
     accuracy_help = "the largest fraction of the local cooling time per step (default 0.05)"
     summary = "hydrodynamic level: finite volumes, MC-limited HLL fluxes, SSP-RK2, split exact sink"
