@@ -20,8 +20,9 @@
      (SinkArgs.constant_x). One step equals the package's step to round-off (checked here on a
      perturbed state, printed, and in tests/test_bench_hydro_kernel.py).
    Per step = (time of 2n steps - time of n steps) / n, best of interleaved repeats. A profile
-   splits the package's step into its kernels (each timed in a compiled loop, ns per cell per
-   call times calls per step).
+   splits the package's step into its passes (each timed in a compiled loop, ns per cell per
+   call times calls per step; rhs with all its parts, viscous included).
+   Measured step costs: docs/performance/README.md, "Hydrodynamic level: step cost".
 2. **Work-precision**: (a) the shock tube of tests/test_hydro.py (Sod, elastic dilute gas, 1D),
    L1 density error against tests/riemann_exact.py against wall time for several N and gamma =
    5/3 (3D particles) and 2 (2D), with the measured order; (b) the shear mode of
@@ -434,13 +435,15 @@ def profile(pr, module, reps=3):
     fl, fr, fx = np.empty(nv), np.empty(nv), np.empty(nv)
     a = pr
     drv = _profile_drivers(module)
+    # all of the operator (a baseline before rhs took ``parts`` took the flag ``viscous``)
+    parts = getattr(module, "BOTH", True)
     cells = int(np.prod(pr.n))
     K = max(2, int(2e5 / cells))
     calls = {  # part: (call, calls per step)
         "primitives": (lambda: drv[0](U, W, a.nd, a.ncomp, a.rot, a.g, a.n, K), 2),
         "ghosts": (lambda: drv[1](W, a.nd, a.g, a.n, a.periodic, a.h, a.rho, a.wall_args, K), 2),
         "cell_coefficients": (lambda: drv[2](W, C, a.nd, a.ncomp, a.rho, a.transport_args, a.h, a.g, a.n, K), 2),
-        "rhs": (lambda: drv[3](W, C, dU, a.nd, a.ncomp, a.rot, float(a.n_dof), a.h, a.g, a.n, True, wl, wr, fl,
+        "rhs": (lambda: drv[3](W, C, dU, a.nd, a.ncomp, a.rot, float(a.n_dof), a.h, a.g, a.n, parts, wl, wr, fl,
                                fr, fx, K), 2),
         "sink": (lambda: drv[4](U, 1e-9, a.nd, a.ncomp, a.rot, a.rho, a.sink, a.g, a.n, K), 2),
         "checks": (lambda: drv[5](U, a.nd, a.ncomp, a.rot, a.rho, a.packing, a.g, a.n, K), 3),

@@ -22,6 +22,20 @@ One step (Strang splitting):
 The step adapts: dt = min(cfl / max sum_a (|u_a| + c)/h_a, cfl_diff / max 2 D sum_a 1/h_a^2,
 accuracy / max local cooling rate); a step whose result has m <= 0, Theta_T <= 0 or Theta_R < 0 is
 rejected and retried with half the step (never clipped); phi reaching packing stops the run.
+
+Passes over memory (the step loop's; the public kernels primitives, fill_ghosts, cell_coefficients,
+rhs, sink_half, check_state compute the same values one by one): a stage is one pass for the
+primitives with the closures' coefficients, the ghost layers (a periodic axis copies the
+coefficients too), and one sweep per axis whose face fluxes stay in registers and whose first
+sweep assigns dU. Every fused pass gives the values of the separate ones bit for bit. The RK
+updates, the sink and the state checks stay separate passes: fused into one another (U0 = U into
+the first half sink, check_state into the updates and the second half sink) they measured slower
+(the per-cell branches stop the updates' vector loops; the arrays of a few 10^4 cells sit in
+cache, so a pass saved is worth little). The sweeps index the arrays flat (one stride per neighbour): with the axis a runtime
+value, four-index arithmetic per neighbour was a large part of a sweep's cost (measured,
+benchmarks/bench_hydro.py). The axis and the dimension stay runtime values: a sweep specialised per
+literal axis and dimension (numba's inline="always" or literal dispatch) compiled for 25-90 s
+instead of ~8 s, in every process with a cold cache.
 """
 
 from __future__ import annotations
@@ -111,13 +125,10 @@ def _ghost_cell(W, nd, axis, tsign, src, dst, dist, wall, rho):
     W[nd + 2, p, q, r] = W[nd + 2, i, j, k]
 
 
-@kernel
-def fill_axis(W, axis, nd, g, n, periodic, h, rho, walls, do_lo, do_hi):
-    """The ghost layers of ``axis`` on the sides flagged do_lo / do_hi: the periodic wrap
-    (``periodic``) or the walls' mirror images (closures.walls: normal velocity odd, tangential
-    velocity with the wall's sign, Theta_T by the wall's energy condition, phi and Theta_R even);
-    over the full extent of the axes before ``axis`` and the interior of those after it, so that
-    corners come out the same whichever rank fills them (continuum.discretisation.hydro_mpi)."""
+@kernel(inline="always")
+def _axis_region(W, axis, g, n):
+    """(lo, hi) index bounds of the ghost region of ``axis``: the full extent of the axes before it
+    and the interior of the others (the caller sets the entries of ``axis`` itself)."""
     lo = [0, 0, 0]
     hi = [0, 0, 0]
     for b in range(3):
@@ -125,6 +136,17 @@ def fill_axis(W, axis, nd, g, n, periodic, h, rho, walls, do_lo, do_hi):
             lo[b], hi[b] = 0, W.shape[1 + b]
         else:
             lo[b], hi[b] = g[b], g[b] + n[b]
+    return lo, hi
+
+
+@kernel
+def fill_axis(W, axis, nd, g, n, periodic, h, rho, walls, do_lo, do_hi):
+    """The ghost layers of ``axis`` on the sides flagged do_lo / do_hi: the periodic wrap
+    (``periodic``) or the walls' mirror images (closures.walls: normal velocity odd, tangential
+    velocity with the wall's sign, Theta_T by the wall's energy condition, phi and Theta_R even);
+    over the full extent of the axes before ``axis`` and the interior of those after it, so that
+    corners come out the same whichever rank fills them (continuum.discretisation.hydro_mpi)."""
+    lo, hi = _axis_region(W, axis, g, n)
     lo[axis], hi[axis] = 0, 1
     for layer in range(2):
         gl = g[axis] - 1 - layer          # lower ghost, mirror of interior g + layer
@@ -188,161 +210,228 @@ def cell_coefficients(W, C, nd, ncomp, rho, transport, h, g, n):
     for i in range(W.shape[1]):
         for j in range(W.shape[2]):
             for k in range(W.shape[3]):
-                m = W[0, i, j, k]
-                th = W[nd + 1, i, j, k]
-                ph, c2, eta_h, zeta_h, kap_h = transport_hats(m / rho, transport)
-                sq = math.sqrt(abs(th))
-                C[0, i, j, k] = ph
-                C[1, i, j, k] = c2
-                C[2, i, j, k] = eta_h * sq
-                C[3, i, j, k] = zeta_h * sq
-                C[4, i, j, k] = kap_h
-                C[5, i, j, k] = flux_potential(th)
+                eta_h, zeta_h, kap_h, c2, sq = _coefficients_of(W, C, i, j, k, nd, rho, transport)
                 inside = (g[0] <= i < g[0] + n[0]) and (g[1] <= j < g[1] + n[1]) and (g[2] <= k < g[2] + n[2])
                 if inside:
-                    c = math.sqrt(c2 * abs(th))
-                    r = 0.0
-                    for a in range(nd):
-                        r += (abs(W[1 + a, i, j, k]) + c) / h[a]
+                    r, d = _cell_rates(W, i, j, k, nd, ncomp, h, inv2, eta_h, zeta_h, kap_h, c2, sq)
                     amax = max(amax, r)
-                    # longitudinal viscous diffusivity (2 eta (1 - 1/N) + zeta)/m <= (2 eta + zeta)/m
-                    # and thermal diffusivity kappa/(N/2 m), kappa = kappa_hat sqrt(Theta), N the
-                    # particles' dimension (ncomp = N/2; a 1D grid of spheres has N = 3, not 1)
-                    dv = (2.0 * eta_h + zeta_h) * sq / m
-                    dh = kap_h * sq / (ncomp * m)
-                    dmax = max(dmax, 2.0 * max(dv, dh) * inv2)
+                    dmax = max(dmax, d)
     return amax, dmax
+
+
+@kernel(inline="always")
+def _lr(X, p, off):
+    """MC-limited values left and right of the face between flat indices p - off and p of the
+    flattened array X (off: the stride of the face's normal axis): each side's cell value plus or
+    minus half its limited slope."""
+    wL = X[p - off]
+    wR = X[p]
+    dc = wR - wL
+    # _mc(wL - wLL, dc) and _mc(dc, wRR - wR) written out: an inlined call inside an inlined
+    # call multiplies numba's compile time
+    a = wL - X[p - 2 * off]
+    sl = 0.0
+    if not a * dc <= 0.0:  # (as _mc: a NaN passes)
+        sl = 0.5 * (a + dc)
+        m = 2.0 * min(abs(a), abs(dc))
+        if abs(sl) > m:
+            sl = m if sl > 0.0 else -m
+    b = X[p + off] - wR
+    sr = 0.0
+    if not dc * b <= 0.0:
+        sr = 0.5 * (dc + b)
+        m = 2.0 * min(abs(dc), abs(b))
+        if abs(sr) > m:
+            sr = m if sr > 0.0 else -m
+    return wL + 0.5 * sl, wR - 0.5 * sr
+
+
+@kernel
+def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, first):
+    """dU (interior cells) += the divergence of the fluxes through the faces normal to axis ``a``:
+    the HLL flux of the MC-limited primitives and of p_hat, c^2/Theta (``hyperbolic``) minus the
+    centred viscous stress, its work and the heat flux (``viscous``); two_n = 2/N. ``first``: dU
+    is assigned instead (no zeroing pass), the faces of a cell being summed left before right."""
+    o0 = 1 if a == 0 else 0
+    o1 = 1 if a == 1 else 0
+    o2 = 1 if a == 2 else 0
+    inv_h = 1.0 / h[a]
+    has_r = dU.shape[0] > nd + 2
+    # flat indices (W, C and dU share the cell layout): a constant offset per neighbour instead of
+    # four-index arithmetic with the runtime axis offsets
+    s2 = W.shape[3]
+    s1 = W.shape[2] * s2
+    vs = W.shape[1] * s1
+    strides = (s1, s2, 1)
+    off = o0 * s1 + o1 * s2 + o2
+    Wf = W.reshape(W.size)
+    Cf = C.reshape(C.size)
+    Df = dU.reshape(dU.size)
+    for i in range(g[0], g[0] + n[0] + o0):
+        for j in range(g[1], g[1] + n[1] + o1):
+            for k in range(g[2], g[2] + n[2] + o2):
+                iL, jL, kL = i - o0, j - o1, k - o2
+                q = i * s1 + j * s2 + k  # the right cell; q - off the left one
+                qL = q - off
+                # the face's flux (m, m u_1, m u_2, m u_3, E, R) in registers; components beyond nd stay 0
+                f0 = 0.0
+                f1 = 0.0
+                f2 = 0.0
+                f3 = 0.0
+                fe = 0.0
+                fr = 0.0
+                if hyperbolic:
+                    ml, mr = _lr(Wf, q, off)
+                    thl, thr = _lr(Wf, (nd + 1) * vs + q, off)
+                    phl, phr = _lr(Cf, q, off)
+                    c2l, c2r = _lr(Cf, vs + q, off)
+                    u1l, u1r = _lr(Wf, vs + q, off)
+                    u2l, u2r = 0.0, 0.0
+                    u3l, u3r = 0.0, 0.0
+                    if nd > 1:
+                        u2l, u2r = _lr(Wf, 2 * vs + q, off)
+                    if nd > 2:
+                        u3l, u3r = _lr(Wf, 3 * vs + q, off)
+                    pl, pr = phl * thl, phr * thr
+                    if a == 0:
+                        unl, unr = u1l, u1r
+                    elif a == 1:
+                        unl, unr = u2l, u2r
+                    else:
+                        unl, unr = u3l, u3r
+                    cl = math.sqrt(max(c2l * thl, 0.0))
+                    cr = math.sqrt(max(c2r * thr, 0.0))
+                    s_l = min(unl - cl, unr - cr)
+                    s_r = max(unl + cl, unr + cr)
+                    # |u|^2 summed over the active components in axis order (as the conserved E)
+                    kel = u1l * u1l
+                    ker = u1r * u1r
+                    if nd > 1:
+                        kel += u2l * u2l
+                        ker += u2r * u2r
+                    if nd > 2:
+                        kel += u3l * u3l
+                        ker += u3r * u3r
+                    el = 0.5 * ml * kel + ncomp * ml * thl
+                    er = 0.5 * mr * ker + ncomp * mr * thr
+                    mul, mur = ml * unl, mr * unr
+                    # physical fluxes (left g.l, right g.r) of the momenta: m u_n u_c + p delta_nc
+                    g1l, g1r = mul * u1l, mur * u1r
+                    g2l, g2r = mul * u2l, mur * u2r
+                    g3l, g3r = mul * u3l, mur * u3r
+                    if a == 0:
+                        g1l += pl
+                        g1r += pr
+                    elif a == 1:
+                        g2l += pl
+                        g2r += pr
+                    else:
+                        g3l += pl
+                        g3r += pr
+                    gel, ger = unl * (el + pl), unr * (er + pr)
+                    trl, trr = 0.0, 0.0
+                    if rot > 0.0:
+                        trl, trr = _lr(Wf, (nd + 2) * vs + q, off)
+                    grl, grr = unl * rot * ml * trl, unr * rot * mr * trr
+                    if s_l >= 0.0:
+                        f0, f1, f2, f3, fe, fr = mul, g1l, g2l, g3l, gel, grl
+                    elif s_r <= 0.0:
+                        f0, f1, f2, f3, fe, fr = mur, g1r, g2r, g3r, ger, grr
+                    else:
+                        # HLL: (s_r F_l - s_l F_r + s_l s_r (U_r - U_l)) / (s_r - s_l)
+                        ss, ds = s_l * s_r, s_r - s_l
+                        f0 = (s_r * mul - s_l * mur + ss * (mr - ml)) / ds
+                        f1 = (s_r * g1l - s_l * g1r + ss * (mr * u1r - ml * u1l)) / ds
+                        if nd > 1:
+                            f2 = (s_r * g2l - s_l * g2r + ss * (mr * u2r - ml * u2l)) / ds
+                        if nd > 2:
+                            f3 = (s_r * g3l - s_l * g3r + ss * (mr * u3r - ml * u3l)) / ds
+                        fe = (s_r * gel - s_l * ger + ss * (er - el)) / ds
+                        if rot > 0.0:
+                            fr = (s_r * grl - s_l * grr + ss * (rot * mr * trr - rot * ml * trl)) / ds
+                if viscous:
+                    eta = 0.5 * (Cf[2 * vs + qL] + Cf[2 * vs + q])
+                    zeta = 0.5 * (Cf[3 * vs + qL] + Cf[3 * vs + q])
+                    kap = 0.5 * (Cf[4 * vs + qL] + Cf[4 * vs + q])
+                    div = 0.0
+                    for b in range(nd):
+                        div += _grad(Wf, (1 + b) * vs + qL, (1 + b) * vs + q, b, a, strides[b], h)
+                    lam = zeta - two_n * eta
+                    work = 0.0
+                    for c in range(nd):
+                        tau = eta * (_grad(Wf, (1 + c) * vs + qL, (1 + c) * vs + q, a, a, off, h)
+                                     + _grad(Wf, (1 + a) * vs + qL, (1 + a) * vs + q, c, a, strides[c], h))
+                        if c == a:
+                            tau += lam * div
+                        work += tau * 0.5 * (Wf[(1 + c) * vs + qL] + Wf[(1 + c) * vs + q])
+                        if c == 0:
+                            f1 -= tau
+                        elif c == 1:
+                            f2 -= tau
+                        else:
+                            f3 -= tau
+                    fe -= work
+                    fe -= kap * (Cf[5 * vs + q] - Cf[5 * vs + qL]) * inv_h
+                f0 *= inv_h
+                f1 *= inv_h
+                f2 *= inv_h
+                f3 *= inv_h
+                fe *= inv_h
+                fr *= inv_h
+                if (i < g[0] + n[0]) and (j < g[1] + n[1]) and (k < g[2] + n[2]):
+                    if first:
+                        Df[q] = f0
+                        Df[vs + q] = f1
+                        if nd > 1:
+                            Df[2 * vs + q] = f2
+                        if nd > 2:
+                            Df[3 * vs + q] = f3
+                        Df[(nd + 1) * vs + q] = fe
+                        if has_r:
+                            Df[(nd + 2) * vs + q] = fr
+                    else:
+                        Df[q] += f0
+                        Df[vs + q] += f1
+                        if nd > 1:
+                            Df[2 * vs + q] += f2
+                        if nd > 2:
+                            Df[3 * vs + q] += f3
+                        Df[(nd + 1) * vs + q] += fe
+                        if has_r:
+                            Df[(nd + 2) * vs + q] += fr
+                if (g[0] <= iL) and (g[1] <= jL) and (g[2] <= kL):
+                    Df[qL] -= f0
+                    Df[vs + qL] -= f1
+                    if nd > 1:
+                        Df[2 * vs + qL] -= f2
+                    if nd > 2:
+                        Df[3 * vs + qL] -= f3
+                    Df[(nd + 1) * vs + qL] -= fe
+                    if has_r:
+                        Df[(nd + 2) * vs + qL] -= fr
 
 
 @kernel
 def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wl, wr, fl, fr, flux):
     """dU/dt of the transport operator for the interior cells, its ``parts`` (HYPERBOLIC: the HLL
     fluxes, DIFFUSIVE: the centred viscous and heat fluxes, BOTH); W, C with filled ghosts.
-    n_dof = N (translational dof for the (2/N) of tau)."""
+    n_dof = N (translational dof for the (2/N) of tau). W, C, dU C-contiguous (of one cell
+    layout); wl, wr, fl, fr, flux: not used (the faces' values are held in registers; kept for
+    the callers)."""
     hyperbolic = (parts & HYPERBOLIC) != 0
     viscous = (parts & DIFFUSIVE) != 0
-    nv = dU.shape[0]
-    nw = nd + 3 if rot > 0.0 else nd + 2  # reconstructed primitives (Theta_R only when carried)
-    G = np.empty(9)
-    for v in range(nv):
-        for i in range(g[0], g[0] + n[0]):
-            for j in range(g[1], g[1] + n[1]):
-                for k in range(g[2], g[2] + n[2]):
-                    dU[v, i, j, k] = 0.0
+    two_n = 2.0 / n_dof
     for a in range(nd):
-        o0 = 1 if a == 0 else 0
-        o1 = 1 if a == 1 else 0
-        o2 = 1 if a == 2 else 0
-        inv_h = 1.0 / h[a]
-        for i in range(g[0], g[0] + n[0] + o0):
-            for j in range(g[1], g[1] + n[1] + o1):
-                for k in range(g[2], g[2] + n[2] + o2):
-                    iL, jL, kL = i - o0, j - o1, k - o2
-                    if hyperbolic:
-                        # limited reconstruction of the primitives and of p_hat, c^2/Theta
-                        for v in range(nw):
-                            wL = W[v, iL, jL, kL]
-                            wR = W[v, i, j, k]
-                            dc = wR - wL
-                            sL = _mc(wL - W[v, iL - o0, jL - o1, kL - o2], dc)
-                            sR = _mc(dc, W[v, i + o0, j + o1, k + o2] - wR)
-                            wl[v] = wL + 0.5 * sL
-                            wr[v] = wR - 0.5 * sR
-                        pcL = C[0, iL, jL, kL]
-                        pcR = C[0, i, j, k]
-                        dc = pcR - pcL
-                        phl = pcL + 0.5 * _mc(pcL - C[0, iL - o0, jL - o1, kL - o2], dc)
-                        phr = pcR - 0.5 * _mc(dc, C[0, i + o0, j + o1, k + o2] - pcR)
-                        c2L = C[1, iL, jL, kL]
-                        c2R = C[1, i, j, k]
-                        dc = c2R - c2L
-                        c2l = c2L + 0.5 * _mc(c2L - C[1, iL - o0, jL - o1, kL - o2], dc)
-                        c2r = c2R - 0.5 * _mc(dc, C[1, i + o0, j + o1, k + o2] - c2R)
-                        ml, mr = wl[0], wr[0]
-                        thl, thr = wl[nd + 1], wr[nd + 1]
-                        pl, pr = phl * thl, phr * thr
-                        unl, unr = wl[1 + a], wr[1 + a]
-                        cl = math.sqrt(max(c2l * thl, 0.0))
-                        cr = math.sqrt(max(c2r * thr, 0.0))
-                        s_l = min(unl - cl, unr - cr)
-                        s_r = max(unl + cl, unr + cr)
-                        kel = 0.0
-                        ker = 0.0
-                        for c in range(nd):
-                            kel += wl[1 + c] * wl[1 + c]
-                            ker += wr[1 + c] * wr[1 + c]
-                        el = 0.5 * ml * kel + ncomp * ml * thl
-                        er = 0.5 * mr * ker + ncomp * mr * thr
-                        # physical fluxes and conserved states (left: fl/wl, right: fr/wr)
-                        fl[0] = ml * unl
-                        fr[0] = mr * unr
-                        for c in range(nd):
-                            fl[1 + c] = ml * unl * wl[1 + c]
-                            fr[1 + c] = mr * unr * wr[1 + c]
-                        fl[1 + a] += pl
-                        fr[1 + a] += pr
-                        fl[nd + 1] = unl * (el + pl)
-                        fr[nd + 1] = unr * (er + pr)
-                        if rot > 0.0:
-                            fl[nd + 2] = unl * rot * ml * wl[nd + 2]
-                            fr[nd + 2] = unr * rot * mr * wr[nd + 2]
-                        for v in range(nv):
-                            if v == 0:
-                                ul_, ur_ = ml, mr
-                            elif v <= nd:
-                                ul_, ur_ = ml * wl[v], mr * wr[v]
-                            elif v == nd + 1:
-                                ul_, ur_ = el, er
-                            else:
-                                ul_, ur_ = rot * ml * wl[nd + 2], rot * mr * wr[nd + 2]
-                            if s_l >= 0.0:
-                                flux[v] = fl[v]
-                            elif s_r <= 0.0:
-                                flux[v] = fr[v]
-                            else:
-                                flux[v] = (s_r * fl[v] - s_l * fr[v] + s_l * s_r * (ur_ - ul_)) / (s_r - s_l)
-                    else:
-                        for v in range(nv):
-                            flux[v] = 0.0
-                    if viscous:
-                        eta = 0.5 * (C[2, iL, jL, kL] + C[2, i, j, k])
-                        zeta = 0.5 * (C[3, iL, jL, kL] + C[3, i, j, k])
-                        kap = 0.5 * (C[4, iL, jL, kL] + C[4, i, j, k])
-                        for c in range(nd):
-                            for b in range(nd):
-                                G[3 * c + b] = _grad(W, 1 + c, b, a, iL, jL, kL, i, j, k, h)
-                        div = 0.0
-                        for b in range(nd):
-                            div += G[4 * b]
-                        work = 0.0
-                        for c in range(nd):
-                            tau = eta * (G[3 * c + a] + G[3 * a + c])
-                            if c == a:
-                                tau += (zeta - (2.0 / n_dof) * eta) * div
-                            flux[1 + c] -= tau
-                            work += tau * 0.5 * (W[1 + c, iL, jL, kL] + W[1 + c, i, j, k])
-                        flux[nd + 1] -= work
-                        flux[nd + 1] -= kap * (C[5, i, j, k] - C[5, iL, jL, kL]) * inv_h
-                    left_in = (g[0] <= iL) and (g[1] <= jL) and (g[2] <= kL)
-                    right_in = (i < g[0] + n[0]) and (j < g[1] + n[1]) and (k < g[2] + n[2])
-                    for v in range(nv):
-                        f = flux[v] * inv_h
-                        if right_in:
-                            dU[v, i, j, k] += f
-                        if left_in:
-                            dU[v, iL, jL, kL] -= f
+        _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, a == 0)
 
 
 @kernel(inline="always")
-def _grad(W, v, b, a, iL, jL, kL, i, j, k, h):
-    """d W[v] / dx_b at the face between (iL, jL, kL) and (i, j, k) normal to axis a."""
+def _grad(X, pL, pR, b, a, stride, h):
+    """d X / dx_b at the face between flat indices pL and pR (one variable of a flattened array)
+    normal to axis a; stride: the flat stride of axis b."""
     if b == a:
-        return (W[v, i, j, k] - W[v, iL, jL, kL]) / h[a]
-    p0 = 1 if b == 0 else 0
-    p1 = 1 if b == 1 else 0
-    p2 = 1 if b == 2 else 0
-    return 0.25 * (W[v, i + p0, j + p1, k + p2] - W[v, i - p0, j - p1, k - p2]
-                   + W[v, iL + p0, jL + p1, kL + p2] - W[v, iL - p0, jL - p1, kL - p2]) / h[b]
+        return (X[pR] - X[pL]) / h[a]
+    return 0.25 * (X[pR + stride] - X[pR - stride] + X[pL + stride] - X[pL - stride]) / h[b]
 
 
 @kernel(error_model=ERROR_MODEL)
@@ -392,35 +481,128 @@ def sink_half(U, dt, nd, ncomp, rot, rho, sink, g, n):
 
 
 @kernel
+def _cell_rates(W, i, j, k, nd, ncomp, h, inv2, eta_h, zeta_h, kap_h, c2, sq):
+    """(wave rate sum_a (|u_a| + c)/h_a, diffusion rate 2 D sum_a 1/h_a^2) [1/s] of cell (i, j, k)
+    from its primitives W and _coefficients_of's hats (inv2 = sum_a 1/h_a^2)."""
+    m = W[0, i, j, k]
+    c = math.sqrt(c2 * abs(W[nd + 1, i, j, k]))
+    r = 0.0
+    for a in range(nd):
+        r += (abs(W[1 + a, i, j, k]) + c) / h[a]
+    # longitudinal viscous diffusivity (2 eta (1 - 1/N) + zeta)/m <= (2 eta + zeta)/m and thermal
+    # diffusivity kappa/(N/2 m), kappa = kappa_hat sqrt(Theta), N the particles' dimension
+    # (ncomp = N/2; a 1D grid of spheres has N = 3, not 1)
+    dv = (2.0 * eta_h + zeta_h) * sq / m
+    dh = kap_h * sq / (ncomp * m)
+    return r, 2.0 * max(dv, dh) * inv2
+
+
+@kernel(inline="always")
+def _coefficients_of(W, C, i, j, k, nd, rho, transport):
+    """C[:, i, j, k] from W[:, i, j, k] (cell_coefficients' per-cell part); returns the hats
+    (eta_hat, zeta_hat, kappa_hat), c^2/Theta and sqrt|Theta| for the rates."""
+    th = W[nd + 1, i, j, k]
+    ph, c2, eta_h, zeta_h, kap_h = transport_hats(W[0, i, j, k] / rho, transport)
+    sq = math.sqrt(abs(th))
+    C[0, i, j, k] = ph
+    C[1, i, j, k] = c2
+    C[2, i, j, k] = eta_h * sq
+    C[3, i, j, k] = zeta_h * sq
+    C[4, i, j, k] = kap_h
+    C[5, i, j, k] = flux_potential(th)
+    return eta_h, zeta_h, kap_h, c2, sq
+
+
+@kernel
+def _primitives_coefficients(U, W, C, nd, ncomp, rot, rho, transport, h, g, n):
+    """primitives and cell_coefficients of the interior cells in one pass (the same values);
+    returns cell_coefficients' two rates."""
+    amax = 0.0
+    dmax = 0.0
+    inv2 = 0.0
+    for a in range(nd):
+        inv2 += 1.0 / (h[a] * h[a])
+    for i in range(g[0], g[0] + n[0]):
+        for j in range(g[1], g[1] + n[1]):
+            for k in range(g[2], g[2] + n[2]):
+                m = U[0, i, j, k]
+                ke = 0.0
+                for c in range(nd):
+                    u = U[1 + c, i, j, k] / m
+                    W[1 + c, i, j, k] = u
+                    ke += u * U[1 + c, i, j, k]
+                W[0, i, j, k] = m
+                th = (U[nd + 1, i, j, k] - 0.5 * ke) / (ncomp * m)
+                W[nd + 1, i, j, k] = th
+                W[nd + 2, i, j, k] = U[nd + 2, i, j, k] / (rot * m) if rot > 0.0 else 0.0
+                eta_h, zeta_h, kap_h, c2, sq = _coefficients_of(W, C, i, j, k, nd, rho, transport)
+                r, d = _cell_rates(W, i, j, k, nd, ncomp, h, inv2, eta_h, zeta_h, kap_h, c2, sq)
+                amax = max(amax, r)
+                dmax = max(dmax, d)
+    return amax, dmax
+
+
+@kernel
+def _ghosts_coefficients(W, C, nd, rho, transport, g, n, periodic, h, walls):
+    """The ghost layers of W (fill_ghosts) and of C: a periodic axis copies C as it copies W (the
+    same values as evaluating the closures on the copies), a wall axis evaluates C on its ghosts."""
+    for axis in range(3):
+        if g[axis] > 0:
+            fill_axis(W, axis, nd, g, n, periodic[axis], h, rho, walls, True, True)
+            if periodic[axis]:
+                fill_axis(C, axis, nd, g, n, periodic[axis], h, rho, walls, True, True)
+            else:
+                lo, hi = _axis_region(W, axis, g, n)  # fill_axis' region
+                for side in range(2):
+                    if side == 0:
+                        lo[axis], hi[axis] = 0, g[axis]
+                    else:
+                        lo[axis], hi[axis] = g[axis] + n[axis], W.shape[1 + axis]
+                    for i in range(lo[0], hi[0]):
+                        for j in range(lo[1], hi[1]):
+                            for k in range(lo[2], hi[2]):
+                                _coefficients_of(W, C, i, j, k, nd, rho, transport)
+
+
+@kernel(inline="always")
+def _cell_status(X, i, j, k, nd, rot, rho, packing):
+    """check_state's verdict on one cell of X: OK, BAD_STATE or PACKING."""
+    m = X[0, i, j, k]
+    if not (m > 0.0) or not math.isfinite(m):
+        return BAD_STATE
+    ke = 0.0
+    for c in range(nd):
+        ke += X[1 + c, i, j, k] * X[1 + c, i, j, k]
+    eint = X[nd + 1, i, j, k] - 0.5 * ke / m
+    if not (eint > 0.0) or not math.isfinite(X[nd + 1, i, j, k]):
+        return BAD_STATE
+    if rot > 0.0 and not (X[nd + 2, i, j, k] >= 0.0 and math.isfinite(X[nd + 2, i, j, k])):
+        return BAD_STATE
+    if m / rho >= packing:
+        return PACKING
+    return OK
+
+
+@kernel
 def check_state(U, nd, ncomp, rot, rho, packing, g, n):
     """(status, i, j, k): OK, BAD_STATE (m <= 0, Theta_T <= 0, Theta_R < 0 or non-finite) or
     PACKING (phi >= packing) with the first offending interior cell (ghost-free indices)."""
     for i in range(g[0], g[0] + n[0]):
         for j in range(g[1], g[1] + n[1]):
             for k in range(g[2], g[2] + n[2]):
-                m = U[0, i, j, k]
-                if not (m > 0.0) or not math.isfinite(m):
-                    return BAD_STATE, i - g[0], j - g[1], k - g[2]
-                ke = 0.0
-                for c in range(nd):
-                    ke += U[1 + c, i, j, k] * U[1 + c, i, j, k]
-                eint = U[nd + 1, i, j, k] - 0.5 * ke / m
-                if not (eint > 0.0) or not math.isfinite(U[nd + 1, i, j, k]):
-                    return BAD_STATE, i - g[0], j - g[1], k - g[2]
-                if rot > 0.0 and not (U[nd + 2, i, j, k] >= 0.0 and math.isfinite(U[nd + 2, i, j, k])):
-                    return BAD_STATE, i - g[0], j - g[1], k - g[2]
-                if m / rho >= packing:
-                    return PACKING, i - g[0], j - g[1], k - g[2]
+                st = _cell_status(U, i, j, k, nd, rot, rho, packing)
+                if st != OK:
+                    return st, i - g[0], j - g[1], k - g[2]
     return OK, -1, -1, -1
 
 
 @kernel
 def _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, parts, transport, walls,
            wl, wr, fl, fr, flux):
-    """dU = the ``parts`` of the transport operator at U; returns cell_coefficients' two rates."""
-    primitives(U, W, nd, ncomp, rot, g, n)
-    fill_ghosts(W, nd, g, n, periodic, h, rho, walls)
-    rates = cell_coefficients(W, C, nd, ncomp, rho, transport, h, g, n)
+    """dU = the ``parts`` of the transport operator at U (primitives, fill_ghosts, cell_coefficients
+    and rhs, the first three fused); returns cell_coefficients' two rates."""
+    rates = _primitives_coefficients(U, W, C, nd, ncomp, rot, rho, transport, h, g, n)
+    _ghosts_coefficients(W, C, nd, rho, transport, g, n, periodic, h, walls)
     rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wl, wr, fl, fr, flux)
     return rates
 
