@@ -143,7 +143,9 @@ def test_fixed_step_limits_and_bad_options(tmp_path):
     explicit = HydroSolver(eq, diffusion="explicit").fixed_step_limit(state)
     assert explicit < 0.2 * acoustic
     times = np.array([0.0, 0.01 * sc.t_end])
-    FieldRun(eq, state.copy(), times, solver="hydro", solver_options={"dt": 0.5 * acoustic, "adaptive": False})
+    done = FieldRun(eq, state.copy(), times, solver="hydro",
+                    solver_options={"dt": 0.5 * acoustic, "adaptive": False}).run()  # 5x the explicit limit
+    assert np.all(np.isfinite(done.final.data)) and done.info["solver_info"]["rejected"] == 0
     for opts in ({"dt": 1.2 * acoustic, "adaptive": False},
                  {"dt": 0.5 * acoustic, "adaptive": False, "diffusion": "explicit"}):
         with pytest.raises(ParameterError, match="dt = .* cannot be stable"):
