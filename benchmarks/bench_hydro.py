@@ -12,13 +12,14 @@
    * ``fused``: the conduction level's solver "fused" on the same grid (the same scene at
      level="conduction", at rest);
    * ``hand``: :func:`hand_steps`, a hand-fused numba kernel of the SAME scheme written here for a
-     2D periodic grid (MC-limited primitives, HLL with Davis speeds, centred viscous stress and
-     heat flux, Strang-split Haff sink, positivity checks fused into the updates). It evaluates the
-     transport closures per cell inline (closures.transport.transport_hats) exactly as the package
-     does (phi varies in a clustering gas; no uniform-phi shortcut), and it assumes what the scene
-     has and the package handles generally: 2D, periodic, no Theta_R, a sink with constant X
-     (SinkArgs.constant_x). One step equals the package's step to round-off (checked here on a
-     perturbed state, printed, and in tests/test_bench_hydro_kernel.py).
+     2D periodic grid (MC-limited primitives, the limiter branch-free as in the package's 2D sweeps,
+     HLL with Davis speeds, centred viscous stress and heat flux, Strang-split Haff sink, positivity
+     checks fused into the updates). It evaluates the transport closures per cell inline
+     (closures.transport.transport_hats) exactly as the package does (phi varies in a clustering
+     gas; no uniform-phi shortcut), and it assumes what the scene has and the package handles
+     generally: 2D, periodic, no Theta_R, a sink with constant X (SinkArgs.constant_x). One step
+     equals the package's step to round-off (checked here on a perturbed state, printed, and in
+     tests/test_bench_hydro_kernel.py).
    Per step = (time of 2n steps - time of n steps) / n, best of interleaved repeats. A profile
    splits the package's step into its passes (each timed in a compiled loop, ns per cell per
    call times calls per step; rhs with all its parts, viscous included).
@@ -84,13 +85,9 @@ JIT = dict(cache=True, error_model="numpy")
 
 @nb.njit(inline="always", **JIT)
 def _mc(a, b):
-    if a * b <= 0.0:
-        return 0.0
-    s = 0.5 * (a + b)
-    m = 2.0 * min(abs(a), abs(b))
-    if abs(s) > m:
-        s = m if s > 0.0 else -m
-    return s
+    # branch-free (the signs of the differences are a coin toss cell to cell: mispredicted
+    # branches cost more than the arithmetic); the values of the textbook branches
+    return 0.5 * (math.copysign(1.0, a) + math.copysign(1.0, b)) * min(0.5 * abs(a + b), 2.0 * min(abs(a), abs(b)))
 
 
 @nb.njit(inline="always", **JIT)
@@ -403,8 +400,9 @@ def _first_dt(eq, state):
     return float(res[9])
 
 
-def time_steps(cands, cells, repeats, target):
-    """ns per cell per step of each candidate: (best 2n-step time - best n-step time) / n."""
+def time_steps(cands, cells, repeats, target, max_steps=10 ** 9):
+    """ns per cell per step of each candidate: (best 2n-step time - best n-step time) / n, n of
+    about ``target`` seconds and at most max_steps."""
     steps = {}
     for name, run in cands.items():
         run(2)
@@ -414,7 +412,7 @@ def time_steps(cands, cells, repeats, target):
         run(6)
         t2 = time.perf_counter()
         per = max(((t2 - t1) - (t1 - t0)) / 4, (t2 - t1) / 24)
-        steps[name] = max(4, int(target / per))
+        steps[name] = min(max_steps, max(4, int(target / per)))
     funcs = {}
     for name, run in cands.items():
         funcs[name + "_n"] = (lambda r, k: (lambda: r(k)))(run, steps[name])

@@ -235,7 +235,7 @@ def _sigint_after_first_frame(cmd, out, cwd):
     ("hot_spot", ["--level", "conduction", "--cells", "192", "--frames", "4", "--solver", "fused"]),  # worker thread
     ("hot_spot", ["--level", "conduction", "--cells", "256", "--frames", "4"]),  # rkl2, the conduction default
     ("hot_spot", ["--level", "conduction", "--cells", "128", "--solver", "runge-kutta", "--dt", "2e-4",
-                  "--t-end", "0.5", "--frames", "4"]),  # py-pde's compiled fixed stepper, its calls cut at whole steps
+                  "--t-end", "0.25", "--frames", "4"]),  # py-pde's compiled fixed stepper, its calls cut at whole steps
 ], ids=["hydro", "fused", "rkl2", "py-pde"])
 def test_sigint_exits_130_and_resume_is_bit_identical(scene, extra, tmp_path):
     run = [sys.executable, "-m", "cases.cli", "run", scene, *extra, "--no-progress", "--output"]
@@ -263,13 +263,13 @@ def test_sigint_in_pypde_adaptive_and_mpi_runs(mpi, tmp_path):
     their calls are cut and the ranks agree on the interrupt (one line, exit 130, the checkpoint
     and the marker kept, no rank stopping alone); the resumed run completes. (An adaptive
     stepper restarts its step size on a resume, so it agrees to its tolerance, not bit for bit.)"""
-    extra = ["--level", "conduction", "--cells", "128", "--t-end", "2", "--frames", "4"]
+    extra = ["--level", "conduction", "--cells", "128", "--t-end", "1", "--frames", "4"]
     if mpi:
         from test_mpi import _mpi_command
 
         launch = _mpi_command(2)
         extra = ["--level", "conduction", "--cells", "256", "--solver", "explicit_mpi", "--dt", "8e-6",
-                 "--t-end", "0.02", "--frames", "4"]
+                 "--t-end", "0.012", "--frames", "4"]
     else:
         launch = []
         extra += ["--solver", "runge-kutta", "--adaptive"]

@@ -27,15 +27,21 @@ Passes over memory (the step loop's; the public kernels primitives, fill_ghosts,
 rhs, sink_half, check_state compute the same values one by one): a stage is one pass for the
 primitives with the closures' coefficients, the ghost layers (a periodic axis copies the
 coefficients too), and one sweep per axis whose face fluxes stay in registers and whose first
-sweep assigns dU. Every fused pass gives the values of the separate ones bit for bit. The RK
-updates, the sink and the state checks stay separate passes: fused into one another (U0 = U into
-the first half sink, check_state into the updates and the second half sink) they measured slower
-(the per-cell branches stop the updates' vector loops; the arrays of a few 10^4 cells sit in
-cache, so a pass saved is worth little). The sweeps index the arrays flat (one stride per neighbour): with the axis a runtime
-value, four-index arithmetic per neighbour was a large part of a sweep's cost (measured,
-benchmarks/bench_hydro.py). The axis and the dimension stay runtime values: a sweep specialised per
-literal axis and dimension (numba's inline="always" or literal dispatch) compiled for 25-90 s
-instead of ~8 s, in every process with a cold cache.
+sweep assigns dU. The RK updates, the sink and the state checks are separate passes: fused into
+the stages' passes they measured no faster (the arrays of a few 10^4 cells sit in cache, so a
+pass saved is worth little). How it is fast (benchmarks/bench_hydro_step.py,
+docs/performance/README.md):
+* the sweeps and the per-cell kernels (primitives with coefficients, sink, state check) index the
+  arrays flat (_layout: one offset per neighbour and variable): numba's four-index access costs a
+  wraparound check per index and the stride arithmetic;
+* numba's "numpy" error model (ERROR_MODEL) everywhere: no ZeroDivisionError branch per division
+  (a division by zero gives inf or NaN, which the state checks reject);
+* the MC limiter is branch-free in 2D and 3D (_lr): the signs of the differences change from cell
+  to cell there, and mispredicted branches cost more than the arithmetic; 1D profiles keep the
+  textbook branches, which predict;
+* a sweep is compiled per literal dimension and axis (_sweep_<d>_<a>): LLVM folds the axis'
+  offsets and the dimension's components. The six are compiled once per cache (their signatures
+  do not depend on the closures), which adds to the first compile of the hydrodynamic level.
 """
 
 from __future__ import annotations
@@ -66,9 +72,9 @@ CARRY = 8
 #: at a finite rate however short the step (an unresolved flow), so halving again cannot help
 MIN_SHRINK = 2.0 ** -40
 
-#: numba's "numpy" error model for the sink loop: no ZeroDivisionError branch on its divisions (the
-#: divisors are positive densities; a bad state is caught by check_state). (fastmath and this
-#: error model on rhs measured no gain: its face loop does not vectorise.)
+#: numba's "numpy" error model of every kernel here: no ZeroDivisionError branch on a division (the
+#: divisors are positive densities, temperatures and wave-speed differences; a bad state is caught
+#: by the state checks, which reject a non-finite value)
 ERROR_MODEL = "numpy"
 
 
@@ -82,7 +88,18 @@ class _CoefArgs(NamedTuple):
     diameter: float
 
 
-@kernel(inline="always")
+@kernel(inline="always", error_model=ERROR_MODEL)
+def _layout(X):
+    """(X flattened, the flat size of one variable, the flat strides of axes 0 and 1) of a
+    C-contiguous (var, i, j, k) array: a cell's variable v is X[v * vs + (i s1 + j s2 + k)]. A flat
+    index is one wraparound check per access where four indices have four (numba's negative-index
+    handling) and three multiplications."""
+    s2 = X.shape[3]
+    s1 = X.shape[2] * s2
+    return X.reshape(X.size), X.shape[1] * s1, s1, s2
+
+
+@kernel(inline="always", error_model=ERROR_MODEL)
 def _mc(a, b):
     """Monotonized-central limited slope of the one-sided differences a and b."""
     if a * b <= 0.0:
@@ -94,7 +111,7 @@ def _mc(a, b):
     return s
 
 
-@kernel
+@kernel(error_model=ERROR_MODEL)
 def primitives(U, W, nd, ncomp, rot, g, n):
     """W = (m, u_1..u_d, Theta_T, Theta_R) of the interior cells from U; ncomp = N/2, rot: R present."""
     for i in range(g[0], g[0] + n[0]):
@@ -111,7 +128,7 @@ def primitives(U, W, nd, ncomp, rot, g, n):
                 W[nd + 2, i, j, k] = U[nd + 2, i, j, k] / (rot * m) if rot > 0.0 else 0.0
 
 
-@kernel(inline="always")
+@kernel(inline="always", error_model=ERROR_MODEL)
 def _ghost_cell(W, nd, axis, tsign, src, dst, dist, wall, rho):
     """Fill ghost cell dst (index tuple) as the mirror image of interior cell src across a wall."""
     i, j, k = src
@@ -125,7 +142,7 @@ def _ghost_cell(W, nd, axis, tsign, src, dst, dist, wall, rho):
     W[nd + 2, p, q, r] = W[nd + 2, i, j, k]
 
 
-@kernel(inline="always")
+@kernel(inline="always", error_model=ERROR_MODEL)
 def _axis_region(W, axis, g, n):
     """(lo, hi) index bounds of the ghost region of ``axis``: the full extent of the axes before it
     and the interior of the others (the caller sets the entries of ``axis`` itself)."""
@@ -139,7 +156,7 @@ def _axis_region(W, axis, g, n):
     return lo, hi
 
 
-@kernel
+@kernel(error_model=ERROR_MODEL)
 def fill_axis(W, axis, nd, g, n, periodic, h, rho, walls, do_lo, do_hi):
     """The ghost layers of ``axis`` on the sides flagged do_lo / do_hi: the periodic wrap
     (``periodic``) or the walls' mirror images (closures.walls: normal velocity odd, tangential
@@ -188,7 +205,7 @@ def fill_axis(W, axis, nd, g, n, periodic, h, rho, walls, do_lo, do_hi):
                             _ghost_cell(W, nd, 2, walls[5].tsign, su, du_, dist, walls[5], rho)
 
 
-@kernel
+@kernel(error_model=ERROR_MODEL)
 def fill_ghosts(W, nd, g, n, periodic, h, rho, walls):
     """Ghost layers of W, axis by axis (fill_axis on both sides of every axis that has them)."""
     for axis in range(3):
@@ -196,7 +213,7 @@ def fill_ghosts(W, nd, g, n, periodic, h, rho, walls):
             fill_axis(W, axis, nd, g, n, periodic[axis], h, rho, walls, True, True)
 
 
-@kernel
+@kernel(error_model=ERROR_MODEL)
 def cell_coefficients(W, C, nd, ncomp, rho, transport, h, g, n):
     """Per cell (ghosts included): C = (p_hat, c^2/Theta, eta, zeta_b, kappa_hat, psi) from the
     transport closures (closures.transport.transport_hats) and the conductivity's flux potential;
@@ -207,36 +224,45 @@ def cell_coefficients(W, C, nd, ncomp, rho, transport, h, g, n):
     inv2 = 0.0
     for a in range(nd):
         inv2 += 1.0 / (h[a] * h[a])
+    Wf, vs, s1, s2 = _layout(W)
+    Cf = C.reshape(C.size)
     for i in range(W.shape[1]):
         for j in range(W.shape[2]):
             for k in range(W.shape[3]):
-                eta_h, zeta_h, kap_h, c2, sq = _coefficients_of(W, C, i, j, k, nd, rho, transport)
+                q = i * s1 + j * s2 + k
+                eta_h, zeta_h, kap_h, c2, sq = _coefficients_of(Wf, Cf, q, vs, nd, rho, transport)
                 inside = (g[0] <= i < g[0] + n[0]) and (g[1] <= j < g[1] + n[1]) and (g[2] <= k < g[2] + n[2])
                 if inside:
-                    r, d = _cell_rates(W, i, j, k, nd, ncomp, h, inv2, eta_h, zeta_h, kap_h, c2, sq)
+                    r, d = _cell_rates(Wf, q, vs, nd, ncomp, h, inv2, eta_h, zeta_h, kap_h, c2, sq)
                     amax = max(amax, r)
                     dmax = max(dmax, d)
     return amax, dmax
 
 
-@kernel(inline="always")
-def _lr(X, p, off):
+@kernel(error_model=ERROR_MODEL)
+def _lr(X, p, off, branch_free):
     """MC-limited values left and right of the face between flat indices p - off and p of the
     flattened array X (off: the stride of the face's normal axis): each side's cell value plus or
-    minus half its limited slope."""
+    minus half its limited slope. ``branch_free``: the limiter as arithmetic (the same values),
+    cheaper where the signs of the differences change from cell to cell (2D and 3D flows), the
+    textbook branches cheaper where they predict (1D profiles); benchmarks/bench_hydro_step.py."""
     wL = X[p - off]
     wR = X[p]
     dc = wR - wL
-    # _mc(wL - wLL, dc) and _mc(dc, wRR - wR) written out: an inlined call inside an inlined
-    # call multiplies numba's compile time
     a = wL - X[p - 2 * off]
+    b = X[p + off] - wR
+    if branch_free:
+        ad = abs(dc)
+        sl = 0.5 * (math.copysign(1.0, a) + math.copysign(1.0, dc)) * min(0.5 * abs(a + dc), 2.0 * min(abs(a), ad))
+        sr = 0.5 * (math.copysign(1.0, dc) + math.copysign(1.0, b)) * min(0.5 * abs(dc + b), 2.0 * min(ad, abs(b)))
+        return wL + 0.5 * sl, wR - 0.5 * sr
+    # _mc(wL - wLL, dc) and _mc(dc, wRR - wR) written out
     sl = 0.0
     if not a * dc <= 0.0:  # (as _mc: a NaN passes)
         sl = 0.5 * (a + dc)
         m = 2.0 * min(abs(a), abs(dc))
         if abs(sl) > m:
             sl = m if sl > 0.0 else -m
-    b = X[p + off] - wR
     sr = 0.0
     if not dc * b <= 0.0:
         sr = 0.5 * (dc + b)
@@ -246,7 +272,7 @@ def _lr(X, p, off):
     return wL + 0.5 * sl, wR - 0.5 * sr
 
 
-@kernel
+@kernel(inline="always", error_model=ERROR_MODEL)
 def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, first):
     """dU (interior cells) += the divergence of the fluxes through the faces normal to axis ``a``:
     the HLL flux of the MC-limited primitives and of p_hat, c^2/Theta (``hyperbolic``) minus the
@@ -257,6 +283,7 @@ def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, fir
     o2 = 1 if a == 2 else 0
     inv_h = 1.0 / h[a]
     has_r = dU.shape[0] > nd + 2
+    bf = nd > 1  # the limiter's form (_lr)
     # flat indices (W, C and dU share the cell layout): a constant offset per neighbour instead of
     # four-index arithmetic with the runtime axis offsets
     s2 = W.shape[3]
@@ -281,17 +308,17 @@ def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, fir
                 fe = 0.0
                 fr = 0.0
                 if hyperbolic:
-                    ml, mr = _lr(Wf, q, off)
-                    thl, thr = _lr(Wf, (nd + 1) * vs + q, off)
-                    phl, phr = _lr(Cf, q, off)
-                    c2l, c2r = _lr(Cf, vs + q, off)
-                    u1l, u1r = _lr(Wf, vs + q, off)
+                    ml, mr = _lr(Wf, q, off, bf)
+                    thl, thr = _lr(Wf, (nd + 1) * vs + q, off, bf)
+                    phl, phr = _lr(Cf, q, off, bf)
+                    c2l, c2r = _lr(Cf, vs + q, off, bf)
+                    u1l, u1r = _lr(Wf, vs + q, off, bf)
                     u2l, u2r = 0.0, 0.0
                     u3l, u3r = 0.0, 0.0
                     if nd > 1:
-                        u2l, u2r = _lr(Wf, 2 * vs + q, off)
+                        u2l, u2r = _lr(Wf, 2 * vs + q, off, bf)
                     if nd > 2:
-                        u3l, u3r = _lr(Wf, 3 * vs + q, off)
+                        u3l, u3r = _lr(Wf, 3 * vs + q, off, bf)
                     pl, pr = phl * thl, phr * thr
                     if a == 0:
                         unl, unr = u1l, u1r
@@ -331,7 +358,7 @@ def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, fir
                     gel, ger = unl * (el + pl), unr * (er + pr)
                     trl, trr = 0.0, 0.0
                     if rot > 0.0:
-                        trl, trr = _lr(Wf, (nd + 2) * vs + q, off)
+                        trl, trr = _lr(Wf, (nd + 2) * vs + q, off, bf)
                     grl, grr = unl * rot * ml * trl, unr * rot * mr * trr
                     if s_l >= 0.0:
                         f0, f1, f2, f3, fe, fr = mul, g1l, g2l, g3l, gel, grl
@@ -411,7 +438,7 @@ def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, fir
                         Df[(nd + 2) * vs + qL] -= fr
 
 
-@kernel
+@kernel(error_model=ERROR_MODEL)
 def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wl, wr, fl, fr, flux):
     """dU/dt of the transport operator for the interior cells, its ``parts`` (HYPERBOLIC: the HLL
     fluxes, DIFFUSIVE: the centred viscous and heat fluxes, BOTH); W, C with filled ghosts.
@@ -421,11 +448,52 @@ def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wl, wr, fl, fr, flux):
     hyperbolic = (parts & HYPERBOLIC) != 0
     viscous = (parts & DIFFUSIVE) != 0
     two_n = 2.0 / n_dof
-    for a in range(nd):
-        _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, a == 0)
+    if nd == 1:
+        _sweep_1_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous)
+    elif nd == 2:
+        _sweep_2_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous)
+        _sweep_2_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous)
+    else:
+        _sweep_3_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous)
+        _sweep_3_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous)
+        _sweep_3_2(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous)
 
 
-@kernel(inline="always")
+# _sweep with its dimension and axis literal (numba inlines the body and LLVM folds the constants:
+# rhs 1.35x faster on a perturbed 2D state, for 36 s more of a first compile, docs/performance):
+# one compiled function per (dimension, axis), each with a signature that does not depend on the
+# closures, so each is compiled once per cache
+@kernel(error_model=ERROR_MODEL)
+def _sweep_1_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous):
+    _sweep(W, C, dU, 0, 1, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, True)
+
+
+@kernel(error_model=ERROR_MODEL)
+def _sweep_2_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous):
+    _sweep(W, C, dU, 0, 2, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, True)
+
+
+@kernel(error_model=ERROR_MODEL)
+def _sweep_2_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous):
+    _sweep(W, C, dU, 1, 2, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, False)
+
+
+@kernel(error_model=ERROR_MODEL)
+def _sweep_3_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous):
+    _sweep(W, C, dU, 0, 3, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, True)
+
+
+@kernel(error_model=ERROR_MODEL)
+def _sweep_3_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous):
+    _sweep(W, C, dU, 1, 3, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, False)
+
+
+@kernel(error_model=ERROR_MODEL)
+def _sweep_3_2(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous):
+    _sweep(W, C, dU, 2, 3, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, False)
+
+
+@kernel(error_model=ERROR_MODEL)
 def _grad(X, pL, pR, b, a, stride, h):
     """d X / dx_b at the face between flat indices pL and pR (one variable of a flattened array)
     normal to axis a; stride: the flat stride of axis b."""
@@ -446,49 +514,66 @@ def sink_half(U, dt, nd, ncomp, rot, rho, sink, g, n):
     the same, with b/coef evaluated once instead of two sink_coefficients calls per cell."""
     removed = 0.0
     rmax = 0.0
-    light = _CoefArgs(sink.radial, sink.diameter)
-    fast = sink.constant_x and not sink.rotating and not rot > 0.0
-    b_per_coef = sink_coefficients(1.0, 0.0, 1.0, sink)[0] if fast else 0.0
+    light, fast, b_per_coef = _sink_setup(rot, sink)
+    Uf, vs, s1, s2 = _layout(U)
     for i in range(g[0], g[0] + n[0]):
         for j in range(g[1], g[1] + n[1]):
             for k in range(g[2], g[2] + n[2]):
-                m = U[0, i, j, k]
-                ke = 0.0
-                for c in range(nd):
-                    ke += U[1 + c, i, j, k] * U[1 + c, i, j, k]
-                ke = 0.5 * ke / m
-                th = (U[nd + 1, i, j, k] - ke) / (ncomp * m)
-                tr = U[nd + 2, i, j, k] / (rot * m) if rot > 0.0 else 0.0
-                coef = collision_coefficient_kernel(m / rho, light)
-                if fast:
-                    s0 = math.sqrt(th)
-                    b = b_per_coef * coef
-                    rate = max(abs(b) * s0, 0.0)
-                    thn = haff_step(th, s0, b, dt)
-                    trn = tr
-                else:
-                    thn, trn, rate = local_sink_step(th, tr, coef, sink, dt)
-                if thn != th:  # (an elastic gas keeps its energy bit for bit)
-                    e_new = ke + ncomp * m * thn
-                    removed += U[nd + 1, i, j, k] - e_new
-                    U[nd + 1, i, j, k] = e_new
-                if rot > 0.0 and trn != tr:
-                    r_new = rot * m * trn
-                    removed += U[nd + 2, i, j, k] - r_new
-                    U[nd + 2, i, j, k] = r_new
+                d, rate = _sink_cell(Uf, i * s1 + j * s2 + k, vs, dt, nd, ncomp, rot, rho, sink, light, fast,
+                                     b_per_coef)
+                removed += d
                 rmax = max(rmax, rate)
     return removed, rmax
 
 
-@kernel
-def _cell_rates(W, i, j, k, nd, ncomp, h, inv2, eta_h, zeta_h, kap_h, c2, sq):
-    """(wave rate sum_a (|u_a| + c)/h_a, diffusion rate 2 D sum_a 1/h_a^2) [1/s] of cell (i, j, k)
+@kernel(inline="always", error_model=ERROR_MODEL)
+def _sink_setup(rot, sink):
+    """(the light coefficient record, whether Haff's exact step applies, b/coef) of sink_half."""
+    fast = sink.constant_x and not sink.rotating and not rot > 0.0
+    b_per_coef = sink_coefficients(1.0, 0.0, 1.0, sink)[0] if fast else 0.0
+    return _CoefArgs(sink.radial, sink.diameter), fast, b_per_coef
+
+
+@kernel(inline="always", error_model=ERROR_MODEL)
+def _sink_cell(Uf, q, vs, dt, nd, ncomp, rot, rho, sink, light, fast, b_per_coef):
+    """sink_half's step of the cell at flat index q (_layout); returns (energy removed [J/m^3], relaxation rate [1/s])."""
+    removed = 0.0
+    m = Uf[q]
+    ke = 0.0
+    for c in range(nd):
+        ke += Uf[(1 + c) * vs + q] * Uf[(1 + c) * vs + q]
+    ke = 0.5 * ke / m
+    th = (Uf[(nd + 1) * vs + q] - ke) / (ncomp * m)
+    tr = Uf[(nd + 2) * vs + q] / (rot * m) if rot > 0.0 else 0.0
+    coef = collision_coefficient_kernel(m / rho, light)
+    if fast:
+        s0 = math.sqrt(th)
+        b = b_per_coef * coef
+        rate = max(abs(b) * s0, 0.0)
+        thn = haff_step(th, s0, b, dt)
+        trn = tr
+    else:
+        thn, trn, rate = local_sink_step(th, tr, coef, sink, dt)
+    if thn != th:  # (an elastic gas keeps its energy bit for bit)
+        e_new = ke + ncomp * m * thn
+        removed += Uf[(nd + 1) * vs + q] - e_new
+        Uf[(nd + 1) * vs + q] = e_new
+    if rot > 0.0 and trn != tr:
+        r_new = rot * m * trn
+        removed += Uf[(nd + 2) * vs + q] - r_new
+        Uf[(nd + 2) * vs + q] = r_new
+    return removed, rate
+
+
+@kernel(inline="always", error_model=ERROR_MODEL)
+def _cell_rates(Wf, q, vs, nd, ncomp, h, inv2, eta_h, zeta_h, kap_h, c2, sq):
+    """(wave rate sum_a (|u_a| + c)/h_a, diffusion rate 2 D sum_a 1/h_a^2) [1/s] of the cell at flat index q
     from its primitives W and _coefficients_of's hats (inv2 = sum_a 1/h_a^2)."""
-    m = W[0, i, j, k]
-    c = math.sqrt(c2 * abs(W[nd + 1, i, j, k]))
+    m = Wf[q]
+    c = math.sqrt(c2 * abs(Wf[(nd + 1) * vs + q]))
     r = 0.0
     for a in range(nd):
-        r += (abs(W[1 + a, i, j, k]) + c) / h[a]
+        r += (abs(Wf[(1 + a) * vs + q]) + c) / h[a]
     # longitudinal viscous diffusivity (2 eta (1 - 1/N) + zeta)/m <= (2 eta + zeta)/m and thermal
     # diffusivity kappa/(N/2 m), kappa = kappa_hat sqrt(Theta), N the particles' dimension
     # (ncomp = N/2; a 1D grid of spheres has N = 3, not 1)
@@ -497,23 +582,23 @@ def _cell_rates(W, i, j, k, nd, ncomp, h, inv2, eta_h, zeta_h, kap_h, c2, sq):
     return r, 2.0 * max(dv, dh) * inv2
 
 
-@kernel(inline="always")
-def _coefficients_of(W, C, i, j, k, nd, rho, transport):
-    """C[:, i, j, k] from W[:, i, j, k] (cell_coefficients' per-cell part); returns the hats
+@kernel(inline="always", error_model=ERROR_MODEL)
+def _coefficients_of(Wf, Cf, q, vs, nd, rho, transport):
+    """C from W at the cell of flat index q (cell_coefficients' per-cell part); returns the hats
     (eta_hat, zeta_hat, kappa_hat), c^2/Theta and sqrt|Theta| for the rates."""
-    th = W[nd + 1, i, j, k]
-    ph, c2, eta_h, zeta_h, kap_h = transport_hats(W[0, i, j, k] / rho, transport)
+    th = Wf[(nd + 1) * vs + q]
+    ph, c2, eta_h, zeta_h, kap_h = transport_hats(Wf[q] / rho, transport)
     sq = math.sqrt(abs(th))
-    C[0, i, j, k] = ph
-    C[1, i, j, k] = c2
-    C[2, i, j, k] = eta_h * sq
-    C[3, i, j, k] = zeta_h * sq
-    C[4, i, j, k] = kap_h
-    C[5, i, j, k] = flux_potential(th)
+    Cf[q] = ph
+    Cf[(1) * vs + q] = c2
+    Cf[(2) * vs + q] = eta_h * sq
+    Cf[(3) * vs + q] = zeta_h * sq
+    Cf[(4) * vs + q] = kap_h
+    Cf[(5) * vs + q] = flux_potential(th)
     return eta_h, zeta_h, kap_h, c2, sq
 
 
-@kernel
+@kernel(error_model=ERROR_MODEL)
 def _primitives_coefficients(U, W, C, nd, ncomp, rot, rho, transport, h, g, n):
     """primitives and cell_coefficients of the interior cells in one pass (the same values);
     returns cell_coefficients' two rates."""
@@ -522,30 +607,42 @@ def _primitives_coefficients(U, W, C, nd, ncomp, rot, rho, transport, h, g, n):
     inv2 = 0.0
     for a in range(nd):
         inv2 += 1.0 / (h[a] * h[a])
+    Uf, vs, s1, s2 = _layout(U)
+    Wf = W.reshape(W.size)
+    Cf = C.reshape(C.size)
     for i in range(g[0], g[0] + n[0]):
         for j in range(g[1], g[1] + n[1]):
             for k in range(g[2], g[2] + n[2]):
-                m = U[0, i, j, k]
-                ke = 0.0
-                for c in range(nd):
-                    u = U[1 + c, i, j, k] / m
-                    W[1 + c, i, j, k] = u
-                    ke += u * U[1 + c, i, j, k]
-                W[0, i, j, k] = m
-                th = (U[nd + 1, i, j, k] - 0.5 * ke) / (ncomp * m)
-                W[nd + 1, i, j, k] = th
-                W[nd + 2, i, j, k] = U[nd + 2, i, j, k] / (rot * m) if rot > 0.0 else 0.0
-                eta_h, zeta_h, kap_h, c2, sq = _coefficients_of(W, C, i, j, k, nd, rho, transport)
-                r, d = _cell_rates(W, i, j, k, nd, ncomp, h, inv2, eta_h, zeta_h, kap_h, c2, sq)
+                r, d = _cell_primitives(Uf, Wf, Cf, i * s1 + j * s2 + k, vs, nd, ncomp, rot, rho, transport, h, inv2)
                 amax = max(amax, r)
                 dmax = max(dmax, d)
     return amax, dmax
 
 
-@kernel
+@kernel(inline="always", error_model=ERROR_MODEL)
+def _cell_primitives(Uf, Wf, Cf, q, vs, nd, ncomp, rot, rho, transport, h, inv2):
+    """W and C of the cell at flat index q from U (_primitives_coefficients' per-cell part); returns the
+    cell's wave and diffusion rates (_cell_rates)."""
+    m = Uf[q]
+    ke = 0.0
+    for c in range(nd):
+        u = Uf[(1 + c) * vs + q] / m
+        Wf[(1 + c) * vs + q] = u
+        ke += u * Uf[(1 + c) * vs + q]
+    Wf[q] = m
+    th = (Uf[(nd + 1) * vs + q] - 0.5 * ke) / (ncomp * m)
+    Wf[(nd + 1) * vs + q] = th
+    Wf[(nd + 2) * vs + q] = Uf[(nd + 2) * vs + q] / (rot * m) if rot > 0.0 else 0.0
+    eta_h, zeta_h, kap_h, c2, sq = _coefficients_of(Wf, Cf, q, vs, nd, rho, transport)
+    return _cell_rates(Wf, q, vs, nd, ncomp, h, inv2, eta_h, zeta_h, kap_h, c2, sq)
+
+
+@kernel(error_model=ERROR_MODEL)
 def _ghosts_coefficients(W, C, nd, rho, transport, g, n, periodic, h, walls):
     """The ghost layers of W (fill_ghosts) and of C: a periodic axis copies C as it copies W (the
     same values as evaluating the closures on the copies), a wall axis evaluates C on its ghosts."""
+    Wf, vs, s1, s2 = _layout(W)
+    Cf = C.reshape(C.size)
     for axis in range(3):
         if g[axis] > 0:
             fill_axis(W, axis, nd, g, n, periodic[axis], h, rho, walls, True, True)
@@ -561,42 +658,43 @@ def _ghosts_coefficients(W, C, nd, rho, transport, g, n, periodic, h, walls):
                     for i in range(lo[0], hi[0]):
                         for j in range(lo[1], hi[1]):
                             for k in range(lo[2], hi[2]):
-                                _coefficients_of(W, C, i, j, k, nd, rho, transport)
+                                _coefficients_of(Wf, Cf, i * s1 + j * s2 + k, vs, nd, rho, transport)
 
 
-@kernel(inline="always")
-def _cell_status(X, i, j, k, nd, rot, rho, packing):
-    """check_state's verdict on one cell of X: OK, BAD_STATE or PACKING."""
-    m = X[0, i, j, k]
+@kernel(inline="always", error_model=ERROR_MODEL)
+def _cell_status(Xf, q, vs, nd, rot, rho, packing):
+    """check_state's verdict on the cell of flat index q of X (_layout): OK, BAD_STATE or PACKING."""
+    m = Xf[q]
     if not (m > 0.0) or not math.isfinite(m):
         return BAD_STATE
     ke = 0.0
     for c in range(nd):
-        ke += X[1 + c, i, j, k] * X[1 + c, i, j, k]
-    eint = X[nd + 1, i, j, k] - 0.5 * ke / m
-    if not (eint > 0.0) or not math.isfinite(X[nd + 1, i, j, k]):
+        ke += Xf[(1 + c) * vs + q] * Xf[(1 + c) * vs + q]
+    eint = Xf[(nd + 1) * vs + q] - 0.5 * ke / m
+    if not (eint > 0.0) or not math.isfinite(Xf[(nd + 1) * vs + q]):
         return BAD_STATE
-    if rot > 0.0 and not (X[nd + 2, i, j, k] >= 0.0 and math.isfinite(X[nd + 2, i, j, k])):
+    if rot > 0.0 and not (Xf[(nd + 2) * vs + q] >= 0.0 and math.isfinite(Xf[(nd + 2) * vs + q])):
         return BAD_STATE
     if m / rho >= packing:
         return PACKING
     return OK
 
 
-@kernel
+@kernel(error_model=ERROR_MODEL)
 def check_state(U, nd, ncomp, rot, rho, packing, g, n):
     """(status, i, j, k): OK, BAD_STATE (m <= 0, Theta_T <= 0, Theta_R < 0 or non-finite) or
     PACKING (phi >= packing) with the first offending interior cell (ghost-free indices)."""
+    Uf, vs, s1, s2 = _layout(U)
     for i in range(g[0], g[0] + n[0]):
         for j in range(g[1], g[1] + n[1]):
             for k in range(g[2], g[2] + n[2]):
-                st = _cell_status(U, i, j, k, nd, rot, rho, packing)
+                st = _cell_status(Uf, i * s1 + j * s2 + k, vs, nd, rot, rho, packing)
                 if st != OK:
                     return st, i - g[0], j - g[1], k - g[2]
     return OK, -1, -1, -1
 
 
-@kernel
+@kernel(error_model=ERROR_MODEL)
 def _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, parts, transport, walls,
            wl, wr, fl, fr, flux):
     """dU = the ``parts`` of the transport operator at U (primitives, fill_ghosts, cell_coefficients
@@ -607,7 +705,7 @@ def _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, parts, tr
     return rates
 
 
-@kernel
+@kernel(error_model=ERROR_MODEL)
 def diffusion_sts(U, tau, cfl_diff, sts_max, Y0, Ya, Yb, L0, Lj, W, C, nd, ncomp, rot, n_dof, rho, h, g, n,
                   periodic, transport, walls, wl, wr, fl, fr, flux):
     """U <- U advanced by ``tau`` [s] under the diffusive fluxes alone (viscous stress, its work, the
@@ -650,7 +748,7 @@ def diffusion_sts(U, tau, cfl_diff, sts_max, Y0, Ya, Yb, L0, Lj, W, C, nd, ncomp
     return s, d
 
 
-@kernel
+@kernel(error_model=ERROR_MODEL)
 def advance(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_steps, nd, ncomp, rot, n_dof,
             rho, packing, h, g, n, periodic, viscous, transport, sink, walls, sts_max=0, sts_switch=math.inf):
     """Advance U from t to t_end (module docstring). Returns (t, steps, rejected, removed, status,
@@ -660,7 +758,7 @@ def advance(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_steps, nd
                         np.zeros(CARRY), sts_max, sts_switch)
 
 
-@kernel
+@kernel(error_model=ERROR_MODEL)
 def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_steps, nd, ncomp, rot, n_dof,
                  rho, packing, h, g, n, periodic, viscous, transport, sink, walls, carry, sts_max=0,
                  sts_switch=math.inf):
@@ -752,6 +850,9 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
             ta, td = _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, part,
                             transport, walls, wl, wr, fl, fr, flux)
             too_long = dt_fixed <= 0.0 and (dt * ta > 1.5 * cfl or (viscous and not sts and dt * td > 1.5 * cfl_diff))
+        rem2 = 0.0
+        r2 = 0.0
+        a2, d2 = amax, dmax
         if status == OK and not too_long:
             for v in range(nv):
                 for i in range(g[0], g[0] + n[0]):
@@ -759,9 +860,6 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
                         for k in range(g[2], g[2] + n[2]):
                             U1[v, i, j, k] = U[v, i, j, k] + dt * dU[v, i, j, k]
             status, ci, cj, ck = check_state(U1, nd, ncomp, rot, rho, packing, g, n)
-        rem2 = 0.0
-        r2 = 0.0
-        a2, d2 = amax, dmax
         if status == OK and not too_long:
             a2, d2 = _stage(U1, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, part,
                             transport, walls, wl, wr, fl, fr, flux)
@@ -812,7 +910,7 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
     return t, steps, rejected, removed, status, -1, -1, -1, dt_min, dt_max
 
 
-@kernel
+@kernel(error_model=ERROR_MODEL)
 def add_sink_rates(U, dU, nd, ncomp, rot, rho, sink, g, n):
     """dU += the sink as a source (dE/dt = (N/2) m dTheta_T/dt, dR/dt = rot m dTheta_R/dt), for
     py-pde's own steppers (the "hydro" solver splits the sink off and steps it exactly)."""
@@ -833,7 +931,7 @@ def add_sink_rates(U, dU, nd, ncomp, rot, rho, sink, g, n):
                     dU[nd + 2, i, j, k] += rot * m * r_r
 
 
-@kernel
+@kernel(error_model=ERROR_MODEL)
 def mach_max(U, nd, ncomp, rho, transport, g, n):
     """The largest Mach number |u|/c over the interior cells (c the closures' sound speed)."""
     out = 0.0
@@ -851,7 +949,7 @@ def mach_max(U, nd, ncomp, rho, transport, g, n):
     return out
 
 
-@kernel
+@kernel(error_model=ERROR_MODEL)
 def pad_into(data, U, g, n):
     """U's valid cells = data (nvar, n0, n1, n2), the ghost layers g[axis] deep left as they are.
     A loop, not a slice assignment: numba compiles the broadcast's error path for seconds in
@@ -863,7 +961,7 @@ def pad_into(data, U, g, n):
                     U[v, g[0] + i, g[1] + j, g[2] + k] = data[v, i, j, k]
 
 
-@kernel
+@kernel(error_model=ERROR_MODEL)
 def unpad(dU, out, g, n):
     """out (nvar, n0, n1, n2) = the valid cells of dU (see pad_into)."""
     for v in range(out.shape[0]):
