@@ -389,7 +389,7 @@ def clustering_2d(model: Model = "model-i", restitution: Restitution = "constant
 @scene
 def clustering_3d(model: Model = "model-i", restitution: Restitution = "constant", closure: Closure = "paper",
              radial: Radial = "torquato", conductivity: Conductivity = None,
-                  cells: Cells = 32,
+                  cells: Cells = 48,
                   t_end: duration("end time", optional=True, none_means="400 Haff times") = None,
                   phi: Phi3 = 0.1, theta0: temperature("initial Theta_T0") = DEFAULT_THETA_T0,
                   length: length("side of the cube", optional=True,
@@ -397,9 +397,10 @@ def clustering_3d(model: Model = "model-i", restitution: Restitution = "constant
                   noise: number("rms initial velocity over sqrt(theta0)", lo=0.0) = 0.05,
                   seed: whole("seed of the random initial velocity") = 1, level: Level = None):
     """3D steel spheres in a periodic cube larger than its critical size, from small random
-    velocities: clustering in three dimensions (defaults as clustering_2d; phi = 0.1; at 32^3 the
-    default run ends at max/min phi about 16, the variance of phi about 700 times its level after
-    the acoustic transient)."""
+    velocities: clustering in three dimensions (defaults as clustering_2d; phi = 0.1; the default
+    48^3 cells, two mean free paths each, end at max/min phi about 19, the variance of phi about
+    700 times its level after the acoustic transient, the statistics within 0.6 % (mean Theta_T),
+    4 % (var phi) and 3 % (the time to tenfold var phi) of 64^3; 32^3 is 3 %, 13 % and 11 % off)."""
     particles = steel_spheres()
     m = make_model(particles, model, restitution, closure, radial=radial)
     if length is None:
