@@ -99,18 +99,6 @@ def _layout(X):
     return X.reshape(X.size), X.shape[1] * s1, s1, s2
 
 
-@kernel(inline="always", error_model=ERROR_MODEL)
-def _mc(a, b):
-    """Monotonized-central limited slope of the one-sided differences a and b."""
-    if a * b <= 0.0:
-        return 0.0
-    s = 0.5 * (a + b)
-    m = 2.0 * min(abs(a), abs(b))
-    if abs(s) > m:
-        s = m if s > 0.0 else -m
-    return s
-
-
 @kernel(error_model=ERROR_MODEL)
 def primitives(U, W, nd, ncomp, rot, g, n):
     """W = (m, u_1..u_d, Theta_T, Theta_R) of the interior cells from U; ncomp = N/2, rot: R present."""
@@ -256,9 +244,9 @@ def _lr(X, p, off, branch_free):
         sl = 0.5 * (math.copysign(1.0, a) + math.copysign(1.0, dc)) * min(0.5 * abs(a + dc), 2.0 * min(abs(a), ad))
         sr = 0.5 * (math.copysign(1.0, dc) + math.copysign(1.0, b)) * min(0.5 * abs(dc + b), 2.0 * min(ad, abs(b)))
         return wL + 0.5 * sl, wR - 0.5 * sr
-    # _mc(wL - wLL, dc) and _mc(dc, wRR - wR) written out
+    # the monotonized-central slopes of (wL - wLL, dc) and (dc, wRR - wR)
     sl = 0.0
-    if not a * dc <= 0.0:  # (as _mc: a NaN passes)
+    if not a * dc <= 0.0:  # (a NaN passes, to be rejected by the state checks)
         sl = 0.5 * (a + dc)
         m = 2.0 * min(abs(a), abs(dc))
         if abs(sl) > m:
@@ -459,10 +447,10 @@ def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wl, wr, fl, fr, flux):
         _sweep_3_2(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous)
 
 
-# _sweep with its dimension and axis literal (numba inlines the body and LLVM folds the constants:
-# rhs 1.35x faster on a perturbed 2D state, for 36 s more of a first compile, docs/performance):
-# one compiled function per (dimension, axis), each with a signature that does not depend on the
-# closures, so each is compiled once per cache
+# _sweep with its dimension and axis literal (numba inlines the body and LLVM folds the constants;
+# the speed and the compile time it adds: docs/performance/README.md): one compiled function per
+# (dimension, axis), each with a signature that does not depend on the closures, so each is
+# compiled once per cache
 @kernel(error_model=ERROR_MODEL)
 def _sweep_1_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous):
     _sweep(W, C, dU, 0, 1, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, True)
