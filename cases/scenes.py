@@ -250,7 +250,7 @@ def round_cell(model: Model = "model-i", restitution: Restitution = "velocity", 
                t_end: TEnd = 0.2, theta0: temperature("initial Theta_T0 (uniform)", field=True) = DEFAULT_THETA_T0,
                e_w: number("restitution of the bead-rim collisions (Johnson-Jackson rim)", lo=0.0, hi=1.0,
                            lo_open=True) = 0.9,
-               phi: Phi2Field = DEFAULT_PHI):
+               phi: Phi2Field = DEFAULT_PHI, level: Level = None):
     """The steel monolayer of the main case (Figs. 8-9) cooling in a round cell with a dissipative rim.
 
     The particles and model of cases/steel_monolayer.py's Fig. 9 run (2 mm steel beads, phi = 0.2,
@@ -262,14 +262,15 @@ def round_cell(model: Model = "model-i", restitution: Restitution = "velocity", 
     than it, which is a still-vibrated cell, not free cooling. So the gas cools everywhere (Haff)
     and faster next to the rim, and heat flows outwards from the centre.
 
-    Conduction level on the FEniCSx backend (P1 triangles of size ``h`` from gmsh): phi is frozen.
-    That holds while sound has not crossed the cell (docs/design.md section 2): the default R = 2 cm
-    (10 mean free paths) and t_end = 0.2 s (about one Haff time) keep the distance sound travels
-    by t_end to 0.7 R (the command line prints it); in a square box of the same size with the same
-    walls the hydrodynamic level differs from the conduction level by 1.3 % in the mean Theta_T
-    and 3.4 % pointwise at 0.2 s (phi itself then varies by 25 %), and by more at longer times.
-    The time step's accuracy is MESH_SCENE_ACCURACY (1e-3): its mean Theta_T at t_end is 3.5e-4
-    from the backend's default 1e-4, below the mesh's 1.1e-3, in 165 steps (488 at 1e-4).
+    Hydrodynamic level by default (the rim's cooling is a pressure difference that moves the gas
+    to the rim, where it densifies), on the FEniCSx backend: cell-centred finite volumes on gmsh's
+    triangles of size ``h`` (continuum.backends.fenicsx.hydro). With the defaults (R = 2 cm, h = 2 mm,
+    about 760 triangles, t_end = 0.2 s, about one Haff time) the mean Theta_T at t_end is
+    4.1029e-4 m^2/s^2 against 4.0961e-4 and 4.0918e-4 at h = 1 and 0.5 mm (observed order 0.7,
+    about 0.45 % above the extrapolated value) and the coldest value (at the rim) about 2.6 % above
+    its extrapolation; the hydrodynamic level's mean is 1.2 % below the conduction level's
+    (``level="conduction"``: phi frozen, P1, BDF2; its time-step accuracy MESH_SCENE_ACCURACY, 1e-3,
+    keeps its mean within 3.5e-4 of the backend's default 1e-4, below its mesh error 1.1e-3).
     """
     from continuum.backends.fenicsx.meshes import DiskMesh
 
@@ -277,8 +278,8 @@ def round_cell(model: Model = "model-i", restitution: Restitution = "velocity", 
         conductivity=conductivity, name="round_cell", description=__doc_line(round_cell),
         model=make_model(monolayer(), model, restitution, closure, radial=radial), box=None, cells=None,
         walls={"rim": JohnsonJacksonWall(e_w)}, phi=phi, theta_t0=theta0, t_end=t_end, n_frames=21,
-        frame_spacing="linear", level="conduction", mesh=DiskMesh(radius, h),
-        solver_options={"accuracy": MESH_SCENE_ACCURACY})
+        frame_spacing="linear", level=level, mesh=DiskMesh(radius, h),
+        solver_options=_mesh_scene_options(level))
 
 
 @scene
@@ -290,7 +291,7 @@ def cylinder_3d(model: Model = "model-i", restitution: Restitution = "constant",
                 theta_bottom: temperature("temperature of the vibrated bottom (a thermal wall)") = DEFAULT_THETA_T0,
                 e_w: number("restitution of the side and top walls (Johnson-Jackson)", lo=0.0, hi=1.0,
                             lo_open=True) = 0.9,
-                phi: Phi3Field = 0.1):
+                phi: Phi3Field = 0.1, level: Level = None):
     """3D steel spheres in a cylinder with a vibrated bottom and dissipative side and top walls.
 
     2 mm steel spheres (phi = 0.1, e = 0.9, Model I) in a cylinder of ``radius`` and ``height``
@@ -299,14 +300,16 @@ def cylinder_3d(model: Model = "model-i", restitution: Restitution = "constant",
     that of the start); the side and top walls are passive Johnson-Jackson walls (``e_w``). The
     bulk cools, the bottom keeps its layer warm and heat flows up from it.
 
-    Conduction level on the FEniCSx backend (P1 tetrahedra of size ``h``): phi frozen, right
-    while sound has not crossed the cylinder. With R = 2 cm, H = 4 cm (11 mean free paths) and
-    t_end = 0.2 s (about one Haff time) sound travels about 0.7 of half the height by t_end (the
-    command line prints it). The default h = R/8 = 2.5 mm (about 15 000 tetrahedra) puts the mean
-    Theta_T at t_end within about 1.5 % of the converged value (h = 5, 2.5, 1.25 mm: 7.664, 7.435,
-    7.360e-4 m^2/s^2, observed order 1.6, extrapolated 7.324e-4; at R/4 the error was 4.6 %); the
-    time step at MESH_SCENE_ACCURACY (1e-3) is 1.4e-4 from the backend's default 1e-4 in the mean
-    (2.9e-4 in the coldest value), in 181 steps (534 at 1e-4).
+    Hydrodynamic level by default (the warm bottom layer expands, the cold top densifies), on the
+    FEniCSx backend: cell-centred finite volumes on tetrahedra of size ``h``. At the default h = R/8 =
+    2.5 mm (about 15 500 tetrahedra, about a minute) the mean Theta_T at t_end is 7.1206e-4 m^2/s^2
+    against 7.1339e-4 at h = 5 mm (0.19 % apart); the coldest cell (7 % of the mean state's
+    temperature difference to the bottom) is 3.25e-4 against 3.69e-4, so the coldest value is not
+    converged at the default mesh (12 % between the two). ``level="conduction"`` (phi frozen, P1
+    tetrahedra, BDF2) puts its mean within about 1.5 % of its converged value at h = 2.5 mm
+    (h = 5, 2.5, 1.25 mm: 7.664, 7.435, 7.360e-4 m^2/s^2), its time step at MESH_SCENE_ACCURACY
+    (1e-3) 1.4e-4 from the backend's default in the mean; on the axis as a 1D scene it differs from
+    the hydrodynamic level by 1.8 % in the mean and 2.6 % in the coldest value.
     """
     from continuum.backends.fenicsx.meshes import CylinderMesh
 
@@ -314,8 +317,15 @@ def cylinder_3d(model: Model = "model-i", restitution: Restitution = "constant",
         conductivity=conductivity, name="cylinder_3d", description=__doc_line(cylinder_3d),
         model=make_model(steel_spheres(), model, restitution, closure, radial=radial), box=None, cells=None,
         walls={"side": JohnsonJacksonWall(e_w), "bottom": ThermalWall(theta_bottom), "top": JohnsonJacksonWall(e_w)},
-        phi=phi, theta_t0=theta0, t_end=t_end, n_frames=21, frame_spacing="linear", level="conduction",
-        mesh=CylinderMesh(radius, height, h), solver_options={"accuracy": MESH_SCENE_ACCURACY})
+        phi=phi, theta_t0=theta0, t_end=t_end, n_frames=21, frame_spacing="linear", level=level,
+        mesh=CylinderMesh(radius, height, h), solver_options=_mesh_scene_options(level))
+
+
+def _mesh_scene_options(level):
+    """The mesh scenes' solver options: the conduction level's time-step accuracy
+    (MESH_SCENE_ACCURACY, a global relative error), none at the hydrodynamic level (its adaptive
+    step is set by the acoustic CFL)."""
+    return {"accuracy": MESH_SCENE_ACCURACY} if level == "conduction" else {}
 
 
 #: the parameters that set each scene's box (the command line names them when the box is refused)

@@ -126,8 +126,8 @@ BAD = [
     (["uniform_box", "--output", "earlier", "--resume"], "--resume"),  # homogeneous: nothing to resume
     (["hot_spot", "--backend", "nonsense"], "--backend"),
     (["steel_cell", "--backend", "fenicsx"], "--backend"),  # periodic in y
-    (["column", "--backend", "fenicsx"], "--backend"),  # would run the hydrodynamic level
-    (["column", "--backend", "fenicsx", "--level", "hydrodynamic"], "--backend"),
+    (["round_cell", "--dt", "1e-3"], "--dt"),  # the hydrodynamic level's fixed step: cannot be stable
+    (["round_cell", "--dt", "1e-9"], "--dt"),  # 2e8 steps
     (["clustering_2d", "--backend", "fenicsx", "--level", "conduction"], "--backend"),
     (["round_cell", "--backend", "py-pde"], "--backend"),  # a disk: no py-pde grid
     (["round_cell", "--h", "0"], "--h"),
@@ -562,7 +562,7 @@ def test_a_failing_case_script_removes_the_folder_it_created(tmp_path, capsys, m
 def test_python_api_names_arguments_not_flags():
     """The Python API refuses what does not fit with the CLI's one line, naming Python arguments
     (solver='fused', level='conduction', backend='py-pde') where the CLI names flags."""
-    from cases.scenes import column, make_model, monolayer
+    from cases.scenes import make_model, monolayer, steel_cell
     from closures.walls import AdiabaticWall, PeriodicBoundary
 
     model = make_model(monolayer(), "model-ii", "velocity")
@@ -572,11 +572,10 @@ def test_python_api_names_arguments_not_flags():
     msg = str(err.value)
     assert err.value.parameter == "solver" and "solver='fused'" in msg and "level='conduction'" in msg
     assert "--" not in msg and len(msg.splitlines()) == 1
-    scene = column()
+    scene = steel_cell()
     scene.backend = "fenicsx"
     with pytest.raises(SceneParameterError) as err:
         scene.validate()
-        scene.level_choice()
     msg = str(err.value)
-    assert err.value.parameter == "backend" and "backend='fenicsx'" in msg and "level='conduction'" in msg
+    assert err.value.parameter == "backend" and "backend='fenicsx'" in msg and "periodic" in msg
     assert "backend='py-pde'" in msg and "--" not in msg

@@ -32,7 +32,7 @@ SMALL = dict(h=0.005, t_end=0.04)
 
 
 def _small_cell(**kw):
-    s = round_cell(**(SMALL | kw))
+    s = round_cell(**(SMALL | {"level": "conduction"} | kw))
     s.n_frames = 4
     return s
 
@@ -197,7 +197,7 @@ def test_a_long_run_takes_logarithmically_many_steps():
     1e8 of the first step."""
     from continuum.backends.fenicsx import DEFAULT_ACCURACY
 
-    s = round_cell(h=0.005, t_end=1000.0)
+    s = round_cell(h=0.005, t_end=1000.0, level="conduction")
     s.n_frames = 3
     s.solver_options = {"accuracy": DEFAULT_ACCURACY}  # the backend's default (the scene sets 1e-3)
     res, _ = s.run_field()
@@ -225,7 +225,7 @@ def test_output_folder_hygiene(tmp_path):
 def test_cylinder_3d_runs_and_the_bottom_heats(tmp_path):
     """The cylinder: tetrahedra in the frames, the thermal bottom keeps its layer at theta_bottom
     while the bulk cools (max Theta_T = theta_bottom, mean below it)."""
-    s = cylinder_3d(h=0.01, t_end=0.04)
+    s = cylinder_3d(h=0.01, t_end=0.04, level="conduction")
     s.n_frames = 3
     run = s.run(tmp_path / "cy")
     m = meshio.read(run.out_dir / "field_00002.vtu")
@@ -239,11 +239,17 @@ def test_cylinder_3d_runs_and_the_bottom_heats(tmp_path):
 
 @needs_dolfinx
 def test_the_command_line_runs_round_cell(tmp_path, capsys):
-    code = cli.main(["run", "round_cell", "--h", "0.005", "--t-end", "0.02", "--frames", "3",
+    code = cli.main(["run", "round_cell", "--h", "0.005", "--t-end", "0.02", "--frames", "3", "--level", "conduction",
                      "--output", str(tmp_path / "cli"), "--no-progress"])
     out = capsys.readouterr().out
     assert code == 0
     assert "level conduction" in out and "solver fenicsx" in out and "sound travels" in out
+    code = cli.main(["run", "round_cell", "--h", "0.005", "--t-end", "0.02", "--frames", "3",
+                     "--output", str(tmp_path / "hydro"), "--no-progress"])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "level hydrodynamic (the scene is inhomogeneous" in out and "finite volumes" in out
+    assert "sound travels" not in out
     assert sorted(p.name for p in (tmp_path / "cli").glob("field_*.vtu")) == [f"field_{k:05d}.vtu" for k in range(3)]
 
 

@@ -341,7 +341,13 @@ def default_dt(scene, solver):
 
 
 def build(scene):
-    """(FenicsxEquation, its nodal state, FenicsxDriver) of a scene on the FEniCSx backend."""
+    """(equation, its state, driver) of a scene on the FEniCSx backend at its field level: the
+    conduction level's FenicsxEquation and FenicsxDriver, or the hydrodynamic level's
+    (continuum.backends.fenicsx.hydro_run)."""
+    if scene.field_level() == "hydrodynamic":
+        from continuum.backends.fenicsx.hydro_run import build_hydro
+
+        return build_hydro(scene)
     solver, _ = build_solver(scene)
     eq = FenicsxEquation(solver, scene.model)
     driver = FenicsxDriver(eq, scene.solver_options.get("dt"))
@@ -349,15 +355,16 @@ def build(scene):
 
 
 class FenicsxBackend(Backend):
-    """DOLFINx meshes: the conduction level on gmsh bodies or DOLFINx's box mesh of a box scene
-    without periodic axes; its own stepper (P1, BDF2, Newton)."""
+    """DOLFINx meshes: the conduction level (P1, BDF2, Newton) and the hydrodynamic level (cell-centred
+    finite volumes, SSP-RK2) on gmsh bodies or DOLFINx's box mesh of a box scene without periodic
+    axes; its own steppers."""
 
     name = "fenicsx"
-    levels = ("conduction",)
+    levels = ("conduction", "hydrodynamic")
     periodic = False
     takes_meshes = True
     own_stepper = "fenicsx"
-    own_stepper_summary = "P1, BDF2, Newton"
+    own_stepper_summary = "P1, BDF2, Newton; hydrodynamic level: finite volumes, SSP-RK2"
     install_hint = 'pip install ".[fenicsx]" (Python >= 3.12)'
 
     @property
@@ -377,12 +384,10 @@ class FenicsxBackend(Backend):
         if scene.mesh is None and any(lo.periodic for lo, _ in scene.walls):
             raise ParameterError("backend", f"{{backend=fenicsx}}: {scene.name} has a periodic axis, which the FEniCSx "
                                  "backend does not support (it would need dolfinx_mpc); run it with {backend=py-pde}")
-        if scene.level == "hydrodynamic":
-            raise ParameterError("backend", "{backend=fenicsx} runs the conduction level only (phi frozen, no "
-                                 "flow): use {backend=py-pde} for the hydrodynamic level")
-        if callable(scene.velocity0) or np.any(np.asarray(scene.velocity0, float) != 0):
-            raise ParameterError("backend", "{backend=fenicsx} runs the conduction level only (no mean flow), but "
-                                 "velocity0 is not 0: use {backend=py-pde}")
+        hydro = scene.field_level() == "hydrodynamic"
+        if not hydro and (callable(scene.velocity0) or np.any(np.asarray(scene.velocity0, float) != 0)):
+            raise ParameterError("level", "{level=conduction} has no mean flow, but velocity0 is not 0: use the "
+                                 "hydrodynamic level")
         if scene.solver is not None:
             raise ParameterError("solver", "{solver} applies to the py-pde backend; {backend=fenicsx} has its own "
                                  "solver (P1, BDF2, Newton; {dt} sets its largest step)")
@@ -390,7 +395,11 @@ class FenicsxBackend(Backend):
             raise ParameterError("backend", "{backend=fenicsx} needs DOLFINx, which is not installed here: "
                                  + self.install_hint)
         accuracy = (scene.solver_options or {}).get("accuracy")
-        if accuracy is not None:
+        if hydro:
+            from continuum.backends.fenicsx.hydro_run import validate_hydro
+
+            validate_hydro(scene)
+        elif accuracy is not None:
             from continuum.backends.fenicsx.conduction import check_accuracy
 
             try:
@@ -403,12 +412,14 @@ class FenicsxBackend(Backend):
         return BYTES_PER_CELL * mesh_cells(scene)
 
     def discretisation(self, scene):
+        how = "cell-centred finite volumes" if scene.field_level() == "hydrodynamic" else "P1"
         if scene.mesh is not None:
-            return f"mesh {scene.mesh.describe()}, P1"
-        return f"grid {list(scene.cells)}, P1 on DOLFINx's box mesh"
+            return f"mesh {scene.mesh.describe()}, {how}"
+        return f"grid {list(scene.cells)}, {how} on DOLFINx's box mesh"
 
     def scale_lines(self, scene, phi, theta_t):
-        return [acoustic_report(scene, phi, theta_t)]
+        """The conduction level's acoustic report (how far sound travels against the body)."""
+        return [acoustic_report(scene, phi, theta_t)] if scene.field_level() == "conduction" else []
 
     def build(self, scene):
         return build(scene)

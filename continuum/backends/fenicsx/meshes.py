@@ -102,10 +102,15 @@ def _mesh_size(gmsh, h):
 
 def _to_domain(gmsh, comm, gdim, walls_by_tag, names):
     """The DOLFINx mesh of gmsh's current model (built on rank 0, distributed to ``comm``)."""
-    import_dolfinx()
+    dolfinx = import_dolfinx()
     from dolfinx.io import gmsh as io_gmsh
 
-    data = io_gmsh.model_to_mesh(gmsh.model if gmsh is not None else None, comm, 0, gdim=gdim)
+    # one layer of ghost cells across facets on every rank (as DOLFINx's box meshes): the
+    # hydrodynamic level's finite volumes need every owned cell's face neighbours
+    partitioner = (dolfinx.mesh.create_cell_partitioner(dolfinx.mesh.GhostMode.shared_facet, 2)
+                   if comm.size > 1 else None)
+    data = io_gmsh.model_to_mesh(gmsh.model if gmsh is not None else None, comm, 0, gdim=gdim,
+                                 partitioner=partitioner)
     domain = Domain(data.mesh, data.facet_tags, dict(walls_by_tag))
     domain.names = dict(names)
     return domain
