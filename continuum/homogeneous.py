@@ -3,7 +3,8 @@
 docs/design.md section 2: a model whose dissipation is dTheta/dt = -B Theta^{3/2} with a fixed B
 (classical KT, Model I or a fit, constant e) is evaluated in closed form,
     Theta(t) = Theta_0 / (1 + B sqrt(Theta_0) t / 2)^2                        (Haff's law);
-anything else (e(v), Model II) is integrated by ``scipy.integrate.solve_ivp``.
+anything else (e(v), Model II) is integrated by ``scipy.integrate.solve_ivp``; a model with
+Sonine cumulants (``model.n_cumulants`` > 0, closures.sonine_model) adds them to the ODE's state.
 
 The ODE is written in u = Theta_T^{-1/2} (and lam = Theta_R/(q Theta_T) for Model II).
 Under Haff's law u grows linearly in t and lam tends to a constant, so an adaptive
@@ -33,7 +34,9 @@ class CoolingResult:
     ``theta_r`` is the evolved rotational temperature for Model II, the implied
     q lam Theta_T for Model I (not evolved: lam is fixed), and zero for models without
     rotation. ``e_eff`` is the effective restitution along the curve, ``lam`` =
-    Theta_R/(q Theta_T). ``level`` is ``"closed-form"`` (Haff) or ``"ode"``.
+    Theta_R/(q Theta_T). ``level`` is ``"closed-form"`` (Haff) or ``"ode"``. ``cumulants``:
+    for a model with Sonine cumulants, their values along the curve (one row each:
+    a20, a02, a11, a_cw), else None.
     """
 
     t: np.ndarray
@@ -44,6 +47,7 @@ class CoolingResult:
     level: str
     model_name: str
     info: dict = field(default_factory=dict)
+    cumulants: np.ndarray | None = None
 
 
 def _check_time(name, value):
@@ -99,7 +103,7 @@ def _initial_theta_r(model, theta_t0, theta_r0):
 
 
 def cool(model, phi, theta_t0, t_end, theta_r0="equilibrium", t_eval=None, *,
-         force_ode=False, method="DOP853", rtol=1e-11, atol=1e-13):
+         force_ode=False, method="DOP853", rtol=1e-11, atol=1e-13, cumulants0=None):
     """Cool a homogeneous gas from ``theta_t0`` [m^2/s^2] for ``t_end`` [s].
 
     Parameters
@@ -111,6 +115,8 @@ def cool(model, phi, theta_t0, t_end, theta_r0="equilibrium", t_eval=None, *,
     t_eval : times [s] in [0, t_end] to report; default 0 and 300 log-spaced times.
     force_ode : integrate the ODE even where Haff's closed form is exact (for checks).
     method, rtol, atol : passed to ``solve_ivp`` (rtol/atol apply to u/u0 and lam).
+    cumulants0 : initial Sonine cumulants (a20, a02, a11, a_cw) of a model that carries them
+        (default 0: a Maxwellian start); refused for other models.
 
     Returns a :class:`CoolingResult` whose ``level`` says which level was used.
     """
@@ -122,11 +128,22 @@ def cool(model, phi, theta_t0, t_end, theta_r0="equilibrium", t_eval=None, *,
     q = model.particles.q
     model.rates(phi, theta_t0, theta_t0)  # validates phi before any work
     th_r0 = _initial_theta_r(model, theta_t0, theta_r0) if model.carries_rotation else 0.0
+    n_cum = getattr(model, "n_cumulants", 0)
+    if cumulants0 is not None and not n_cum:
+        raise ValueError(f"cumulants0 is only for a model with Sonine cumulants, not {model.name}")
+    if n_cum:
+        a0 = np.zeros(n_cum) if cumulants0 is None else np.asarray(cumulants0, float)
+        model.cumulant_rates(phi, theta_t0, th_r0, a0)  # validates theta_r0 and the cumulants
 
     start = time.perf_counter()
-    b = None if force_ode else model.haff_coefficient(phi)
+    b = None if (force_ode or n_cum) else model.haff_coefficient(phi)
     info = {}
-    if b is not None:
+    cum = None
+    if n_cum:
+        theta_t, lam_ode, cum, info = _integrate_cumulants(model, phi, theta_t0, th_r0, a0, t,
+                                                           method, rtol, atol)
+        level = LEVEL_ODE
+    elif b is not None:
         _check_heating(model, b)
         theta_t = haff(theta_t0, b, t)
         level = LEVEL_CLOSED_FORM
@@ -145,9 +162,46 @@ def cool(model, phi, theta_t0, t_end, theta_r0="equilibrium", t_eval=None, *,
         lam = (np.asarray(model.lam_at(theta_t), float) if hasattr(model, "lam_at")
                else np.zeros_like(theta_t))
         theta_r = q * lam * theta_t
-    e_eff = np.asarray(model.effective_restitution(theta_t, theta_r), dtype=float) * np.ones_like(theta_t)
+    if n_cum:
+        e_eff = _cumulant_e_eff(model, phi, theta_t, theta_r, cum)
+    else:
+        e_eff = np.asarray(model.effective_restitution(theta_t, theta_r), dtype=float) * np.ones_like(theta_t)
     return CoolingResult(t=t, theta_t=theta_t, theta_r=theta_r, e_eff=e_eff, lam=lam,
-                         level=level, model_name=model.name, info=info)
+                         level=level, model_name=model.name, info=info, cumulants=cum)
+
+
+def _cumulant_e_eff(model, phi, theta_t, theta_r, cum):
+    """sqrt(1 - X) with X = -dTheta_T/dt / ((2/N) c_n coef Theta_T^{3/2}) of the model's rates."""
+    coef = float(model.collision_coefficient(float(phi)))
+    p = model.particles
+    x = np.array([-model.cumulant_rates(phi, tt, tr, a)[0] for tt, tr, a in zip(theta_t, theta_r, cum.T)])
+    x /= (2.0 / p.dim) * model.c_n * coef * theta_t ** 1.5
+    with np.errstate(invalid="ignore"):
+        return np.sqrt(1.0 - x)
+
+
+def _integrate_cumulants(model, phi, theta_t0, theta_r0, a0, t, method, rtol, atol):
+    """The ODE of a model with Sonine cumulants in (u/u0, lam, cumulants) (closures.sonine_model)."""
+    q = model.particles.q
+    u0 = theta_t0 ** -0.5
+    phi = float(model.check_phi(phi))
+    rates = model._cumulant_rates_unchecked
+    n = a0.size
+
+    def rhs(_t, y):
+        u = y[0] * u0
+        th_t = 1.0 / (u * u)
+        lam = max(y[1], 1e-300)
+        r = rates(phi, th_t, q * lam * th_t, y[2:])
+        return [-0.5 * u ** 3 * r[0] / u0, (r[1] / q - lam * r[0]) / th_t, *r[2:2 + n]]
+
+    y0 = [1.0, theta_r0 / (q * theta_t0), *a0]
+    sol = solve_ivp(rhs, (0.0, float(t[-1])), y0, method=method, t_eval=t, rtol=rtol, atol=atol)
+    if not sol.success:
+        raise ComputationError(f"homogeneous cooling ODE failed ({method}, rtol {rtol:g}): {sol.message}")
+    theta_t = 1.0 / (sol.y[0] * u0) ** 2
+    info = {"method": method, "nfev": int(sol.nfev), "rtol": rtol, "atol": atol, "steps": int(sol.t.size)}
+    return theta_t, sol.y[1], sol.y[2:], info
 
 
 def _check_heating(model, b):

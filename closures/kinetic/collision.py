@@ -33,7 +33,8 @@ from ..friction import CoulombFriction, coulomb_eta
 from ..particles import Particles
 from ..restitution import RestitutionLaw, restitution_e
 
-__all__ = ["collision_delta_3d", "collision_delta_2d", "paper_rule_normal_correction", "collide"]
+__all__ = ["collision_delta_3d", "collision_delta_2d", "paper_rule_normal_correction", "collide",
+           "check_collision_model"]
 
 
 @kernel(inline="always")
@@ -128,6 +129,19 @@ def _collide_many_2d(c1, c2, w1, w2, k, d, q, rest, fric, out_eta):
         out_eta[i] = eta
 
 
+def check_collision_model(particles, restitution, friction):
+    """The friction law of a collision model (smooth for None), after checking the three types
+    (a TypeError naming the argument)."""
+    if not isinstance(particles, Particles):
+        raise TypeError("particles must be a closures.Particles")
+    if not isinstance(restitution, RestitutionLaw):
+        raise TypeError("restitution must be a closures restitution law")
+    friction = CoulombFriction.smooth() if friction is None else friction
+    if not isinstance(friction, CoulombFriction):
+        raise TypeError("friction must be a closures.CoulombFriction or None")
+    return friction
+
+
 def collide(c1, c2, w1, w2, k, *, particles: Particles, restitution: RestitutionLaw,
             friction: CoulombFriction | None = None, return_eta=False):
     """Post-collision velocities and spins for arrays of pairs (corrected Eqs. 2-12).
@@ -139,13 +153,7 @@ def collide(c1, c2, w1, w2, k, *, particles: Particles, restitution: Restitution
     pair is the law's e(|c12.k|) (the same e enters the sliding cap); ``friction`` None is smooth.
     Returns new arrays ``(c1', c2', w1', w2')`` and, with ``return_eta``, eta.
     """
-    if not isinstance(particles, Particles):
-        raise TypeError("particles must be a closures.Particles")
-    if not isinstance(restitution, RestitutionLaw):
-        raise TypeError("restitution must be a closures restitution law")
-    friction = CoulombFriction.smooth() if friction is None else friction
-    if not isinstance(friction, CoulombFriction):
-        raise TypeError("friction must be a closures.CoulombFriction or None")
+    friction = check_collision_model(particles, restitution, friction)
     c1 = np.array(c1, dtype=float)
     c2 = np.array(c2, dtype=float)
     w1 = np.array(w1, dtype=float)

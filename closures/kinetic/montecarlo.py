@@ -40,10 +40,8 @@ from typing import NamedTuple
 import numpy as np
 
 from .._compile import kernel
-from ..friction import CoulombFriction
-from ..particles import Particles
-from ..restitution import RestitutionLaw, restitution_e
-from .collision import collision_delta_2d, collision_delta_3d
+from ..restitution import restitution_e
+from .collision import check_collision_model, collision_delta_2d, collision_delta_3d
 from .exact import DEFAULT_CLOSURE, cap_restitution
 
 __all__ = ["GammaMC", "gamma_mc"]
@@ -59,6 +57,32 @@ class GammaMC(NamedTuple):
     n_samples: int
 
 
+@kernel(inline="always")
+def normal_and_gaussian(dim):
+    """(k, t): a unit normal uniform on the sphere (3D) or circle (2D) and a N(0, 2) vector per
+    component (c12 of a Maxwellian pair in units Theta_T = 1; z components 0 in 2D)."""
+    if dim == 3:
+        kx, ky, kz = np.random.normal(), np.random.normal(), np.random.normal()
+        kk = math.sqrt(kx * kx + ky * ky + kz * kz)
+        kx, ky, kz = kx / kk, ky / kk, kz / kk
+    else:
+        a = 2.0 * math.pi * np.random.random()
+        kx, ky, kz = math.cos(a), math.sin(a), 0.0
+    sq2 = math.sqrt(2.0)
+    tx, ty = sq2 * np.random.normal(), sq2 * np.random.normal()
+    tz = sq2 * np.random.normal() if dim == 3 else 0.0
+    return kx, ky, kz, tx, ty, tz
+
+
+@kernel(inline="always")
+def rate_weighted_c12(kx, ky, kz, tx, ty, tz):
+    """(c12, u): the tangential part of t plus a Rayleigh normal part -u k (density
+    (u/2) exp(-u^2/4)), i.e. c12 of an approaching pair drawn with the collision-rate weight."""
+    tn = tx * kx + ty * ky + tz * kz
+    u = math.sqrt(-4.0 * math.log(1.0 - np.random.random()))
+    return tx - (tn + u) * kx, ty - (tn + u) * ky, tz - (tn + u) * kz, u
+
+
 @kernel
 def _mc_kernel(dim, q, rest, sq_theta, e_cap, fric, lam, rate, n, seed):
     """Sum and sum of squares of the per-sample estimates of Gamma_T/K and Gamma_R/K.
@@ -70,25 +94,12 @@ def _mc_kernel(dim, q, rest, sq_theta, e_cap, fric, lam, rate, n, seed):
     np.random.seed(seed)
     cn = 12.0 if dim == 3 else 4.0
     sw = math.sqrt(8.0 * lam)
-    sq2 = math.sqrt(2.0)
     inertia = 0.25 * q
     st = sr = stt = srr = 0.0
     for _ in range(n):
-        # unit normal, uniform on the sphere / circle
-        if dim == 3:
-            kx, ky, kz = np.random.normal(), np.random.normal(), np.random.normal()
-            kk = math.sqrt(kx * kx + ky * ky + kz * kz)
-            kx, ky, kz = kx / kk, ky / kk, kz / kk
-        else:
-            a = 2.0 * math.pi * np.random.random()
-            kx, ky, kz = math.cos(a), math.sin(a), 0.0
-        tx, ty = sq2 * np.random.normal(), sq2 * np.random.normal()
-        tz = sq2 * np.random.normal() if dim == 3 else 0.0
+        kx, ky, kz, tx, ty, tz = normal_and_gaussian(dim)
         if rate:
-            # tangential part of a N(0, 2) vector plus a Rayleigh normal part, approaching
-            tn = tx * kx + ty * ky + tz * kz
-            u = math.sqrt(-4.0 * math.log(1.0 - np.random.random()))
-            cx, cy, cz = tx - (tn + u) * kx, ty - (tn + u) * ky, tz - (tn + u) * kz
+            cx, cy, cz, u = rate_weighted_c12(kx, ky, kz, tx, ty, tz)
             weight = cn
         else:
             cx, cy, cz = tx, ty, tz
@@ -132,13 +143,7 @@ def gamma_mc(particles, restitution, friction=None, *, lam, theta_t=None, closur
     velocity-dependent e); ``closure`` "paper" or "exact" (module docstring). Reproducible for a
     given ``seed``. Returns :class:`GammaMC` (dimensionless ratios and standard errors).
     """
-    if not isinstance(particles, Particles):
-        raise TypeError("particles must be a closures.Particles")
-    if not isinstance(restitution, RestitutionLaw):
-        raise TypeError("restitution must be a closures restitution law")
-    friction = CoulombFriction.smooth() if friction is None else friction
-    if not isinstance(friction, CoulombFriction):
-        raise TypeError("friction must be a closures.CoulombFriction or None")
+    friction = check_collision_model(particles, restitution, friction)
     lam = float(lam)
     if not (math.isfinite(lam) and lam >= 0.0):
         raise ValueError(f"lam = Theta_R/(q Theta_T) must be finite and >= 0, got {lam!r}")

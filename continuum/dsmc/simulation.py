@@ -41,8 +41,11 @@ Recorded: Theta_T = <|c - <c>|^2>/N, Theta_R = I<|w|^2>/(m N_r) (per degree of f
 docs/design.md section 3), the Sonine coefficient a2 = (N/(N+2)) <c^4>/<c^2>^2 - 1 of the
 translational velocities (c - <c>) and its rotational counterpart
 a2_R = (N_r/(N_r+2)) <w^4>/<w^2>^2 - 1 of the spins (both zero for a Maxwellian; a2_R measures
-how far the spins are from the Maxwellian the closures assume), the cumulative number of accepted
-collisions and of candidate pairs.
+how far the spins are from the Maxwellian the closures assume), the coupling
+a11 = <c^2 w^2>/(<c^2><w^2>) - 1 and, in 3D, the orientation correlation
+a_cw = 3 <(c.w)^2>/<c^2 w^2> - 1 (both zero when c and w are independent and isotropic; the
+cumulants of closures.kinetic.sonine), the cumulative number of accepted collisions and of
+candidate pairs.
 SI units: velocities m/s, spins rad/s, temperatures m^2/s^2, times s.
 """
 
@@ -79,7 +82,9 @@ class DSMCResult:
     involves two particles, so the mean number per particle is ``2 collisions / n_particles``.
     ``candidates`` is the cumulative number of candidate pairs (events of the majorant process,
     each accepted or rejected once). ``a2`` and ``a2_r`` are the Sonine coefficients of the
-    translational velocities and of the spins (zero for a Maxwellian; module docstring). ``info`` holds the run's parameters, totals and timing
+    translational velocities and of the spins (zero for a Maxwellian; module docstring), ``a11``
+    and ``a_cw`` their coupling and the c.w orientation correlation. ``info`` holds the run's
+    parameters, totals and timing
     (``collisions_per_s``: accepted collisions per second of wall time).
     """
 
@@ -92,6 +97,8 @@ class DSMCResult:
     info: dict = field(default_factory=dict)
     candidates: np.ndarray | None = None
     a2_r: np.ndarray | None = None
+    a11: np.ndarray | None = None
+    a_cw: np.ndarray | None = None
 
     @property
     def collisions_per_particle(self) -> np.ndarray:
@@ -100,7 +107,7 @@ class DSMCResult:
 
 @kernel
 def _moments(c, w, dim, n_rot):
-    """(<|c-<c>|^2>/N, <|w|^2>/N_r, a2, a2_R) of the particle arrays (module docstring)."""
+    """(<|c-<c>|^2>/N, <|w|^2>/N_r, a2, a2_R, a11, a_cw) of the particle arrays (module docstring)."""
     n = c.shape[0]
     mx = my = mz = 0.0
     for i in range(n):
@@ -110,7 +117,7 @@ def _moments(c, w, dim, n_rot):
     mx /= n
     my /= n
     mz /= n
-    s2 = s4 = sw = sw4 = 0.0
+    s2 = s4 = sw = sw4 = scw = sdot = 0.0
     for i in range(n):
         x, y, z = c[i, 0] - mx, c[i, 1] - my, c[i, 2] - mz
         v2 = x * x + y * y + z * z
@@ -119,12 +126,17 @@ def _moments(c, w, dim, n_rot):
         w2 = w[i, 0] * w[i, 0] + w[i, 1] * w[i, 1] + w[i, 2] * w[i, 2]
         sw += w2
         sw4 += w2 * w2
+        scw += v2 * w2
+        dot = x * w[i, 0] + y * w[i, 1] + z * w[i, 2]
+        sdot += dot * dot
     c2 = s2 / n
     c4 = s4 / n
     a2 = dim / (dim + 2.0) * c4 / (c2 * c2) - 1.0 if c2 > 0.0 else 0.0
     w2m = sw / n
     a2_r = n_rot / (n_rot + 2.0) * (sw4 / n) / (w2m * w2m) - 1.0 if w2m > 0.0 else 0.0
-    return c2 / dim, w2m / n_rot, a2, a2_r
+    a11 = (scw / n) / (c2 * w2m) - 1.0 if c2 * w2m > 0.0 else 0.0
+    a_cw = 3.0 * sdot / scw - 1.0 if (dim == 3 and scw > 0.0) else 0.0
+    return c2 / dim, w2m / n_rot, a2, a2_r, a11, a_cw
 
 
 @kernel
@@ -143,7 +155,7 @@ def _speeds(c, s):
 
 @kernel
 def _dsmc_kernel(c, w, dim, d, q, nu, rest, e_cap, fric, t_rec,
-                 out_tt, out_tr, out_a2, out_a2r, out_coll, out_cand, seed, max_coll):
+                 out_tt, out_tr, out_a2, out_a2r, out_a11, out_acw, out_coll, out_cand, seed, max_coll):
     """Advance (c, w) in place through the times ``t_rec`` (sorted, s); see module docstring.
 
     ``rest``: the restitution law's record (e of the normal impact speed); ``e_cap`` < 0: the
@@ -171,11 +183,13 @@ def _dsmc_kernel(c, w, dim, d, q, nu, rest, e_cap, fric, t_rec,
         else:
             t_next = t - math.log(1.0 - uniform(rng)) / (rate_per_speed * s_tot)
         while irec < nrec and t_rec[irec] < t_next:
-            tt, ww, a2, a2r = _moments(c, w, dim, n_rot)
+            tt, ww, a2, a2r, a11, acw = _moments(c, w, dim, n_rot)
             out_tt[irec] = tt
             out_tr[irec] = inertia * ww
             out_a2[irec] = a2
             out_a2r[irec] = a2r
+            out_a11[irec] = a11
+            out_acw[irec] = acw
             out_coll[irec] = ncoll
             out_cand[irec] = ncand
             irec += 1
@@ -366,13 +380,13 @@ def simulate(particles: Particles, restitution, friction: CoulombFriction | None
     fric = (CoulombFriction.smooth() if friction.is_smooth else friction).kernel_args()
     c, w = initial_state(particles, n, theta_t0, theta_r0, seed)
     nrec = t_rec.size
-    out = [np.full(nrec, np.nan) for _ in range(4)]
+    out = [np.full(nrec, np.nan) for _ in range(6)]
     coll = np.zeros(nrec, dtype=np.int64)
     cand = np.zeros(nrec, dtype=np.int64)
     start = time.perf_counter()
     written, t_final, ncoll, ncand, ndraw = _dsmc_kernel(
         c, w, particles.dim, particles.diameter, particles.q, nu, restitution.kernel_args(),
-        cap_restitution(restitution, closure), fric, t_rec, out[0], out[1], out[2], out[3], coll, cand,
+        cap_restitution(restitution, closure), fric, t_rec, *out, coll, cand,
         seed, max_coll)
     wall = time.perf_counter() - start
     coll[written:] = -1
@@ -386,4 +400,4 @@ def simulate(particles: Particles, restitution, friction: CoulombFriction | None
             "complete": bool(written == nrec), "restitution": repr(restitution),
             "friction": repr(friction)}
     return DSMCResult(t=t_rec, theta_t=out[0], theta_r=out[1], a2=out[2], collisions=coll,
-                      n_particles=n, info=info, candidates=cand, a2_r=out[3])
+                      n_particles=n, info=info, candidates=cand, a2_r=out[3], a11=out[4], a_cw=out[5])
