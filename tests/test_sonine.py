@@ -146,6 +146,8 @@ def test_registry_and_bad_input():
             ModelIISonine(SPHERES, ConstantRestitution(0.9), HCS_FRICTION, **kw)
     with pytest.raises(ValueError, match="lam"):
         sonine_mc(SPHERES, ConstantRestitution(0.9), HCS_FRICTION, lam=-1.0)
+    with pytest.raises(ValueError, match="seed"):
+        sonine_mc(SPHERES, ConstantRestitution(0.9), HCS_FRICTION, lam=1.0, seed=2 ** 40)
     with pytest.raises(ValueError, match="phi"):
         m.cumulant_rates(0.9, 1.0, 1.0, (0.0, 0.0, 0.0, 0.0))
     assert math.isfinite(m.cumulant_rates(0.05, 1.0, 1.0, (0.0, 0.0, 0.0, 0.0))[2])

@@ -180,6 +180,7 @@ def sonine_mc(particles, restitution, friction=None, *, lam, theta_t=None, closu
     if not (math.isfinite(lam) and lam >= 0.0):
         raise ValueError(f"lam = Theta_R/(q Theta_T) must be finite and >= 0, got {lam!r}")
     n = _n_samples(n_samples)
+    seed = _seed(seed)
     if restitution.is_constant:
         sq = 1.0
     else:
@@ -194,6 +195,12 @@ def sonine_mc(particles, restitution, friction=None, *, lam, theta_t=None, closu
     mean = acc / n
     se = np.sqrt(np.maximum(acc2 / n - mean * mean, 0.0) / (n - 1))
     return SonineMC(mean, se, n)
+
+
+def _seed(seed):
+    if not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2 ** 32:
+        raise ValueError(f"seed must be an integer in [0, 2^32), got {seed!r}")
+    return int(seed)
 
 
 def _nodes(n):
@@ -242,8 +249,7 @@ class SonineTable:
         """The table settings validated (a ValueError naming the first bad one), as a dict."""
         from .exact import check_closure
         check_closure(closure)
-        if not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2 ** 32:
-            raise ValueError(f"seed must be an integer in [0, 2^32), got {seed!r}")
+        seed = _seed(seed)
         lam_max = float(lam_max)
         if not (math.isfinite(lam_max) and lam_max > 0.0):
             raise ValueError(f"lam_max must be finite and > 0, got {lam_max!r}")
