@@ -2,8 +2,8 @@
 
 Run from the repository root:
     python benchmarks/dsmc_transport.py [--dim 3] [--mode shear|heat] [--phi 1e-4] [--box 40]
-        [--n-particles 200000] [--seeds 10] [--first-seed 0] [--cells-per-mfp 8] [--dt 0.2] [--boltzmann]
-        [--output output/benchmarks]
+        [--n-particles 200000] [--seeds 10] [--first-seed 0] [--cells-per-mfp 8] [--dt 0.2]
+        [--boltzmann] [--output output/benchmarks]
 
 A periodic 1D box of ``box`` mean free paths l (closures.scales.mean_free_path) of elastic smooth
 spheres (disks with --dim 2) starts from a local Maxwellian with
@@ -12,11 +12,13 @@ spheres (disks with --dim 2) starts from a local Maxwellian with
          pressure), eps = 0.1;
 k = 2 pi / L. The mode's amplitude (the momentum density's sin(kx) component; the cos(kx)
 component of the entropy (N/2) theta' - rho', theta' = dTheta_T/Theta_0, rho' = dn/n, free of
-sound at leading order) decays as exp(-r t). Per seed, amplitude = A exp(-r s) is fitted against s = int sqrt(Theta_T(t)/Theta_0) dt (viscous heating raises Theta_T and the
-coefficients grow as sqrt(Theta_T)) after a start-up of 15 collision times, over 1.5
-e-folds (least squares on the amplitude). The prediction is the package's linear theory of the level-3 equations with the model's
-transport closures (closures.stability: shear_mode_rate, and the real root of
-longitudinal_modes), i.e. the closures' eta and kappa at this phi and e = 1 (first-Sonine
+sound at leading order) decays as exp(-r t). Per seed, amplitude = A exp(-r s) (plus, for the
+entropy mode, the damped sound oscillation of the linear theory's frequency and damping, which
+it keeps at order k l) is fitted against s = int sqrt(Theta_T(t)/Theta_0) dt (viscous heating
+raises Theta_T and the coefficients grow as sqrt(Theta_T)) after a start-up of 15 collision
+times, over 1.5 e-folds (least squares on the amplitude). The prediction is the package's linear
+theory of the level-3 equations with the model's transport closures (closures.stability:
+shear_mode_rate, and the real root of longitudinal_modes), i.e. the closures' eta and kappa at this phi and e = 1 (first-Sonine
 Chapman-Enskog when dilute: eta0 = (5/16) sqrt(m Theta/pi)/d^2 in 3D, kappa0 = (15/4) eta0 per
 unit mass; Enskog's dense values at larger phi). The ratio rate/prediction is eta_DSMC/eta_closure
 (shear) and, to leading order in k, kappa_DSMC/kappa_closure (heat). Its standard error is the
@@ -26,7 +28,7 @@ Known: the exact (many-Sonine) Boltzmann values exceed the first Sonine ones by 
 2.5 % (kappa) for hard spheres; the DSMC's cell size h and step dt add about
 (16/(45 pi))(h/l)^2 and a few tenths of a per cent at the defaults (h = l/8, dt = 0.2 mean free
 times); k l = 2 pi/40 adds Burnett terms of order (k l)^2 = 2.5e-2 times a coefficient.
-Prints one line per case and writes dsmc_transport.csv under --output.
+Prints one line per case and appends it to dsmc_transport.csv under --output.
 """
 
 from __future__ import annotations
@@ -55,15 +57,27 @@ U_SHEAR = 0.2  # amplitude over sqrt(Theta_0)
 EPS_HEAT = 0.1
 
 
+def _modes(particles, phi, k):
+    model = ClassicalKT(particles, ConstantRestitution(1.0))
+    return model, transport_for_model(model)
+
+
 def predicted_rate(particles, phi, k, mode):
     """The decay rate [1/s] of the mode at Theta_0 from the closures' linear theory (elastic)."""
-    model = ClassicalKT(particles, ConstantRestitution(1.0))
-    transport = transport_for_model(model)
+    model, transport = _modes(particles, phi, k)
     if mode == "shear":
         return -shear_mode_rate(model, transport, phi, k) * math.sqrt(THETA0)
     lam = longitudinal_modes(model, transport, phi, k)
     real = lam[np.abs(lam.imag) < 1e-12 * np.abs(lam).max()]
     return -float(real.real.min()) * math.sqrt(THETA0)
+
+
+def sound_mode(particles, phi, k):
+    """(damping [1/s], angular frequency [1/s]) of the sound pair of the linear theory at Theta_0."""
+    model, transport = _modes(particles, phi, k)
+    lam = longitudinal_modes(model, transport, phi, k)
+    pair = lam[np.argmax(lam.imag)]
+    return -pair.real * math.sqrt(THETA0), pair.imag * math.sqrt(THETA0)
 
 
 def run_mode(particles, mode, *, phi=1e-4, box_mfp=40.0, n_particles=200_000, seed=0,
@@ -108,28 +122,39 @@ def run_mode(particles, mode, *, phi=1e-4, box_mfp=40.0, n_particles=200_000, se
     return s[keep], amp[keep], r
 
 
-def fit_rate(s, amp):
-    """r of amp = A exp(-r s), least squares on the amplitude itself (its noise is additive and
-    of constant variance; a fit of ln amp is biased where the amplitude nears the noise)."""
+def fit_rate(s, amp, sound=None):
+    """r of amp = A exp(-r s) (+ exp(-G s)(B cos(w s) + C sin(w s)) with the sound's (G, w) given:
+    the entropy mode keeps a sound admixture of order k l, the same in every seed, which a pure
+    exponential would turn into a bias of the rate), least squares on the amplitude itself (its
+    noise is additive and of constant variance; a fit of ln amp is biased where it nears the noise)."""
     from scipy.optimize import curve_fit
 
-    lin = np.polyfit(s, np.log(np.maximum(np.abs(amp), 1e-300)), 1)
-    (a0, r), _ = curve_fit(lambda x, a, r: a * np.exp(-r * (x - s[0])), s, amp,
-                           p0=(np.exp(np.polyval(lin, s[0])), max(-lin[0], 1e-12)))
+    x = s - s[0]
+    lin = np.polyfit(x, np.log(np.maximum(np.abs(amp), 1e-300)), 1)
+    p0 = [np.exp(lin[1]), max(-lin[0], 1e-12)]
+    if sound is None:
+        (_, r), _ = curve_fit(lambda x, a, r: a * np.exp(-r * x), x, amp, p0=p0)
+        return r
+    g, w = sound
+    (_, r, _, _), _ = curve_fit(
+        lambda x, a, r, b, c: a * np.exp(-r * x) + np.exp(-g * x) * (b * np.cos(w * x) + c * np.sin(w * x)),
+        x, amp, p0=p0 + [0.0, 0.0])
     return r
 
 
-def measure(dim, mode, seeds, **kw):
-    """Rates over the seeds against the prediction: dict of the numbers the docs quote."""
+def measure(dim, mode, seeds, fit_sound=True, **kw):
+    """Rates over the seeds against the prediction: dict of the numbers the docs quote.
+    ``fit_sound``: fit the entropy mode with the linear theory's sound oscillation (heat mode)."""
     p = Particles(dim=dim, diameter=DIAMETER, density=2500.0)
     phi = kw.get("phi", 1e-4)
     lam = mean_free_path(ClassicalKT(p, ConstantRestitution(1.0)), phi)
     k = 2.0 * math.pi / (kw.get("box_mfp", 40.0) * lam)
     pred = predicted_rate(p, phi, k, mode)
+    sound = sound_mode(p, phi, k) if mode == "heat" and fit_sound else None
     rates, coll, wall = [], 0, 0.0
     for s in seeds:
         ss, amp, r = run_mode(p, mode, seed=s, **kw)
-        rates.append(fit_rate(ss, amp))
+        rates.append(fit_rate(ss, amp, sound))
         coll += r.info["collisions"]
         wall += r.info["wall_time_s"]
     rates = np.array(rates)

@@ -33,7 +33,7 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 
 ORDER = ["bench_homogeneous", "bench_fit", "bench_work_precision_ode", "bench_levels", "bench_kernels", "bench_hydro",
-         "bench_dsmc",
+         "bench_dsmc", "bench_dsmc_spatial",
          "bench_work_precision_field", "bench_stability", "bench_scaling", "bench_mpi"]
 #: quick-mode arguments for scripts without --quick
 QUICK_ARGS = {"bench_homogeneous": ["--repeat", "3"],

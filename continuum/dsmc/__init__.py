@@ -1,7 +1,9 @@
-"""Direct simulation Monte Carlo of homogeneous cooling: the package's own particle truth.
+"""Direct simulation Monte Carlo of granular gases: the package's own particle truth.
 
-Holds: :mod:`~continuum.dsmc.simulation` (the exact-thinning DSMC of the Boltzmann-Enskog jump
-process) and :mod:`~continuum.dsmc.rng` (the seedable xoshiro256+ generator of its compiled loop).
+Holds: :mod:`~continuum.dsmc.simulation` (the exact-thinning DSMC of the homogeneous
+Boltzmann-Enskog jump process), :mod:`~continuum.dsmc.spatial` (the DSMC of inhomogeneous flow in
+1D/2D/3D boxes: Enskog simulation Monte Carlo with walls and cell sampling) and
+:mod:`~continuum.dsmc.rng` (the seedable xoshiro256+ generator of their compiled loops).
 
 May import: closures (collision map, DSMC formulas, g0), numpy, numba. Nothing else of continuum.
 """
