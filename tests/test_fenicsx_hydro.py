@@ -195,6 +195,44 @@ def test_agrees_with_the_py_pde_level_and_converges_to_it():
 
 
 @needs_dolfinx
+def test_super_time_stepped_diffusion_takes_acoustic_steps_at_the_explicit_answer():
+    """RKL2 super-time-stepping of the diffusive fluxes (diffusion="sts") on a box of triangles with
+    a thermal wall: the steps grow at most 2x per halving of the cells (the acoustic CFL; explicit
+    diffusion: 4x), and the answer stays within 2e-4 (L1 of Theta_T) of the explicit stepper's, far
+    below the mesh's own error (2e-3 at 16^2, test_agrees_with_the_py_pde_level_and_converges_to_it);
+    "auto" below its switch is the explicit stepper bit for bit."""
+    model = ModelII(MONO, VelocityDependentRestitution(), FRIC)
+    length = 0.04
+    walls = [(AdiabaticWall(), ThermalWall(2.0 * THETA0)), (AdiabaticWall(), AdiabaticWall())]
+    steps = {}
+    for n in (16, 32):
+        runs = {}
+        for diffusion in ("explicit", "sts"):
+            s = _hydro(model, fx.box_domain([(0.0, length)] * 2, [n, n], walls),
+                       lambda x, y: 0.2 * (1 + 0.2 * np.cos(np.pi * y / length)),
+                       lambda x, y: THETA0 * (1 + 3 * np.exp(-((x - 0.3 * length) ** 2 + (y - 0.6 * length) ** 2)
+                                                              / (2 * (0.15 * length) ** 2))), diffusion=diffusion)
+            s.advance(0.05)
+            runs[diffusion] = s.primitives()[2]
+            steps[n, diffusion] = s.steps
+            assert s.rejected == 0
+        w = s.geo.vol / s.geo.vol.sum()
+        diff = float(np.sum(w * np.abs(runs["sts"] - runs["explicit"])) / np.sum(w * runs["explicit"]))
+        assert diff < 2e-4, (n, diff)
+    # (measured 37 -> 55 with sts, where the accuracy also limits the coarse steps; 67 -> 276 explicit)
+    assert steps[32, "sts"] / steps[16, "sts"] < 2.2 and steps[32, "sts"] < 0.3 * steps[32, "explicit"], steps
+    assert steps[32, "explicit"] / steps[16, "explicit"] > 3.5, steps
+    scene = round_cell(h=0.005, t_end=0.02, level="hydrodynamic")
+    stats = []
+    for diffusion in ("auto", "explicit"):
+        s = _hydro(scene.model, scene.mesh.domain(scene.walls), scene.phi, scene.theta_t0, diffusion=diffusion)
+        s.advance(0.02)
+        assert s.sts_steps == 0
+        stats.append(s.statistics())
+    assert stats[0] == stats[1]
+
+
+@needs_dolfinx
 def test_johnson_jackson_rim_cools_the_gas_next_to_it_and_the_gas_flows_there():
     """round_cell's physics at the hydrodynamic level: the dissipative rim cools the gas next to it
     below the centre, the colder gas densifies there (phi larger at the rim than at the centre) and

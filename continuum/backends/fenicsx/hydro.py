@@ -11,11 +11,15 @@ temperature positive at the faces (Barth-Jespersen), the closures are called on 
 the py-pde grids (no second copy of the physics in UFL), and the step, its splitting and its
 rejection are those of the Cartesian solver, so both levels answer the same questions the same way.
 
-One step (Strang splitting, as continuum.discretisation.hydro_kernels.advance_from with explicit
-diffusion):
+One step (Strang splitting, as continuum.discretisation.hydro_kernels.advance_from):
     sink(dt/2) -> SSP-RK2 (Heun) of the transport operator L -> sink(dt/2)
-dt = min(cfl / max acoustic rate, cfl_diff / max diffusive rate, accuracy / max local cooling rate)
-(mesh_kernels' rates), or a fixed ``dt``; a step whose result has m <= 0, Theta_T <= 0 or
+with dt = min(cfl / max acoustic rate, cfl_diff / max diffusive rate, accuracy / max local cooling
+rate) (mesh_kernels' rates), or a fixed ``dt``; where the acoustic and accuracy limit exceeds
+STS_SWITCH explicit diffusive limits (``diffusion="auto"``, the default; "sts" always, "explicit"
+never) the diffusive fluxes are split off and super-time-stepped by RKL2
+(continuum.discretisation.rkl2, at most ``sts_max`` stages per half step):
+    sink(dt/2) -> D(dt/2) -> SSP-RK2 of the hyperbolic fluxes (dt) -> D(dt/2) -> sink(dt/2),
+so that the step is set by the acoustic CFL (second order either way); a step whose result has m <= 0, Theta_T <= 0 or
 Theta_R < 0 anywhere is rejected and retried with half the step (never clipped); phi reaching
 packing stops the run. Walls are the py-pde side's (closures.walls): the normal velocity mirrored,
 the tangential one with the wall's sign (specular or no-slip), Theta_T by the wall's own ghost
@@ -39,12 +43,18 @@ from continuum.backends.fenicsx.geometry import fv_geometry
 from continuum.backends.fenicsx.runtime import import_dolfinx
 from continuum.discretisation import hydro_kernels as hk
 from continuum.discretisation import mesh_kernels as mk
+from continuum.discretisation.rkl2 import MAX_STAGES, rkl2_coefficients, stages_for
 from continuum.homogeneous import rotational_temperature
 
 #: the solver's defaults: the Cartesian solver's (continuum.steppers.hydro.HydroSolver)
 CFL, CFL_DIFF, ACCURACY = 0.4, 0.8, 0.05
 #: rejected steps allowed beyond 60 + the accepted ones before the run stops (as advance_from)
 MAX_REJECTED = 60
+#: the diffusion options: explicit in the SSP-RK2 stages, super-time-stepped (RKL2) in an operator
+#: split around them, or the split where a step's acoustic limit exceeds STS_SWITCH explicit
+#: diffusive limits (the Cartesian solver's rule and value, continuum.steppers.hydro.HydroSolver)
+DIFFUSION = ("auto", "explicit", "sts")
+STS_SWITCH = 6.0
 #: the per-frame statistics columns (continuum.equations.hydro.HYDRO_STATS without the structure
 #: factor, which needs a Cartesian grid)
 STATS = ["t_s", "theta_t_mean_m2_s2", "theta_t_min_m2_s2", "theta_t_max_m2_s2", "theta_r_mean_m2_s2",
@@ -75,12 +85,19 @@ class FenicsxHydro:
     component): numbers or functions of the coordinates, evaluated at the cell centroids.
     ``transport``: a closures.transport set (default transport_for_model(model, conductivity)).
     ``cfl``, ``cfl_diff``, ``accuracy`` in (0, 1]; ``dt`` [s]: fixed steps of at most dt (None:
-    adaptive); ``viscous``: the viscous stress and heat flux on (default) or off (Euler).
+    adaptive); ``viscous``: the viscous stress and heat flux on (default) or off (Euler);
+    ``diffusion``: "auto" (default), "explicit" or "sts", ``sts_max``: RKL2's most stages per half
+    step (the module docstring).
     """
 
     def __init__(self, model, domain, phi, theta_t0, *, theta_r0=None, velocity0=0.0, conductivity=None,
-                 transport=None, cfl=CFL, cfl_diff=CFL_DIFF, accuracy=ACCURACY, dt=None, viscous=True):
+                 transport=None, cfl=CFL, cfl_diff=CFL_DIFF, accuracy=ACCURACY, dt=None, viscous=True,
+                 diffusion="auto", sts_max=MAX_STAGES):
         import_dolfinx()
+        if diffusion not in DIFFUSION:
+            raise ValueError(f"diffusion must be one of {', '.join(map(repr, DIFFUSION))}, got {diffusion!r}")
+        if not (isinstance(sts_max, (int, np.integer)) and 2 <= sts_max <= 10 ** 4):
+            raise ValueError(f"sts_max (RKL2 stages per half step) must be an integer in [2, 10000], got {sts_max!r}")
         for name, value in (("cfl", cfl), ("cfl_diff", cfl_diff), ("accuracy", accuracy)):
             if not (isinstance(value, (int, float)) and 0.0 < float(value) <= 1.0):
                 raise ValueError(f"{name} must be in (0, 1], got {value!r}")
@@ -96,6 +113,11 @@ class FenicsxHydro:
         self.cfl, self.cfl_diff, self.accuracy = float(cfl), float(cfl_diff), float(accuracy)
         self.dt_fixed = None if dt is None else float(dt)
         self.viscous = bool(viscous)
+        self.diffusion, self.sts_max = diffusion, int(sts_max)
+        #: the split's most stages (0: never) and its switch ratio
+        self._sts = (0 if diffusion == "explicit" or not self.viscous else self.sts_max,
+                     0.0 if diffusion == "sts" else STS_SWITCH)
+        self.sts_steps = 0
         self.rho, self.n_dof, self.ncomp = float(p.density), int(p.dim), 0.5 * p.dim
         self.rotating = bool(model.carries_rotation)
         self.rot = 0.5 * p.n_rot if self.rotating else 0.0
@@ -165,9 +187,10 @@ class FenicsxHydro:
         return int(self._max(st)), int(cell)
 
     # -- the transport operator --------------------------------------------------------------------
-    def stage(self, U, viscous=None):
-        """self.dU = L(U) on the owned cells (U's ghosts are exchanged here); returns the (acoustic,
-        diffusive) rates [1/s] of U, reduced over the ranks."""
+    def stage(self, U, viscous=None, hyperbolic=True):
+        """self.dU = L(U) on the owned cells, its hyperbolic and (``viscous``, default the solver's)
+        diffusive parts (U's ghosts are exchanged here); returns the (acoustic, diffusive) rates
+        [1/s] of U, reduced over the ranks."""
         g = self.geo
         viscous = self.viscous if viscous is None else viscous
         self._exchange_state(U)
@@ -182,9 +205,9 @@ class FenicsxHydro:
         if self._scatter is not None:
             self._scatter.gradients(self.G, self.PHI)
         mk.fluxes(self.X, self.K, self.G, self.PHI, self.dU, g.n_owned, self.nd, self.ncomp, self.rot,
-                  2.0 / self.n_dof, True, viscous, g.xc, g.vol, g.fa, g.fb, g.fn, g.farea, g.fx, g.ba, g.bn,
+                  2.0 / self.n_dof, hyperbolic, viscous, g.xc, g.vol, g.fa, g.fb, g.fn, g.farea, g.fx, g.ba, g.bn,
                   g.barea, g.bx, g.bdist, self.tsign, self.theta_g)
-        return self._max(amax), self._max(dmax) if viscous else 0.0
+        return self._max(amax), self._max(dmax) if self.viscous else 0.0
 
     def rates(self):
         """(acoustic, diffusive, local relaxation) rates [1/s] of the current state."""
@@ -199,25 +222,65 @@ class FenicsxHydro:
                                       self.sink, self.geo.vol)
         return removed, self._max(rate)
 
-    def _try_step(self, dt):
-        """One Strang-split step of dt [s] from self.U into self.U; returns (status, too_long, rates
-        of the second stage, relaxation rate, energy removed) and leaves self.U changed (the caller
-        restores U0 on a rejection)."""
+    def _diffuse(self, tau):
+        """self.U advanced by ``tau`` [s] under the diffusive fluxes alone by RKL2, the stage count s
+        the least with tau rho <= cfl_diff (s^2 + s - 2)/2, rho = 2 x the diffusive rate of U (as
+        hydro_kernels.diffusion_sts). Returns (s, the diffusive rate); s > sts_max: U untouched."""
+        own = self.geo.n_owned
+        d = self.stage(self.U, viscous=True, hyperbolic=False)[1]
+        s = int(stages_for(tau * 2.0 * d, self.cfl_diff, self.sts_max))
+        if s > self.sts_max:
+            return s, d
+        L0 = self.dU[:, :own].copy()
+        Y0 = self.U[:, :own].copy()
+        Ya = self.U.copy()
+        Yb = self.U.copy()
+        Ya[:, :own] += (4.0 / (s * s + s - 2.0) / 3.0) * tau * L0
+        # Ya holds Y_{j-1}, Yb Y_{j-2}; stage j writes Y_j over Y_{j-2} and the two swap
+        for st in range(2, s + 1):
+            self.stage(Ya, viscous=True, hyperbolic=False)
+            mu, nu, mut, gt = rkl2_coefficients(st, s)
+            Yb[:, :own] = (mu * Ya[:, :own] + nu * Yb[:, :own] + (1.0 - mu - nu) * Y0
+                           + tau * (mut * self.dU[:, :own] + gt * L0))
+            Ya, Yb = Yb, Ya
+        self.U[:, :own] = Ya[:, :own]
+        return s, d
+
+    def _try_step(self, dt, sts):
+        """One Strang-split step of dt [s] from self.U into self.U, the diffusion split off and
+        super-time-stepped where ``sts``; returns (status, too_long, rates of the last stage,
+        relaxation rate, energy removed) and leaves self.U changed (the caller restores U0 on a
+        rejection)."""
         n_own = self.geo.n_owned
         rem1, r1 = self._sink(self.U, 0.5 * dt)
-        ta, td = self.stage(self.U)
-        too_long = self.dt_fixed is None and (dt * ta > 1.5 * self.cfl or (self.viscous and dt * td > 1.5 * self.cfl_diff))
+        if sts:
+            s1, td = self._diffuse(0.5 * dt)
+            if s1 > self.sts_max:
+                return hk.OK, True, (self._rates[0], td), 0.0, 0.0
+            status, _ = self._check(self.U)
+            if status != hk.OK:
+                return status, False, (0.0, 0.0), 0.0, 0.0
+        explicit = self.viscous and not sts
+        ta, td = self.stage(self.U, viscous=explicit)
+        too_long = self.dt_fixed is None and (dt * ta > 1.5 * self.cfl or (explicit and dt * td > 1.5 * self.cfl_diff))
         if too_long:
             return hk.OK, True, (ta, td), 0.0, 0.0
         mk.rk_update(self.U, self.U1, self.dU, dt, n_own, False)
         status, _ = self._check(self.U1)
         if status != hk.OK:
             return status, False, (ta, td), 0.0, 0.0
-        a2, d2 = self.stage(self.U1)
+        a2, d2 = self.stage(self.U1, viscous=explicit)
         mk.rk_update(self.U, self.U1, self.dU, dt, n_own, True)
         status, _ = self._check(self.U)
         if status != hk.OK:
             return status, False, (a2, d2), 0.0, 0.0
+        if sts:
+            s2, d2 = self._diffuse(0.5 * dt)
+            if s2 > self.sts_max:
+                return hk.OK, True, (a2, d2), 0.0, 0.0
+            status, _ = self._check(self.U)
+            if status != hk.OK:
+                return status, False, (a2, d2), 0.0, 0.0
         rem2, r2 = self._sink(self.U, 0.5 * dt)
         status, _ = self._check(self.U)
         return status, False, (a2, d2), max(r1, r2), rem1 + rem2
@@ -231,21 +294,26 @@ class FenicsxHydro:
             self._rates = self.rates()
         amax, dmax, rmax = self._rates
         rejected_here = 0
+        sts_max, switch = self._sts
         while self.t < t_end * (1.0 - 1e-14):
+            # the acoustic and accuracy limit, and whether the diffusion is split off
+            step = self.cfl / amax if amax > 0 else math.inf
+            if rmax > 0:
+                step = min(step, self.accuracy / rmax)
             if self.dt_fixed is not None:
                 step = self.dt_fixed
-            else:
-                step = self.cfl / amax if amax > 0 else math.inf
-                if rmax > 0:
-                    step = min(step, self.accuracy / rmax)
+            elif dt_cap is not None:
+                step = min(step, dt_cap)
+            q = step * dmax / self.cfl_diff if self.viscous else 0.0  # explicit diffusion steps per step
+            sts = sts_max > 0 and q > (min(switch, 1.0) if self.dt_fixed is not None else switch)
+            if self.dt_fixed is None:
                 if self.viscous and dmax > 0:
-                    step = min(step, self.cfl_diff / dmax)
-                if dt_cap is not None:
-                    step = min(step, dt_cap)
+                    step = min(step, self.cfl_diff * (0.5 * (sts_max * sts_max + sts_max - 2.0) if sts else 1.0) / dmax)
                 step *= self._shrink
             step = min(step, t_end - self.t)
             self.U0[...] = self.U
-            status, too_long, (a2, d2), r, removed = self._try_step(step)
+            self._rates = (amax, dmax, rmax)
+            status, too_long, (a2, d2), r, removed = self._try_step(step, sts)
             if status == hk.PACKING:
                 raise FenicsxHydroFailure(f"phi reached random close packing ({self.packing:g}) at t = {self.t:.6g} s: "
                                           "the state has left the fluid range of the closures")
@@ -267,6 +335,7 @@ class FenicsxHydro:
                             "its limits drives a cell out of the positive range (an unresolved flow): use a finer mesh")
                 continue
             amax, dmax, rmax = a2, d2, r
+            self.sts_steps += int(sts)
             self.dissipated += self._sum(removed)
             self.t += step
             self.steps += 1

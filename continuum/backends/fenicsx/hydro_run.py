@@ -17,7 +17,8 @@ hydrodynamic level writes:
 
 Solver options (``solver_options``): ``dt`` [s] (fixed steps of at most dt; without it the adaptive
 step), ``cfl``, ``cfl_diff``, ``accuracy`` (the largest fraction of the local cooling per step) in
-(0, 1], ``viscous`` (True/False), ``cell_type`` (a box scene's mesh: "triangle"). Serial output
+(0, 1], ``viscous`` (True/False), ``diffusion`` ("auto", "explicit", "sts") and ``sts_max``
+(continuum.backends.fenicsx.hydro), ``cell_type`` (a box scene's mesh: "triangle"). Serial output
 (the VTK writer is); the solver itself runs under MPI.
 """
 
@@ -35,7 +36,7 @@ from continuum.equations.units import per_extent
 from continuum.errors import ParameterError, SolverFailure
 from continuum.run.progress import ProgressLine
 
-OPTIONS = ("dt", "cfl", "cfl_diff", "accuracy", "viscous", "cell_type")
+OPTIONS = ("dt", "cfl", "cfl_diff", "accuracy", "viscous", "diffusion", "sts_max", "cell_type")
 #: the most steps a run may need, about (refused before it starts)
 MAX_STEPS = 1e8
 #: a fixed step above this multiple of the initial state's explicit limit is refused (as the
@@ -205,14 +206,18 @@ class FenicsxHydroDriver(Driver):
             if t_end / s.dt_fixed > MAX_STEPS:
                 raise ParameterError("dt", f"dt = {s.dt_fixed:g} s needs {t_end / s.dt_fixed:.3g} steps to reach t_end "
                                      f"(at most {MAX_STEPS:.0e}); use a larger dt or the adaptive step")
-            rate = max(amax, dmax if s.viscous else 0.0)
+            # the diffusion of a fixed step is split off and super-time-stepped where it would
+            # limit it (FenicsxHydro.advance), so only the acoustic rate bounds it then
+            rate = max(amax, dmax if s.viscous and s._sts[0] == 0 else 0.0)
             if rate > 0 and s.dt_fixed > FIXED_STEP_FACTOR / rate:
                 raise ParameterError("dt", f"dt = {s.dt_fixed:g} s cannot be stable: the acoustic and diffusive limit "
                                      f"of the initial state on this mesh is {FIXED_STEP_FACTOR / rate:.3g} s; use a "
                                      "smaller dt or the adaptive default")
             return
+        stages = s._sts[0]
+        diffusive = s.cfl_diff * (0.5 * (stages * stages + stages - 2.0) if stages else 1.0)
         limits = {"h": min(s.cfl / amax if amax > 0 else math.inf,
-                           s.cfl_diff / dmax if s.viscous and dmax > 0 else math.inf),
+                           diffusive / dmax if s.viscous and dmax > 0 else math.inf),
                   "accuracy": s.accuracy / rmax if rmax > 0 else math.inf}
         limit = min(limits, key=limits.get)
         dt0 = limits[limit]
@@ -256,7 +261,8 @@ class FenicsxHydroDriver(Driver):
         info = {"solver": "fenicsx-hydro", "scheme": "finite volumes, HLL, Barth-Jespersen, SSP-RK2",
                 "cfl": s.cfl, "cfl_diff": s.cfl_diff, "accuracy": s.accuracy, "dt_fixed_s": s.dt_fixed,
                 "dt_largest_s": s.dt_range[1], "dt_smallest_s": s.dt_range[0], "steps": s.steps,
-                "rejected": s.rejected, "cells": int(s.comm.allreduce(s.geo.n_owned)), "t_final": s.t}
+                "rejected": s.rejected, "diffusion": s.diffusion, "sts_steps": s.sts_steps,
+                "cells": int(s.comm.allreduce(s.geo.n_owned)), "t_final": s.t}
         return self.eq.state(), float(run.frame_times[-1]), info
 
 
@@ -271,6 +277,15 @@ def validate_hydro(scene):
         value = opts.get(name)
         if value is not None and not (isinstance(value, (int, float)) and 0 < float(value) <= 1):
             raise ParameterError(name, f"{{{name}}} must be in (0, 1], got {value!r}")
+    from continuum.backends.fenicsx.hydro import DIFFUSION
+
+    if opts.get("diffusion", "auto") not in DIFFUSION:
+        raise ParameterError("diffusion", f"{{diffusion}} must be one of {', '.join(DIFFUSION)}, got "
+                             f"{opts.get('diffusion')!r}")
+    sts_max = opts.get("sts_max", 2)
+    if not (isinstance(sts_max, int) and not isinstance(sts_max, bool) and 2 <= sts_max <= 10 ** 4):
+        raise ParameterError("sts_max", f"{{sts_max}} (RKL2 stages per half step) must be a whole number in [2, 10000], "
+                             f"got {sts_max!r}")
     if opts.get("cell_type", "triangle") not in ("triangle", "tetrahedron"):
         raise ParameterError("cell_type", "the hydrodynamic level on a mesh takes simplices: cell_type 'triangle' "
                              f"(tetrahedra in 3D), got {opts.get('cell_type')!r}")
@@ -286,7 +301,7 @@ def build_solver(scene):
         domain = scene.mesh.domain(scene.walls)
     else:
         domain = fenicsx.box_domain(scene.box, scene.cells, scene.walls, cell_type="triangle")
-    kw = {k: opts[k] for k in ("dt", "cfl", "cfl_diff", "accuracy", "viscous") if k in opts}
+    kw = {k: opts[k] for k in ("dt", "cfl", "cfl_diff", "accuracy", "viscous", "diffusion", "sts_max") if k in opts}
     phi, th, _ = scene.fields()
     theta_r0 = scene.theta_r0 if scene.model.carries_rotation else None
     if isinstance(theta_r0, str):
