@@ -2,8 +2,8 @@
 
 Holds: :mod:`~continuum.backends.base` (the Backend protocol and the registry by name),
 :mod:`~continuum.backends.pypde` (py-pde grids: every level, the package's and py-pde's
-steppers), :mod:`~continuum.backends.fenicsx` (DOLFINx meshes: the conduction level).
+steppers), :mod:`~continuum.backends.fenicsx` (DOLFINx meshes: the conduction and hydrodynamic levels).
 
-May import: closures, continuum.errors, continuum.equations, continuum.steppers, continuum.run,
+May import: closures, continuum.errors, continuum.equations, continuum.discretisation, continuum.steppers, continuum.run,
 continuum.io, continuum.homogeneous. Not continuum.scene (a backend gets the scene as an argument).
 """

@@ -1,4 +1,4 @@
-"""The FEniCSx (DOLFINx 0.11) backend: the conduction level on unstructured meshes.
+"""The FEniCSx (DOLFINx 0.11) backend: both field levels on unstructured meshes.
 
 Its modules:
     runtime     importing DOLFINx after MPI (import_dolfinx), available(), PETSc and MPI reductions
@@ -9,11 +9,14 @@ Its modules:
     output      the array names (THETA_T_NAME, THETA_R_NAME, PHI_NAME), VTKFrames and meshio_cells
     meshes      gmsh meshes: the round cell (disk) and the cylinder
     interrupt   Ctrl-C during a PETSc solve: deferred, the solve ended cleanly, KeyboardInterrupt after it
-    bridge      the glue between a Scene, the solver and the run loop (continuum.run)
+    geometry    FVGeometry: a simplex mesh's cells, faces and walls as flat arrays (fv_geometry)
+    hydro       FenicsxHydro: the hydrodynamic level's cell-centred finite volumes on a Domain
+    hydro_run   the hydrodynamic level's equation view and driver for the run loop
+    bridge      the glue between a Scene, the solvers and the run loop (continuum.run)
 This package exports the names its users need (listed in ``__all__``).
 
-It may import closures, continuum.errors, continuum.equations, continuum.homogeneous,
-continuum.io and continuum.run; DOLFINx, PETSc and gmsh only lazily, inside functions. Importing
+It may import closures, continuum.errors, continuum.equations, continuum.discretisation,
+continuum.homogeneous, continuum.io and continuum.run; DOLFINx, PETSc and gmsh only lazily, inside functions. Importing
 it does not import DOLFINx: :func:`available` says whether it can be imported, and everything
 else imports it on first use.
 """
