@@ -126,7 +126,7 @@ BAD = [
     (["uniform_box", "--output", "earlier", "--resume"], "--resume"),  # homogeneous: nothing to resume
     (["hot_spot", "--backend", "nonsense"], "--backend"),
     (["steel_cell", "--backend", "fenicsx"], "--backend"),  # periodic in y
-    (["round_cell", "--dt", "1e-3"], "--dt"),  # the hydrodynamic level's fixed step: cannot be stable
+    (["round_cell", "--dt", "0.01"], "--dt"),  # above the hydrodynamic level's acoustic limit: cannot be stable
     (["round_cell", "--dt", "1e-9"], "--dt"),  # 2e8 steps
     (["clustering_2d", "--backend", "fenicsx", "--level", "conduction"], "--backend"),
     (["round_cell", "--backend", "py-pde"], "--backend"),  # a disk: no py-pde grid

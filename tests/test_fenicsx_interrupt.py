@@ -32,14 +32,14 @@ needs_dolfinx = pytest.mark.skipif(not fx.available(), reason="DOLFINx is not in
 
 # a round cell whose run computes for a few seconds after its first frames (serial, about 5 s; at the
 # default accuracy 1e-4 it takes 3x the steps, most of them in the rim's initial cooling layer)
-CELL = ["--h", "0.001", "--t-end", "2", "--frames", "6", "--accuracy", "1e-3"]
+CELL = ["--h", "0.001", "--t-end", "2", "--frames", "6", "--accuracy", "1e-3", "--level", "conduction"]
 
 
 def _solver():
     from cases.scenes import round_cell
     from continuum.backends.fenicsx import bridge
 
-    scene = round_cell(h=0.004, t_end=0.2)
+    scene = round_cell(h=0.004, t_end=0.2, level="conduction")
     solver, _ = bridge.build_solver(scene)
     return solver, bridge.default_dt(scene, solver)
 

@@ -208,11 +208,13 @@ class FenicsxHydroDriver(Driver):
                                      f"(at most {MAX_STEPS:.0e}); use a larger dt or the adaptive step")
             # the diffusion of a fixed step is split off and super-time-stepped where it would
             # limit it (FenicsxHydro.advance), so only the acoustic rate bounds it then
-            rate = max(amax, dmax if s.viscous and s._sts[0] == 0 else 0.0)
+            explicit = s.viscous and s._sts[0] == 0
+            rate = max(amax, dmax if explicit else 0.0)
             if rate > 0 and s.dt_fixed > FIXED_STEP_FACTOR / rate:
-                raise ParameterError("dt", f"dt = {s.dt_fixed:g} s cannot be stable: the acoustic and diffusive limit "
-                                     f"of the initial state on this mesh is {FIXED_STEP_FACTOR / rate:.3g} s; use a "
-                                     "smaller dt or the adaptive default")
+                which = "acoustic and diffusive" if explicit else "acoustic"
+                raise ParameterError("dt", f"dt = {s.dt_fixed:g} s cannot be stable: the {which} limit of the initial "
+                                     f"state on this mesh is {FIXED_STEP_FACTOR / rate:.3g} s; use a smaller dt or the "
+                                     "adaptive default")
             return
         stages = s._sts[0]
         diffusive = s.cfl_diff * (0.5 * (stages * stages + stages - 2.0) if stages else 1.0)
