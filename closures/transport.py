@@ -132,8 +132,15 @@ def _closure(argument, choice, model, theta_t=None):
     return choice
 
 
+#: Transport sets selectable by one name: theory -> the four families' names by dimension.
+THEORIES = {
+    "lun": {3: "lun", 2: "enskog-disks"},  # the default: Lun et al. (1984), its D = 2 form for disks
+    "garzo-dufty": {3: "garzo-dufty", 2: "garzo-dufty-disks"},  # Garzo & Dufty (1999), closures.garzo_dufty
+}
+
+
 def transport_for_model(model, conductivity=None, pressure=None, shear=None, bulk=None, *,
-                        theta_t=None) -> Transport:
+                        theta_t=None, theory=None) -> Transport:
     """The transport closures of ``model`` (a closures.models model) as a :class:`Transport`.
 
     Each argument is None (the default of the dimension: ``lun`` in 3D, ``enskog-disks`` in 2D),
@@ -144,6 +151,14 @@ def transport_for_model(model, conductivity=None, pressure=None, shear=None, bul
     module docstring). An unknown name is a ValueError listing the valid names. ``theta_t``
     [m^2/s^2]: take the named closures' e_eff at that temperature instead (required for a
     restitution law without a high-speed plateau, such as e(v) -> 0 at high speed).
+    ``theory`` (a key of :data:`THEORIES`, e.g. "garzo-dufty"): the defaults of the four
+    arguments left None are that theory's closures of the model's dimension instead.
     """
+    if theory is not None:
+        if theory not in THEORIES:
+            raise ValueError(f"theory must be one of {', '.join(sorted(THEORIES))}, got {theory!r}")
+        name = THEORIES[theory][model.particles.dim]
+        conductivity, pressure, shear, bulk = (name if c is None else c
+                                               for c in (conductivity, pressure, shear, bulk))
     return Transport(_closure("pressure", pressure, model, theta_t), _closure("shear", shear, model, theta_t),
                      _closure("bulk", bulk, model, theta_t), _closure("conductivity", conductivity, model, theta_t))

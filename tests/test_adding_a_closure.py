@@ -71,11 +71,11 @@ out["peak"] = c["peak"]
 out["ratio_printed"] = float(c["gd"].kappa_hat(1e-6) / c["lun"].kappa_hat(1e-6))
 disks = c["disks"]
 out["disks"] = [disks.dim, disks.diameter, disks.density]
-problem = c["hot_spot"]("garzo-dufty-disks").build()
+problem = c["hot_spot"]("garzo-dufty-c0-disks").build()
 out["scene_conductivity"] = [type(problem.conductivity).__name__, problem.conductivity.e,
                              float(c["model"].effective_restitution(1e100))]
 kappa = {}
-for dim, particles, new, old in ((2, disks, "garzo-dufty-disks", "enskog-disks"), (3, p, "garzo-dufty", "lun")):
+for dim, particles, new, old in ((2, disks, "garzo-dufty-c0-disks", "enskog-disks"), (3, p, "garzo-dufty-c0", "lun")):
     for e in E_LIST:
         kappa[f"{dim} {e}"] = [CONDUCTIVITY.create(new, particles, e).kappa_hat(PHI).tolist(),
                                CONDUCTIVITY.create(old, particles, e).kappa_hat(PHI).tolist()]
@@ -83,7 +83,7 @@ out["kappa"] = kappa
 refused = {}
 for radial, e in (("henderson", 0.0405), ("henderson", 0.042), ("torquato", 0.1005), ("torquato", 0.103)):
     try:
-        CONDUCTIVITY.create("garzo-dufty-disks", disks, e, radial)
+        CONDUCTIVITY.create("garzo-dufty-c0-disks", disks, e, radial)
         refused[f"{radial} {e}"] = None
     except ValueError as err:
         refused[f"{radial} {e}"] = str(err)
@@ -166,7 +166,7 @@ def test_every_block_is_run():
     labels = set(doc_blocks())
     assert labels == {"file: closures/restitution/thornton_ning.py", "add to: closures/restitution/__init__.py",
                       "example: restitution", "example: user module",
-                      "file: closures/conductivity/garzo_dufty.py", "add to: closures/conductivity/__init__.py",
+                      "file: closures/conductivity/garzo_dufty_c0.py", "add to: closures/conductivity/__init__.py",
                       "example: conductivity"}
 
 
@@ -298,13 +298,13 @@ def test_garzo_dufty_refuses_a_negative_conductivity(package_run):
 
 
 def test_scene_selects_the_conductivity_by_name(package_run):
-    """Scene(conductivity="garzo-dufty-disks") builds that closure at the model's high-temperature
+    """Scene(conductivity="garzo-dufty-c0-disks") builds that closure at the model's high-temperature
     e_eff, and the larger conductivity flattens the hot spot faster than Enskog disks."""
     name, e, e_eff = package_run["scene_conductivity"]
-    assert name == "GarzoDuftyDisks" and e == pytest.approx(e_eff, rel=1e-12) and e < 0.9
+    assert name == "GarzoDuftyC0Disks" and e == pytest.approx(e_eff, rel=1e-12) and e < 0.9
     assert package_run["ratio_printed"] == pytest.approx((19 - 15 * 0.9) / (3 + 0.9), rel=1e-5)
     peak = package_run["peak"]  # Theta_T max at t = 0.03 s; at t = 0: 2.29e-3, mean 3.91e-4
-    assert 3.8e-4 < peak["garzo-dufty-disks"] < 0.9 * peak["enskog-disks"] < 0.9 * 2.29e-3
+    assert 3.8e-4 < peak["garzo-dufty-c0-disks"] < 0.9 * peak["enskog-disks"] < 0.9 * 2.29e-3
 
 
 # -- the record's name ------------------------------------------------------------------------

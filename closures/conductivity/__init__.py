@@ -56,9 +56,12 @@ from .enskog import (DILUTE_PREFACTOR, EnskogConductivityArgs, enskog_coefficien
                      kappa_hat_kernel, kappa_kernel)
 from .lun import LunConductivity
 from .enskog_disks import EnskogDiskConductivity
+from .garzo_dufty import (GarzoDuftyConductivity, GarzoDuftyDisksConductivity,
+                          GarzoDuftySpheresConductivity)
 from .select import conductivity_for, conductivity_for_model, default_conductivity_name
 
 __all__ = ["REGISTRY", "Conductivity", "LunConductivity", "EnskogDiskConductivity",
            "conductivity_hat", "flux_potential", "flux_potential_and_root", "DILUTE_PREFACTOR", "EnskogConductivityArgs",
            "enskog_coefficients", "kappa_hat_kernel", "kappa_kernel", "conductivity_for",
-           "conductivity_for_model", "default_conductivity_name"]
+           "conductivity_for_model", "default_conductivity_name", "GarzoDuftyConductivity",
+           "GarzoDuftySpheresConductivity", "GarzoDuftyDisksConductivity"]

@@ -26,8 +26,9 @@ class EnskogDiskConductivity(EnskogConductivity):
     reference state, c* = 0, no 2 zeta* cooling term), so that 2D and 3D runs use one theory;
     at D = 3 the same coefficient formulas give Lun's numbers exactly. Garzo & Dufty (1999)
     keep the 2 zeta* term, which makes kappa grow with inelasticity instead of decreasing
-    (in 3D the kinetic factor 32/((1+e)(49-33e)) becomes 32/((1+e)(9+7e))); this package does
-    not implement that variant. kappa_hat > 0 for all e in (0, 1] and phi in (0, packing).
+    (in 3D the kinetic factor 32/((1+e)(49-33e)) becomes 32/((1+e)(9+7e)) at c* = 0): that theory is
+    the separate law "garzo-dufty-disks" (closures.conductivity.garzo_dufty). kappa_hat > 0 for
+    all e in (0, 1] and phi in (0, packing).
     """
 
     dim = 2

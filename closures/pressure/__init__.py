@@ -22,6 +22,7 @@ from .enskog import (EnskogPressure, EnskogPressureArgs, enskog_pressure_hat, en
                      pressure_coefficient)
 from .enskog_disks import EnskogDiskPressure
 from .lun import LunPressure
+from .garzo_dufty import GarzoDuftyDisksPressure, GarzoDuftySpheresPressure
 
 #: Default pressure law per dimension.
 DEFAULT = {3: "lun", 2: "enskog-disks"}
@@ -29,4 +30,5 @@ DEFAULT = {3: "lun", 2: "enskog-disks"}
 __all__ = ["REGISTRY", "DEFAULT", "Pressure", "EnskogPressure", "LunPressure", "EnskogDiskPressure",
            "EnskogPressureArgs", "pressure_hat", "sound_factor", "enskog_pressure_hat",
            "enskog_sound_factor", "pressure_coefficient", "model_restitution", "HIGH_THETA",
-           "ParticleClosure", "RestitutionClosure"]
+           "ParticleClosure", "RestitutionClosure", "GarzoDuftySpheresPressure",
+           "GarzoDuftyDisksPressure"]

@@ -22,6 +22,8 @@ from .enskog import (DILUTE_VISCOSITY, EnskogBulkViscosity, EnskogBulkViscosityA
                      enskog_shear_viscosity_hat, viscosity_coefficients)
 from .enskog_disks import EnskogDiskBulkViscosity, EnskogDiskShearViscosity
 from .lun import MFIX_ALPHA, LunBulkViscosity, LunMfixShearViscosity, LunShearViscosity
+from .garzo_dufty import (GarzoDuftyDisksBulkViscosity, GarzoDuftyDisksShearViscosity,
+                          GarzoDuftySpheresBulkViscosity, GarzoDuftySpheresShearViscosity)
 
 #: Default laws per dimension (both families).
 DEFAULT = {3: "lun", 2: "enskog-disks"}
@@ -31,4 +33,5 @@ __all__ = ["SHEAR_REGISTRY", "BULK_REGISTRY", "DEFAULT", "ShearViscosity", "Bulk
            "EnskogShearViscosity", "EnskogBulkViscosity", "EnskogShearViscosityArgs",
            "EnskogBulkViscosityArgs", "enskog_shear_viscosity_hat", "enskog_bulk_viscosity_hat",
            "LunShearViscosity", "LunMfixShearViscosity", "LunBulkViscosity", "MFIX_ALPHA",
-           "EnskogDiskShearViscosity", "EnskogDiskBulkViscosity"]
+           "EnskogDiskShearViscosity", "EnskogDiskBulkViscosity", "GarzoDuftySpheresShearViscosity",
+           "GarzoDuftyDisksShearViscosity", "GarzoDuftySpheresBulkViscosity", "GarzoDuftyDisksBulkViscosity"]

@@ -26,7 +26,7 @@ class EnskogDiskShearViscosity(EnskogShearViscosity):
     coefficient from the collision rule v1' = v1 - (1+e)/2 (s.g) s by quadrature of the Enskog
     collision integrals (control: D = 3 gives Lun) and recovers these D = 2 values. Including
     the cooling term would replace 8/((1+e)(7-3e)) by 1/(nu_eta* - zeta*/2) (Garzo & Dufty
-    1999 structure); this package does not.
+    1999 structure): the separate law "garzo-dufty-disks" (closures.viscosity.garzo_dufty).
     """
 
     dim = 2
