@@ -120,7 +120,7 @@ def _add_run_options(p):
                    help="solver accuracy in (0, 1]: " + "; ".join(f"{n}: {traits(n).accuracy_help}" for n in native)
                         + "; scipy: rtol (default 1e-6); py-pde's adaptive steppers and implicit solvers: their "
                         "tolerance relative to the initial maximum of Theta_T (default 1e-6)")
-    g.add_argument("--decomposition", help="explicit_mpi: MPI processes per axis, e.g. 2,4 (default: py-pde's choice)")
+    g.add_argument("--decomposition", help="explicit_mpi, hydro: MPI processes per axis, e.g. 2,4 (default: py-pde's choice)")
     g.add_argument("--field", action="store_true", help="force a field solver on a homogeneous scene")
     g.add_argument("--force", action="store_true",
                    help="replace an earlier run in a non-empty output folder (its frames are removed first)")

@@ -244,7 +244,7 @@ class PyPDEDriver(Driver):
             opts["maxerror"] = rtol * scale
         # py-pde's own steppers run the hydrodynamic PDE through its rate on arrays (numpy
         # backend; the rate itself is compiled), the package's "hydro" solver natively
-        default = ("numba_mpi" if self.traits.mpi
+        default = ("numba_mpi" if self.traits.mpi and not self.traits.native
                    else "numpy" if getattr(eq, "level", "") == "hydrodynamic" else "numba")
         opts.setdefault("backend", default)
         return opts, dt
@@ -271,14 +271,15 @@ class PyPDEDriver(Driver):
         with SigintFlag() if cells is not None else contextlib.nullcontext() as sigint:
             _publish_dt(solver, cells, sigint, comm)
             final = controller.run(state, dt=dt)
-            if comm is not None:
+            if comm is not None and sigint is not None:
                 sigint.raised = False  # after the ranks' last agreement: not acted on alone
         if comm is not None and comm.rank != 0:
             return None, t_end, {}
         info = {"solver": str(self.solver), **plain(controller.info), "solver_info": plain(solver.info)}
         if "interrupted" in str(controller.info.get("stop_reason", "")):
-            # a cut stepper's ranks stopped together (the others returned from their calls)
-            raise RunInterrupted(run._interrupted(), every_rank=cells is not None)
+            # a cut stepper's ranks, or those of an MPI stepper of the package, stopped together
+            # (the others returned from their calls)
+            raise RunInterrupted(run._interrupted(), every_rank=cells is not None or comm is not None)
         if final is None or not controller.info.get("successful", True):
             raise SolverFailure(f"the field solver stopped early: {controller.info.get('stop_reason')}")
         return final, float(controller.info.get("t_final", t_end)), info

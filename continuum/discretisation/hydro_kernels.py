@@ -587,7 +587,7 @@ def _coefficients_of(Wf, Cf, q, vs, nd, rho, transport):
 
 
 @kernel(error_model=ERROR_MODEL)
-def _primitives_coefficients(U, W, C, nd, ncomp, rot, rho, transport, h, g, n):
+def primitives_coefficients(U, W, C, nd, ncomp, rot, rho, transport, h, g, n):
     """primitives and cell_coefficients of the interior cells in one pass (the same values);
     returns cell_coefficients' two rates."""
     amax = 0.0
@@ -609,7 +609,7 @@ def _primitives_coefficients(U, W, C, nd, ncomp, rot, rho, transport, h, g, n):
 
 @kernel(inline="always", error_model=ERROR_MODEL)
 def _cell_primitives(Uf, Wf, Cf, q, vs, nd, ncomp, rot, rho, transport, h, inv2):
-    """W and C of the cell at flat index q from U (_primitives_coefficients' per-cell part); returns the
+    """W and C of the cell at flat index q from U (primitives_coefficients' per-cell part); returns the
     cell's wave and diffusion rates (_cell_rates)."""
     m = Uf[q]
     ke = 0.0
@@ -629,24 +629,31 @@ def _cell_primitives(Uf, Wf, Cf, q, vs, nd, ncomp, rot, rho, transport, h, inv2)
 def _ghosts_coefficients(W, C, nd, rho, transport, g, n, periodic, h, walls):
     """The ghost layers of W (fill_ghosts) and of C: a periodic axis copies C as it copies W (the
     same values as evaluating the closures on the copies), a wall axis evaluates C on its ghosts."""
-    Wf, vs, s1, s2 = _layout(W)
-    Cf = C.reshape(C.size)
     for axis in range(3):
         if g[axis] > 0:
             fill_axis(W, axis, nd, g, n, periodic[axis], h, rho, walls, True, True)
             if periodic[axis]:
                 fill_axis(C, axis, nd, g, n, periodic[axis], h, rho, walls, True, True)
             else:
-                lo, hi = _axis_region(W, axis, g, n)  # fill_axis' region
-                for side in range(2):
-                    if side == 0:
-                        lo[axis], hi[axis] = 0, g[axis]
-                    else:
-                        lo[axis], hi[axis] = g[axis] + n[axis], W.shape[1 + axis]
-                    for i in range(lo[0], hi[0]):
-                        for j in range(lo[1], hi[1]):
-                            for k in range(lo[2], hi[2]):
-                                _coefficients_of(Wf, Cf, i * s1 + j * s2 + k, vs, nd, rho, transport)
+                ghost_coefficients(W, C, axis, nd, rho, transport, g, n)
+
+
+@kernel(inline="always", error_model=ERROR_MODEL)
+def ghost_coefficients(W, C, axis, nd, rho, transport, g, n):
+    """C from W (cell_coefficients' values) on both ghost regions of ``axis`` (fill_axis' regions:
+    the full extent of the axes before it, the interior of those after it)."""
+    Wf, vs, s1, s2 = _layout(W)
+    Cf = C.reshape(C.size)
+    lo, hi = _axis_region(W, axis, g, n)
+    for side in range(2):
+        if side == 0:
+            lo[axis], hi[axis] = 0, g[axis]
+        else:
+            lo[axis], hi[axis] = g[axis] + n[axis], W.shape[1 + axis]
+        for i in range(lo[0], hi[0]):
+            for j in range(lo[1], hi[1]):
+                for k in range(lo[2], hi[2]):
+                    _coefficients_of(Wf, Cf, i * s1 + j * s2 + k, vs, nd, rho, transport)
 
 
 @kernel(inline="always", error_model=ERROR_MODEL)
@@ -687,7 +694,7 @@ def _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, parts, tr
            wl, wr, fl, fr, flux):
     """dU = the ``parts`` of the transport operator at U (primitives, fill_ghosts, cell_coefficients
     and rhs, the first three fused); returns cell_coefficients' two rates."""
-    rates = _primitives_coefficients(U, W, C, nd, ncomp, rot, rho, transport, h, g, n)
+    rates = primitives_coefficients(U, W, C, nd, ncomp, rot, rho, transport, h, g, n)
     _ghosts_coefficients(W, C, nd, rho, transport, g, n, periodic, h, walls)
     rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wl, wr, fl, fr, flux)
     return rates
@@ -705,9 +712,23 @@ def diffusion_sts(U, tau, cfl_diff, sts_max, Y0, Ya, Yb, L0, Lj, W, C, nd, ncomp
     s = stages_for(tau * 2.0 * d, cfl_diff, sts_max)
     if s > sts_max:
         return s, d
-    nv = U.shape[0]
+    rkl2_first(U, L0, tau, s, Y0, Ya, Yb, g, n)
+    # Ya holds Y_{j-1}, Yb Y_{j-2}; stage j writes Y_j over Y_{j-2} and the two swap
+    for st in range(2, s + 1):
+        _stage(Ya, W, C, Lj, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, DIFFUSIVE, transport, walls,
+               wl, wr, fl, fr, flux)
+        rkl2_update(Ya, Yb, Y0, Lj, L0, tau, st, s, g, n)
+        Ya, Yb = Yb, Ya
+    copy_interior(Ya, U, g, n)
+    return s, d
+
+
+@kernel(inline="always", error_model=ERROR_MODEL)
+def rkl2_first(U, L0, tau, s, Y0, Ya, Yb, g, n):
+    """RKL2's start (continuum.discretisation.rkl2) over the interior cells: Y_0 = Y_{-1} = U,
+    Y_1 = U + w1/3 tau L(U) (L0), w1 = 4/(s^2 + s - 2)."""
     w1 = 4.0 / (s * s + s - 2.0)
-    for v in range(nv):
+    for v in range(U.shape[0]):
         for i in range(g[0], g[0] + n[0]):
             for j in range(g[1], g[1] + n[1]):
                 for k in range(g[2], g[2] + n[2]):
@@ -715,25 +736,50 @@ def diffusion_sts(U, tau, cfl_diff, sts_max, Y0, Ya, Yb, L0, Lj, W, C, nd, ncomp
                     Y0[v, i, j, k] = y0
                     Yb[v, i, j, k] = y0
                     Ya[v, i, j, k] = y0 + (w1 / 3.0) * tau * L0[v, i, j, k]
-    # Ya holds Y_{j-1}, Yb Y_{j-2}; stage j writes Y_j over Y_{j-2} and the two swap
-    for st in range(2, s + 1):
-        _stage(Ya, W, C, Lj, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, DIFFUSIVE, transport, walls,
-               wl, wr, fl, fr, flux)
-        mu, nu, mut, gt = rkl2_coefficients(st, s)
-        for v in range(nv):
-            for i in range(g[0], g[0] + n[0]):
-                for j in range(g[1], g[1] + n[1]):
-                    for k in range(g[2], g[2] + n[2]):
-                        Yb[v, i, j, k] = (mu * Ya[v, i, j, k] + nu * Yb[v, i, j, k]
-                                          + (1.0 - mu - nu) * Y0[v, i, j, k]
-                                          + tau * (mut * Lj[v, i, j, k] + gt * L0[v, i, j, k]))
-        Ya, Yb = Yb, Ya
-    for v in range(nv):
+
+
+@kernel(inline="always", error_model=ERROR_MODEL)
+def rkl2_update(Ya, Yb, Y0, Lj, L0, tau, st, s, g, n):
+    """RKL2's stage ``st`` of ``s`` over the interior cells: Yb (Y_{j-2} in, Y_j out) = mu Y_{j-1} +
+    nu Y_{j-2} + (1 - mu - nu) Y_0 + tau (mu~ L(Y_{j-1}) + gamma~ L(Y_0)), Ya = Y_{j-1}."""
+    mu, nu, mut, gt = rkl2_coefficients(st, s)
+    for v in range(Ya.shape[0]):
         for i in range(g[0], g[0] + n[0]):
             for j in range(g[1], g[1] + n[1]):
                 for k in range(g[2], g[2] + n[2]):
-                    U[v, i, j, k] = Ya[v, i, j, k]
-    return s, d
+                    Yb[v, i, j, k] = (mu * Ya[v, i, j, k] + nu * Yb[v, i, j, k]
+                                      + (1.0 - mu - nu) * Y0[v, i, j, k]
+                                      + tau * (mut * Lj[v, i, j, k] + gt * L0[v, i, j, k]))
+
+
+@kernel(inline="always", error_model=ERROR_MODEL)
+def copy_interior(src, dst, g, n):
+    """dst = src on the interior cells."""
+    for v in range(src.shape[0]):
+        for i in range(g[0], g[0] + n[0]):
+            for j in range(g[1], g[1] + n[1]):
+                for k in range(g[2], g[2] + n[2]):
+                    dst[v, i, j, k] = src[v, i, j, k]
+
+
+@kernel(inline="always", error_model=ERROR_MODEL)
+def rk_predict(U, dU, dt, U1, g, n):
+    """SSP-RK2's first stage over the interior cells: U1 = U + dt dU."""
+    for v in range(U.shape[0]):
+        for i in range(g[0], g[0] + n[0]):
+            for j in range(g[1], g[1] + n[1]):
+                for k in range(g[2], g[2] + n[2]):
+                    U1[v, i, j, k] = U[v, i, j, k] + dt * dU[v, i, j, k]
+
+
+@kernel(inline="always", error_model=ERROR_MODEL)
+def rk_average(U, U1, dU, dt, g, n):
+    """SSP-RK2's second stage over the interior cells: U = (U + U1 + dt dU) / 2."""
+    for v in range(U.shape[0]):
+        for i in range(g[0], g[0] + n[0]):
+            for j in range(g[1], g[1] + n[1]):
+                for k in range(g[2], g[2] + n[2]):
+                    U[v, i, j, k] = 0.5 * (U[v, i, j, k] + U1[v, i, j, k] + dt * dU[v, i, j, k])
 
 
 @kernel(error_model=ERROR_MODEL)
@@ -842,20 +888,12 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
         r2 = 0.0
         a2, d2 = amax, dmax
         if status == OK and not too_long:
-            for v in range(nv):
-                for i in range(g[0], g[0] + n[0]):
-                    for j in range(g[1], g[1] + n[1]):
-                        for k in range(g[2], g[2] + n[2]):
-                            U1[v, i, j, k] = U[v, i, j, k] + dt * dU[v, i, j, k]
+            rk_predict(U, dU, dt, U1, g, n)
             status, ci, cj, ck = check_state(U1, nd, ncomp, rot, rho, packing, g, n)
         if status == OK and not too_long:
             a2, d2 = _stage(U1, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, part,
                             transport, walls, wl, wr, fl, fr, flux)
-            for v in range(nv):
-                for i in range(g[0], g[0] + n[0]):
-                    for j in range(g[1], g[1] + n[1]):
-                        for k in range(g[2], g[2] + n[2]):
-                            U[v, i, j, k] = 0.5 * (U[v, i, j, k] + U1[v, i, j, k] + dt * dU[v, i, j, k])
+            rk_average(U, U1, dU, dt, g, n)
             status, ci, cj, ck = check_state(U, nd, ncomp, rot, rho, packing, g, n)
             if status == OK and sts:
                 s2, d2 = diffusion_sts(U, 0.5 * dt, cfl_diff, sts_max, Y0, Ya, Yb, L0, Lj, W, C, nd, ncomp, rot,

@@ -104,17 +104,17 @@ def _no_exchange(W):
     pass
 
 
-def make_rate(problem, state):
-    """A numba function (state_data, t) -> rate of ``problem`` (continuum.equations.hydro.HydroProblem) on
-    ``state``'s grid: the whole grid, or one MPI rank's subgrid (its ``_mesh``)."""
+def subgrid_halo(problem, grid):
+    """(n, flags, exchanges) of ``grid`` (the whole grid, or one MPI rank's subgrid, its ``_mesh``) of
+    ``problem`` (continuum.equations.hydro.HydroProblem): its cells per axis (3, int64), per axis
+    (periodic wrap, fill the lower side, fill the upper side) for fill_axis (the domain's own
+    sides), and per axis the compiled exchange of the ghost layers of W with the neighbouring
+    ranks (a no-op where the axis is not cut)."""
     pr = problem
-    grid = state.grid
     nd = pr.nd
     mesh = getattr(grid, "_mesh", None)
     n = np.array(list(grid.shape) + [1] * (3 - nd), dtype=np.int64)
-    g = pr.g.copy()
-    h = pr.h.copy()
-    shape_pad = (pr.nvar,) + tuple(int(a + 2 * b) for a, b in zip(n, g))
+    shape_pad = (pr.nvar,) + tuple(int(a + 2 * b) for a, b in zip(n, pr.g))
     nw = nd + 3
     exchanges = []
     flags = []
@@ -130,7 +130,21 @@ def make_rate(problem, state):
         periodic = bool(pr.periodic[axis]) and not cut
         flags.append((periodic, lower is None, upper is None))
         size = nw * 2 * int(np.prod([shape_pad[1 + b] for b in range(3) if b != axis]))
-        exchanges.append(_make_exchange(axis, g, n, lower, upper, size) if cut else _no_exchange)
+        exchanges.append(_make_exchange(axis, pr.g, n, lower, upper, size) if cut else _no_exchange)
+    return n, tuple(flags), tuple(exchanges)
+
+
+def make_rate(problem, state):
+    """A numba function (state_data, t) -> rate of ``problem`` (continuum.equations.hydro.HydroProblem) on
+    ``state``'s grid: the whole grid, or one MPI rank's subgrid (its ``_mesh``)."""
+    pr = problem
+    grid = state.grid
+    nd = pr.nd
+    n, flags, exchanges = subgrid_halo(pr, grid)
+    g = pr.g.copy()
+    h = pr.h.copy()
+    shape_pad = (pr.nvar,) + tuple(int(a + 2 * b) for a, b in zip(n, g))
+    nw = nd + 3
     (p0, lo0, hi0), (p1, lo1, hi1), (p2, lo2, hi2) = flags
     ex0, ex1, ex2 = exchanges
     ncomp, rot, n_dof, rho = pr.ncomp, pr.rot, float(pr.n_dof), pr.rho

@@ -8,7 +8,8 @@ here the registry: :func:`solver_names`, :func:`solver_class`, :func:`traits`,
 STEPPER_MODULES (docs/adding_a_solver.md).
 
 May import: closures, continuum.errors, continuum.discretisation, continuum.equations (the
-problems and PDEs it integrates), py-pde. Not the run loop, scenes, backends or io. No stepper
+problems and PDEs it integrates), py-pde, continuum.run.mpi (whether this process is one of
+several MPI ranks). Not the run loop, scenes, backends or io. No stepper
 inherits another or imports a sibling's private names.
 """
 

@@ -62,7 +62,7 @@ class Stepper(SolverBase):
     summary = ""
     #: a stepper of the package (its --dt is a fixed step, its --accuracy its own option)
     native = True
-    #: py-pde's flag: runs under MPI (explicit_mpi); the package's steppers are serial
+    #: py-pde's flag: runs under MPI (explicit_mpi, hydro); the package's other steppers are serial
     mpi_run = False
     #: called as ``partial(t)`` [s] between the calls of the compiled step loop within a frame
     #: interval (the run loop's progress and time estimate, continuum.run.loop.FieldRun.partial)

@@ -1,5 +1,5 @@
 """The hydrodynamic level's stepper "hydro": the compiled, cached Strang-split SSP-RK2
-finite-volume step of continuum.discretisation.hydro_kernels (serial).
+finite-volume step of continuum.discretisation.hydro_kernels, serial or on several MPI ranks.
 
 Per step: half an exact local sink step, SSP-RK2 of the transport operator (MC-limited
 reconstruction, HLL fluxes, centred viscous and heat fluxes), the other half of the sink; the
@@ -7,22 +7,30 @@ step obeys the acoustic CFL, the diffusion limit and the accuracy (fraction of t
 time); a step that leaves the fluid range is rejected and halved, never clipped. The diffusive
 fluxes are explicit inside the SSP-RK2 stages, or split off and super-time-stepped by RKL2 around
 the hyperbolic stages (``diffusion``), so that the step is set by the acoustic CFL alone.
+
+Started as several MPI ranks (mpirun), each rank steps one block of the grid (py-pde's GridMesh,
+``decomposition``) with the same loop stage by stage, the blocks' halos exchanged and the loop's
+choices made from the whole grid's rates (continuum.discretisation.hydro_ranks): the steps and
+rejections of the serial run, its state to round-off.
 """
 
 from __future__ import annotations
+
+import math
+import time
 
 import numpy as np
 
 from continuum.discretisation import hydro_kernels as hk
 from continuum.discretisation.rkl2 import MAX_STAGES
 from continuum.equations.hydro import HydroPDE, status_message
-from continuum.errors import SolverFailure
-from continuum.steppers.base import SigintFlag, StepBudget, Stepper, controller_dt
+from continuum.errors import ParameterError, SolverFailure
+from continuum.steppers.base import CALL_WALL_S, SigintFlag, StepBudget, Stepper, controller_dt
 
 
 class HydroSolver(Stepper):
     """py-pde solver "hydro": the compiled, cached Strang-split SSP-RK2 finite-volume stepper of
-    continuum.discretisation.hydro_kernels (serial).
+    continuum.discretisation.hydro_kernels; under mpirun on one block of the grid per rank.
 
     ``cfl`` (acoustic Courant number, default 0.4), ``cfl_diff`` (fraction of the explicit
     diffusion limit, 0.8; of RKL2's stability interval when super-time-stepped), ``accuracy``
@@ -32,7 +40,8 @@ class HydroSolver(Stepper):
     the stages, the step within the explicit diffusion limit; "sts": RKL2 super-time-stepping of
     them in a Strang split around the hyperbolic stages, at most ``sts_max`` stages per half step;
     "auto", the default: super-time-stepped in the steps whose acoustic limit exceeds STS_SWITCH
-    times the explicit diffusion limit, where it is the cheaper), ``max_steps``.
+    times the explicit diffusion limit, where it is the cheaper), ``max_steps``, ``decomposition``
+    (under mpirun: the blocks per axis, "auto" py-pde's choice; their product is the rank count).
     ``info`` counts the steps, the rejected steps and the dissipated energy.
     """
 
@@ -41,7 +50,9 @@ class HydroSolver(Stepper):
     default_for = ("hydrodynamic",)
     exact_sink = True
     options = ("accuracy", "adaptive", "backend", "dt", "cfl", "cfl_diff", "viscous", "diffusion", "sts_max",
-               "max_steps")
+               "max_steps", "decomposition")
+    #: runs under MPI (the trait; an instance is an MPI run only when started as several ranks)
+    mpi_run = True
     #: "auto" super-time-steps a step whose acoustic limit is more than this multiple of the explicit
     #: diffusion limit: the ratio above which it is the faster at equal accuracy (docs/design.md 4.7,
     #: benchmarks/bench_hydro_sts.py)
@@ -51,8 +62,13 @@ class HydroSolver(Stepper):
     summary = "hydrodynamic level: finite volumes, MC-limited HLL fluxes, SSP-RK2, split exact sink"
 
     def __init__(self, pde, *, backend="numba", cfl=0.4, cfl_diff=0.8, accuracy=0.05, adaptive=True,
-                 viscous=True, diffusion="auto", sts_max=MAX_STAGES, max_steps=10 ** 9):
+                 viscous=True, diffusion="auto", sts_max=MAX_STAGES, max_steps=10 ** 9, decomposition="auto"):
         super().__init__(pde, backend=backend)
+        from continuum.run.mpi import mpi_comm  # (imports mpi4py only when started by an MPI launcher)
+
+        self.comm = mpi_comm()
+        self.mpi_run = self.comm is not None
+        self.decomposition = _decomposition(decomposition, pde.grid, 1 if self.comm is None else self.comm.size)
         if not isinstance(pde, HydroPDE):
             raise TypeError("the hydro solver integrates a continuum.equations.hydro.HydroPDE")
         self.cfl = self.check_fraction("cfl", cfl)
@@ -92,15 +108,11 @@ class HydroSolver(Stepper):
         return float(limits[name]), name, rate
 
     def make_stepper(self, state, dt=None):
+        if self.mpi_run:
+            return self._make_mpi_stepper(state, dt)
         eq = self.pde
         pr = eq.problem
-        self.info.update({"steps": 0, "rejected": 0, "cfl": self.cfl, "accuracy": self.accuracy,
-                          "dt_adaptive": self.adaptive, "dt_min": float("inf"), "dt_max": 0.0})
-        if not self.adaptive:
-            if dt is None or not dt > 0:
-                raise ValueError("the hydro solver with adaptive=False needs dt > 0")
-            self.info["dt"] = float(dt)
-        dt_fixed = 0.0 if self.adaptive else float(dt)
+        dt_fixed = self._fixed_dt(dt)
         solver = self
         vol = float(np.prod(pr.h[:pr.nd]))
 
@@ -144,3 +156,106 @@ class HydroSolver(Stepper):
             return t
 
         return stepper
+
+    def _fixed_dt(self, dt):
+        """The fixed step [s] of the run (0: adaptive), with the info it publishes."""
+        self.info.update({"steps": 0, "rejected": 0, "cfl": self.cfl, "accuracy": self.accuracy,
+                          "dt_adaptive": self.adaptive, "dt_min": float("inf"), "dt_max": 0.0})
+        if self.adaptive:
+            return 0.0
+        if dt is None or not dt > 0:
+            raise ValueError("the hydro solver with adaptive=False needs dt > 0")
+        self.info["dt"] = float(dt)
+        return float(dt)
+
+    def _make_mpi_stepper(self, state, dt=None):
+        """The stepper of one MPI rank: py-pde's Controller calls it on every rank (the trackers on
+        rank 0, which holds the whole state); each call scatters the state to the ranks' blocks,
+        steps them together (continuum.discretisation.hydro_ranks) and gathers them on rank 0."""
+        from pde.grids._mesh import GridMesh
+
+        from continuum.discretisation.hydro_ranks import RankLoop
+
+        eq = self.pde
+        pr = eq.problem
+        comm = self.comm
+        dt_fixed = self._fixed_dt(dt)
+        mesh = GridMesh.from_grid(state.grid, self.decomposition)
+        sub = mesh.current_grid
+        self.info["grid_decomposition"] = str(tuple(mesh.shape))
+        n_cut = [sub.shape[a] for a in range(pr.nd) if mesh.shape[a] > 1]
+        small = comm.allreduce(min(n_cut, default=2))
+        if small < 2:
+            raise ParameterError("decomposition", f"decomposition {list(mesh.shape)} leaves blocks of {small} cell "
+                                 f"along a cut axis of the {'x'.join(map(str, state.grid.shape))} grid; the hydro "
+                                 "solver's two ghost layers need at least 2 cells per block: use fewer blocks")
+        offset = [int(round((sub.axes_bounds[a][0] - state.grid.axes_bounds[a][0]) / state.grid.discretization[a]))
+                  for a in range(pr.nd)]
+        loop = RankLoop(pr, sub, offset, comm, cfl=self.cfl, cfl_diff=self.cfl_diff, accuracy=self.accuracy,
+                        viscous=self.viscous, sts_max=self._sts[0], sts_switch=self._sts[1])
+        solver = self
+        vol = float(np.prod(pr.h[:pr.nd]))
+        nv = pr.nvar
+        n_local = tuple(int(c) for c in loop.n)
+
+        def block():  # this rank's cells of loop.U, shaped as its block of the state
+            out = np.empty((nv,) + n_local)
+            hk.unpad(loop.U, out, pr.g, loop.n)
+            return out.reshape((nv,) + tuple(sub.shape))
+
+        def stepper(state, t_start, t_end):
+            t_end = mesh.broadcast(t_end)
+            data = mesh.split_field_data_mpi(state.data)
+            hk.pad_into(np.ascontiguousarray(data, float).reshape((nv,) + n_local), loop.U, pr.g, loop.n)
+            status, *cell = loop.check(loop.U)
+            if status != hk.OK:
+                raise SolverFailure(status_message(pr, status, cell, t_start))
+            wall = [time.perf_counter()]
+
+            def between(t):  # Ctrl-C on any rank stops all; the progress on rank 0
+                if comm.rank == 0 and solver.partial is not None and time.perf_counter() - wall[0] > CALL_WALL_S:
+                    wall[0] = time.perf_counter()
+                    solver.partial(t)
+                return comm.allreduce(int(sigint.raised)) > 0
+
+            with SigintFlag() as sigint:
+                out = loop.advance(float(t_start), float(t_end), dt_fixed, solver.max_steps, between)
+            t, steps, rejected, removed, status, ci, cj, ck, dmin, dmax = out
+            solver.info["steps"] += int(steps)
+            solver.info["rejected"] += int(rejected)
+            solver.info["dt_min"] = min(solver.info["dt_min"], float(dmin))
+            solver.info["dt_max"] = max(solver.info["dt_max"], float(dmax))
+            eq.dissipated_J += float(removed) * vol
+            solver.info["dt"] = controller_dt(t_start, t, steps, dt_fixed)
+            if status != hk.OK:
+                whole = np.empty_like(state.data) if comm.rank == 0 else None
+                mesh.combine_field_data_mpi(block(), out=whole)
+                if status == hk.MAX_STEPS and steps < solver.max_steps:  # interrupted (between)
+                    if comm.rank == 0:
+                        state.data[...] = whole
+                        raise KeyboardInterrupt
+                    return t
+                why = status_message(pr, status, (ci, cj, ck), t, whole, steps)
+                if dt_fixed > 0:
+                    why = why.replace("and shorter steps did not help", f"with the fixed step dt = {dt_fixed:g} s "
+                                      "(use a smaller dt or the adaptive default)")
+                raise SolverFailure(why)
+            mesh.combine_field_data_mpi(block(), out=state.data if comm.rank == 0 else None)
+            return t
+
+        return stepper
+
+
+def _decomposition(value, grid, ranks):
+    """``decomposition`` checked against ``grid`` and the number of MPI ``ranks`` ("auto", or one
+    count >= 1 per axis whose product is ``ranks``; ParameterError otherwise)."""
+    if isinstance(value, str) and value == "auto":
+        return value
+    try:
+        parts = [int(v) for v in value]
+    except (TypeError, ValueError):
+        parts = []
+    if len(parts) != grid.num_axes or any(v < 1 for v in parts) or math.prod(parts) != ranks:
+        raise ParameterError("decomposition", f"decomposition must be 'auto' or one count >= 1 per axis "
+                             f"({grid.num_axes}) whose product is the number of MPI processes ({ranks}); got {value!r}")
+    return parts
