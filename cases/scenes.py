@@ -268,7 +268,8 @@ def round_cell(model: Model = "model-i", restitution: Restitution = "velocity", 
     about 760 triangles, t_end = 0.2 s, about one Haff time) the mean Theta_T at t_end is
     4.1029e-4 m^2/s^2 against 4.0961e-4 and 4.0918e-4 at h = 1 and 0.5 mm (observed order 0.7,
     about 0.45 % above the extrapolated value) and the coldest value (at the rim) about 2.6 % above
-    its extrapolation; the hydrodynamic level's mean is 1.2 % below the conduction level's
+    its extrapolation (the time step's share: 1.5e-7 in the mean against a 4x shorter step); the
+    hydrodynamic level's mean is 1.2 % below the conduction level's
     (``level="conduction"``: phi frozen, P1, BDF2; its time-step accuracy MESH_SCENE_ACCURACY, 1e-3,
     keeps its mean within 3.5e-4 of the backend's default 1e-4, below its mesh error 1.1e-3).
     """
