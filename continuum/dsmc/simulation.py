@@ -105,6 +105,25 @@ class DSMCResult:
         return 2.0 * self.collisions / self.n_particles
 
 
+
+@kernel(inline="always")
+def collision_increments(gx, gy, gz, wx, wy, wz, nx, ny, nz, gn, e_n, e_t, d, q, fric, dim):
+    """(dc_x, dc_y, dc_z, dw_x, dw_y, dw_z) [m/s, 1/s] of one binary collision: the map of
+    closures.kinetic.collision (relative velocity g = c_i - c_j, spin sum w = w_i + w_j, unit
+    normal n from j to i, g.n = gn, Coulomb friction ``fric``, tangential rule at e_t) with the
+    paper's normal correction for e_n (paper_rule_normal_correction); particle i gains dc and
+    dw, j loses dc and gains dw. ``dim`` 2: the plane map (z components 0). Shared by the
+    homogeneous and the spatial DSMC (continuum.dsmc.spatial)."""
+    if dim == 3:
+        dcx, dcy, dcz, dwx, dwy, dwz, _ = collision_delta_3d(gx, gy, gz, wx, wy, wz, nx, ny, nz, d, q, e_t, fric)
+    else:
+        dcx, dcy, dwz, _ = collision_delta_2d(gx, gy, wz, nx, ny, d, q, e_t, fric)
+        dcz = 0.0
+        dwx = 0.0
+        dwy = 0.0
+    fix = paper_rule_normal_correction(gn, e_n, e_t)
+    return dcx + fix * nx, dcy + fix * ny, dcz + fix * nz, dwx, dwy, dwz
+
 @kernel
 def _moments(c, w, dim, n_rot):
     """(<|c-<c>|^2>/N, <|w|^2>/N_r, a2, a2_R, a11, a_cw) of the particle arrays (module docstring)."""
@@ -237,20 +256,9 @@ def _dsmc_kernel(c, w, dim, d, q, nu, rest, e_cap, fric, t_rec,
         gn = gx * kx + gy * ky + gz * kz
         e_n = restitution_e(-gn, rest)
         e_t = e_n if e_cap < 0.0 else e_cap
-        if dim == 3:
-            dcx, dcy, dcz, dwx, dwy, dwz, _ = collision_delta_3d(
-                gx, gy, gz, w[i, 0] + w[j, 0], w[i, 1] + w[j, 1], w[i, 2] + w[j, 2],
-                kx, ky, kz, d, q, e_t, fric)
-        else:
-            dcx, dcy, dwz, _ = collision_delta_2d(gx, gy, w[i, 2] + w[j, 2], kx, ky,
-                                                  d, q, e_t, fric)
-            dcz = 0.0
-            dwx = 0.0
-            dwy = 0.0
-        fix = paper_rule_normal_correction(gn, e_n, e_t)
-        dcx += fix * kx
-        dcy += fix * ky
-        dcz += fix * kz
+        dcx, dcy, dcz, dwx, dwy, dwz = collision_increments(
+            gx, gy, gz, w[i, 0] + w[j, 0], w[i, 1] + w[j, 1], w[i, 2] + w[j, 2], kx, ky, kz, gn, e_n, e_t,
+            d, q, fric, dim)
         c[i, 0] += dcx
         c[i, 1] += dcy
         c[i, 2] += dcz

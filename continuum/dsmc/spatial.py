@@ -76,8 +76,6 @@ import numpy as np
 
 from closures._compile import kernel
 from closures.friction import CoulombFriction
-from closures.kinetic.collision import (collision_delta_2d, collision_delta_3d,
-                                        paper_rule_normal_correction)
 from closures.kinetic.dsmc_formulas import enskog_collision_frequency, rate_coefficient
 from closures.kinetic.exact import CLOSURES, DEFAULT_CLOSURE, cap_restitution
 from closures.particles import Particles
@@ -86,6 +84,7 @@ from closures.restitution import RestitutionLaw, restitution_e
 from closures.walls import AdiabaticWall, PeriodicBoundary, ThermalWall
 
 from continuum.dsmc.rng import seed_state, uniform
+from continuum.dsmc.simulation import collision_increments
 from continuum.errors import ParameterError
 
 __all__ = ["SpatialResult", "Ensemble", "simulate", "initial_state", "ensemble", "PERIODIC",
@@ -433,20 +432,9 @@ def _advance(P, Q, speed, cell_id, start, cursor, um, ssum, smax, chi, chimax, m
                 gn = -gk
                 e_n = restitution_e(gk, rest)
                 e_t = e_n if e_cap < 0.0 else e_cap
-                if dim == 3:
-                    dcx, dcy, dcz, dwx, dwy, dwz, _ = collision_delta_3d(
-                        gx, gy, gz, A[i, 6] + A[j, 6], A[i, 7] + A[j, 7], A[i, 8] + A[j, 8],
-                        nx, ny, nz, d, q, e_t, fric)
-                else:
-                    dcx, dcy, dwz, _ = collision_delta_2d(gx, gy, A[i, 8] + A[j, 8], nx, ny,
-                                                          d, q, e_t, fric)
-                    dcz = 0.0
-                    dwx = 0.0
-                    dwy = 0.0
-                fix = paper_rule_normal_correction(gn, e_n, e_t)
-                dcx += fix * nx
-                dcy += fix * ny
-                dcz += fix * nz
+                dcx, dcy, dcz, dwx, dwy, dwz = collision_increments(
+                    gx, gy, gz, A[i, 6] + A[j, 6], A[i, 7] + A[j, 7], A[i, 8] + A[j, 8], nx, ny, nz, gn, e_n,
+                    e_t, d, q, fric, dim)
                 A[i, 3] += dcx
                 A[i, 4] += dcy
                 A[i, 5] += dcz
