@@ -303,7 +303,7 @@ def cylinder_3d(model: Model = "model-i", restitution: Restitution = "constant",
 
     Hydrodynamic level by default (the warm bottom layer expands, the cold top densifies), on the
     FEniCSx backend: cell-centred finite volumes on tetrahedra of size ``h``. At the default h = R/8 =
-    2.5 mm (about 15 500 tetrahedra, about a minute) the mean Theta_T at t_end is 7.1206e-4 m^2/s^2
+    2.5 mm (about 15 500 tetrahedra) the mean Theta_T at t_end is 7.1206e-4 m^2/s^2
     against 7.1339e-4 at h = 5 mm (0.19 % apart); the coldest cell (7 % of the mean state's
     temperature difference to the bottom) is 3.25e-4 against 3.69e-4, so the coldest value is not
     converged at the default mesh (12 % between the two). ``level="conduction"`` (phi frozen, P1

@@ -327,6 +327,12 @@ def test_bad_hydro_input_is_refused():
             _hydro(model, domain, 0.2, THETA0, **kw)
     with pytest.raises(ValueError, match="theta_t0"):
         _hydro(model, domain, 0.2, lambda x, y: -1.0 + 0 * x)
+    with pytest.raises(ValueError, match="theta_t0"):
+        _hydro(model, domain, 0.2, lambda x, y: np.nan + 0 * x)
+    with pytest.raises(ValueError, match="phi"):
+        _hydro(model, domain, 0.9, THETA0)  # above random close packing of disks (0.82)
+    with pytest.raises(ValueError, match="theta_r0"):
+        _hydro(ModelII(MONO, ConstantRestitution(0.9), FRIC), domain, 0.2, THETA0, theta_r0=-1e-4)
     quads = fx.box_domain([(0.0, 0.02)] * 2, [3, 3], AdiabaticWall(), cell_type="quadrilateral")
     with pytest.raises(ValueError, match="triangle"):
         _hydro(model, quads, 0.2, THETA0)

@@ -502,12 +502,12 @@ def sink_half(U, dt, nd, ncomp, rot, rho, sink, g, n):
     the same, with b/coef evaluated once instead of two sink_coefficients calls per cell."""
     removed = 0.0
     rmax = 0.0
-    light, fast, b_per_coef = _sink_setup(rot, sink)
+    light, fast, b_per_coef = sink_setup(rot, sink)
     Uf, vs, s1, s2 = _layout(U)
     for i in range(g[0], g[0] + n[0]):
         for j in range(g[1], g[1] + n[1]):
             for k in range(g[2], g[2] + n[2]):
-                d, rate = _sink_cell(Uf, i * s1 + j * s2 + k, vs, dt, nd, ncomp, rot, rho, sink, light, fast,
+                d, rate = sink_cell(Uf, i * s1 + j * s2 + k, vs, dt, nd, ncomp, rot, rho, sink, light, fast,
                                      b_per_coef)
                 removed += d
                 rmax = max(rmax, rate)
@@ -515,7 +515,7 @@ def sink_half(U, dt, nd, ncomp, rot, rho, sink, g, n):
 
 
 @kernel(inline="always", error_model=ERROR_MODEL)
-def _sink_setup(rot, sink):
+def sink_setup(rot, sink):
     """(the light coefficient record, whether Haff's exact step applies, b/coef) of sink_half."""
     fast = sink.constant_x and not sink.rotating and not rot > 0.0
     b_per_coef = sink_coefficients(1.0, 0.0, 1.0, sink)[0] if fast else 0.0
@@ -523,7 +523,7 @@ def _sink_setup(rot, sink):
 
 
 @kernel(inline="always", error_model=ERROR_MODEL)
-def _sink_cell(Uf, q, vs, dt, nd, ncomp, rot, rho, sink, light, fast, b_per_coef):
+def sink_cell(Uf, q, vs, dt, nd, ncomp, rot, rho, sink, light, fast, b_per_coef):
     """sink_half's step of the cell at flat index q (_layout); returns (energy removed [J/m^3], relaxation rate [1/s])."""
     removed = 0.0
     m = Uf[q]
@@ -657,7 +657,7 @@ def ghost_coefficients(W, C, axis, nd, rho, transport, g, n):
 
 
 @kernel(inline="always", error_model=ERROR_MODEL)
-def _cell_status(Xf, q, vs, nd, rot, rho, packing):
+def cell_status(Xf, q, vs, nd, rot, rho, packing):
     """check_state's verdict on the cell of flat index q of X (_layout): OK, BAD_STATE or PACKING."""
     m = Xf[q]
     if not (m > 0.0) or not math.isfinite(m):
@@ -683,7 +683,7 @@ def check_state(U, nd, ncomp, rot, rho, packing, g, n):
     for i in range(g[0], g[0] + n[0]):
         for j in range(g[1], g[1] + n[1]):
             for k in range(g[2], g[2] + n[2]):
-                st = _cell_status(Uf, i * s1 + j * s2 + k, vs, nd, rot, rho, packing)
+                st = cell_status(Uf, i * s1 + j * s2 + k, vs, nd, rot, rho, packing)
                 if st != OK:
                     return st, i - g[0], j - g[1], k - g[2]
     return OK, -1, -1, -1
@@ -792,6 +792,36 @@ def advance(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_steps, nd
                         np.zeros(CARRY), sts_max, sts_switch)
 
 
+@kernel(inline="always", error_model=ERROR_MODEL)
+def step_length(t, t_end, amax, dmax, rmax, shrink, dt_fixed, cfl, cfl_diff, accuracy, viscous, ns, sts_max,
+                sts_switch):
+    """(dt [s], sts) of the next step of a hydrodynamic step loop at time t [s]: the acoustic CFL
+    cfl/amax and the accuracy/rmax limit (or the fixed dt_fixed > 0), whether the diffusion is split
+    off and super-time-stepped (``ns`` > 0 allows it; it is where that step exceeds ``sts_switch``
+    explicit diffusive limits cfl_diff/dmax, 1 for a fixed step), then the diffusive limit (RKL2's
+    sts_max stages per half step, or the explicit one) and the rejection's ``shrink``, landing on
+    t_end. The one rule of advance_from, the MPI loop (continuum.discretisation.hydro_ranks) and the
+    mesh solver (continuum.backends.fenicsx.hydro)."""
+    dt_h = cfl / amax if amax > 0.0 else math.inf
+    if rmax > 0.0:
+        dt_h = min(dt_h, accuracy / rmax)
+    if dt_fixed > 0.0:
+        dt_h = dt_fixed
+    q = dt_h * dmax / cfl_diff if viscous else 0.0  # explicit diffusion steps per hyperbolic step
+    sts = ns > 0 and q > (min(sts_switch, 1.0) if dt_fixed > 0.0 else sts_switch)
+    if dt_fixed > 0.0:
+        dt = dt_fixed
+    else:
+        dt = dt_h
+        if viscous and dmax > 0.0:
+            if sts:  # at most sts_max stages in each half step
+                dt = min(dt, cfl_diff * 0.5 * (sts_max * sts_max + sts_max - 2.0) / dmax)
+            else:
+                dt = min(dt, cfl_diff / dmax)
+        dt *= shrink
+    return min(dt, t_end - t), sts
+
+
 @kernel(error_model=ERROR_MODEL)
 def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_steps, nd, ncomp, rot, n_dof,
                  rho, packing, h, g, n, periodic, viscous, transport, sink, walls, carry, sts_max=0,
@@ -847,25 +877,8 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
         shrink = 1.0
         done, undone = 0.0, 0.0  # steps and rejections of the segment before this call
     while t < t_end * (1.0 - 1e-14) and steps < max_steps:
-        # the hyperbolic and accuracy limit, and whether the diffusion is super-time-stepped
-        dt_h = cfl / amax if amax > 0.0 else math.inf
-        if rmax > 0.0:
-            dt_h = min(dt_h, accuracy / rmax)
-        if dt_fixed > 0.0:
-            dt_h = dt_fixed
-        q = dt_h * dmax / cfl_diff if viscous else 0.0  # explicit diffusion steps per hyperbolic step
-        sts = ns > 0 and q > (min(sts_switch, 1.0) if dt_fixed > 0.0 else sts_switch)
-        if dt_fixed > 0.0:
-            dt = dt_fixed
-        else:
-            dt = dt_h
-            if viscous and dmax > 0.0:
-                if sts:  # at most sts_max stages in each half step
-                    dt = min(dt, cfl_diff * 0.5 * (sts_max * sts_max + sts_max - 2.0) / dmax)
-                else:
-                    dt = min(dt, cfl_diff / dmax)
-            dt *= shrink
-        dt = min(dt, t_end - t)
+        dt, sts = step_length(t, t_end, amax, dmax, rmax, shrink, dt_fixed, cfl, cfl_diff, accuracy, viscous, ns,
+                              sts_max, sts_switch)
         U0[...] = U
         rem1, r1 = sink_half(U, 0.5 * dt, nd, ncomp, rot, rho, sink, g, n)
         status = OK

@@ -145,24 +145,8 @@ class RankLoop:
             return (t, steps, rejected, self.allsum(removed), status, ci, cj, ck, dt_min, dt_max)
 
         while t < t_end * (1.0 - 1e-14) and steps < max_steps:
-            dt_h = cfl / amax if amax > 0.0 else math.inf
-            if rmax > 0.0:
-                dt_h = min(dt_h, accuracy / rmax)
-            if dt_fixed > 0.0:
-                dt_h = dt_fixed
-            q = dt_h * dmax / cfl_diff if viscous else 0.0
-            sts = ns > 0 and q > (min(sts_switch, 1.0) if dt_fixed > 0.0 else sts_switch)
-            if dt_fixed > 0.0:
-                dt = dt_fixed
-            else:
-                dt = dt_h
-                if viscous and dmax > 0.0:
-                    if sts:
-                        dt = min(dt, cfl_diff * 0.5 * (sts_max * sts_max + sts_max - 2.0) / dmax)
-                    else:
-                        dt = min(dt, cfl_diff / dmax)
-                dt *= shrink
-            dt = min(dt, t_end - t)
+            dt, sts = hk.step_length(t, t_end, amax, dmax, rmax, shrink, dt_fixed, cfl, cfl_diff, accuracy, viscous,
+                                     ns, sts_max, sts_switch)
             U0[...] = U
             rem1, r1 = self.sink(U, 0.5 * dt)
             status = hk.OK

@@ -4,8 +4,8 @@ Cell-centred finite volumes (docs/design.md section 4, level 3; the FEniCSx back
 continuum.backends.fenicsx.hydro) for the conserved state of continuum.discretisation.hydro_kernels,
     U = (m, m u_1 .. m u_d, E, R),   m = rho phi,   E = m |u|^2/2 + (N/2) m Theta_T,   R = (N_r/2) m Theta_R,
 stored as (variable, cell) arrays over a rank's local cells (owned first, then the ghost cells of
-its neighbours). The per-cell physics is hydro_kernels' (the sink step _sink_cell, the state check
-_cell_status) and the closures' (transport_hats, flux_potential, the walls' wall_theta_ghost), so
+its neighbours). The per-cell physics is hydro_kernels' (the sink step sink_cell, the state check
+cell_status) and the closures' (transport_hats, flux_potential, the walls' wall_theta_ghost), so
 both discretisations evaluate the same compiled closures.
 
 Geometry (continuum.backends.fenicsx.geometry.FVGeometry): cell centroids xc and volumes vol;
@@ -46,7 +46,7 @@ from closures._compile import kernel
 from closures.conductivity import flux_potential
 from closures.transport import transport_hats
 from closures.walls import wall_theta_ghost
-from continuum.discretisation.hydro_kernels import ERROR_MODEL, OK, _cell_status, _sink_cell, _sink_setup
+from continuum.discretisation.hydro_kernels import ERROR_MODEL, OK, cell_status, sink_cell, sink_setup
 
 
 @kernel(error_model=ERROR_MODEL)
@@ -417,15 +417,15 @@ def _face_gradient(G, X, v, a, b, xb, e, r, nd, out):
 @kernel(error_model=ERROR_MODEL)
 def sink_cells(U, dt, n_owned, nd, ncomp, rot, rho, sink, vol):
     """The local dissipation step of dt [s] of every owned cell at frozen m and u
-    (hydro_kernels._sink_cell: closures.kernels.local_sink_step). Returns (energy removed [J, or J
+    (hydro_kernels.sink_cell: closures.kernels.local_sink_step). Returns (energy removed [J, or J
     per metre/m^2 of missing axes], largest local relaxation rate [1/s])."""
-    light, fast, b_per_coef = _sink_setup(rot, sink)
+    light, fast, b_per_coef = sink_setup(rot, sink)
     Uf = U.reshape(U.size)
     vs = U.shape[1]
     removed = 0.0
     rmax = 0.0
     for q in range(n_owned):
-        d, rate = _sink_cell(Uf, q, vs, dt, nd, ncomp, rot, rho, sink, light, fast, b_per_coef)
+        d, rate = sink_cell(Uf, q, vs, dt, nd, ncomp, rot, rho, sink, light, fast, b_per_coef)
         removed += d * vol[q]
         rmax = max(rmax, rate)
     return removed, rmax
@@ -438,7 +438,7 @@ def check_cells(U, n_owned, nd, rot, rho, packing):
     Uf = U.reshape(U.size)
     vs = U.shape[1]
     for q in range(n_owned):
-        st = _cell_status(Uf, q, vs, nd, rot, rho, packing)
+        st = cell_status(Uf, q, vs, nd, rot, rho, packing)
         if st != OK:
             return st, q
     return OK, -1

@@ -112,8 +112,8 @@ def _index(p, lo, h, n):
 def _fold(p, lo, length, periodic):
     """Coordinate ``p`` folded into [lo, lo + length) on a periodic axis, NaN beyond a wall.
 
-    Scalars only: helpers that take arrays pay numba's reference counting on every call (measured
-    30 ns per call here, ten times the arithmetic)."""
+    Scalars only: a helper that takes arrays pays numba's reference counting on every call, more
+    than its arithmetic (docs/performance/README.md)."""
     if periodic:
         # one fold suffices unless a particle crossed more than a box length in a step
         if p < lo:

@@ -140,6 +140,8 @@ class FenicsxHydro:
             raise ValueError(f"theta_t0 must be > 0 everywhere (m^2/s^2); minimum is {th.min():g}")
         tr = (np.asarray(model.equilibrium_theta_r(th), float) * np.ones_like(th) if theta_r0 is None
               else _at(theta_r0, xc, "theta_r0")) if self.rotating else np.zeros_like(th)
+        if np.any(tr < 0):
+            raise ValueError(f"theta_r0 must be >= 0 everywhere (m^2/s^2); minimum is {tr.min():g}")
         u = _at(velocity0, xc, "velocity0", (self.nd,))
         m = self.rho * phi0
         parts = [m[None], m * u, (0.5 * m * np.sum(u * u, axis=0) + self.ncomp * m * th)[None]]
@@ -164,7 +166,7 @@ class FenicsxHydro:
         self._rates = None  # (acoustic, diffusive, relaxation) rates of the current state [1/s]
         self._shrink = 1.0
         self._exchange_state(self.U)
-        status, cell = self._check(self.U)
+        status, cell = self.check_state(self.U)
         if status != hk.OK:
             raise ValueError("the initial state is outside the fluid range (m, Theta_T > 0, phi below packing)")
 
@@ -181,7 +183,7 @@ class FenicsxHydro:
         if self._scatter is not None:
             self._scatter.state(U)
 
-    def _check(self, U):
+    def check_state(self, U):
         """(status, owned cell) of hydro_kernels' check over all ranks (the worst status)."""
         st, cell = mk.check_cells(U, self.geo.n_owned, self.nd, self.rot, self.rho, self.packing)
         return int(self._max(st)), int(cell)
@@ -208,6 +210,41 @@ class FenicsxHydro:
                   2.0 / self.n_dof, hyperbolic, viscous, g.xc, g.vol, g.fa, g.fb, g.fn, g.farea, g.fx, g.ba, g.bn,
                   g.barea, g.bx, g.bdist, self.tsign, self.theta_g)
         return self._max(amax), self._max(dmax) if self.viscous else 0.0
+
+    @property
+    def splits_diffusion(self) -> bool:
+        """Whether a step may split the diffusion off and super-time-step it (not "explicit")."""
+        return self._sts[0] > 0
+
+    def step_rates(self):
+        """(acoustic, diffusive, relaxation) rates [1/s] that set the next step (kept between calls)."""
+        if self._rates is None:
+            self._rates = self.rates()
+        return self._rates
+
+    #: the length of :meth:`loop_state`'s array
+    LOOP_STATE = 9
+
+    def loop_state(self):
+        """The step loop's state beyond U and t, as floats: [steps, rejected steps, the step's shrink
+        factor, the energy removed, the acoustic, diffusive and relaxation rates of the state (-1:
+        not yet computed), the smallest and largest step so far (0: none)]; with U and t it
+        determines the rest of a run (a resumed run takes the uninterrupted one's steps)."""
+        rates = self._rates if self._rates is not None else (-1.0, -1.0, -1.0)
+        small = self.dt_range[0] if math.isfinite(self.dt_range[0]) else 0.0
+        return np.array([self.steps, self.rejected, self._shrink, self.dissipated, *rates, small, self.dt_range[1]],
+                        float)
+
+    def set_loop_state(self, U, t, v):
+        """Put a state U, its time t [s] and a :meth:`loop_state` array back (ValueError if v is not one)."""
+        v = np.asarray(v, float)
+        if v.shape != (self.LOOP_STATE,) or np.any(v[:2] < 0) or not 0 < v[2] <= 1:
+            raise ValueError(f"not a loop state of this solver: {v!r}")
+        self.U[...] = U
+        self.t = float(t)
+        self.steps, self.rejected, self._shrink, self.dissipated = int(v[0]), int(v[1]), float(v[2]), float(v[3])
+        self._rates = None if v[4] < 0 else (float(v[4]), float(v[5]), float(v[6]))
+        self.dt_range = [float(v[7]) if v[7] > 0 else math.inf, float(v[8])]
 
     def rates(self):
         """(acoustic, diffusive, local relaxation) rates [1/s] of the current state."""
@@ -257,7 +294,7 @@ class FenicsxHydro:
             s1, td = self._diffuse(0.5 * dt)
             if s1 > self.sts_max:
                 return hk.OK, True, (self._rates[0], td), 0.0, 0.0
-            status, _ = self._check(self.U)
+            status, _ = self.check_state(self.U)
             if status != hk.OK:
                 return status, False, (0.0, 0.0), 0.0, 0.0
         explicit = self.viscous and not sts
@@ -266,51 +303,38 @@ class FenicsxHydro:
         if too_long:
             return hk.OK, True, (ta, td), 0.0, 0.0
         mk.rk_update(self.U, self.U1, self.dU, dt, n_own, False)
-        status, _ = self._check(self.U1)
+        status, _ = self.check_state(self.U1)
         if status != hk.OK:
             return status, False, (ta, td), 0.0, 0.0
         a2, d2 = self.stage(self.U1, viscous=explicit)
         mk.rk_update(self.U, self.U1, self.dU, dt, n_own, True)
-        status, _ = self._check(self.U)
+        status, _ = self.check_state(self.U)
         if status != hk.OK:
             return status, False, (a2, d2), 0.0, 0.0
         if sts:
             s2, d2 = self._diffuse(0.5 * dt)
             if s2 > self.sts_max:
                 return hk.OK, True, (a2, d2), 0.0, 0.0
-            status, _ = self._check(self.U)
+            status, _ = self.check_state(self.U)
             if status != hk.OK:
                 return status, False, (a2, d2), 0.0, 0.0
         rem2, r2 = self._sink(self.U, 0.5 * dt)
-        status, _ = self._check(self.U)
+        status, _ = self.check_state(self.U)
         return status, False, (a2, d2), max(r1, r2), rem1 + rem2
 
-    def advance(self, t_end, dt=None):
-        """Advance to ``t_end`` [s], landing on it; ``dt``: the largest step [s] (the solver's fixed
-        step where it has one). FenicsxHydroFailure when no step can be taken."""
+    def advance(self, t_end):
+        """Advance to ``t_end`` [s], landing on it (adaptive steps, or the solver's fixed ``dt``).
+        FenicsxHydroFailure when no step can be taken."""
         t_end = float(t_end)
-        dt_cap = self.dt_fixed if dt is None else float(dt)
-        if self._rates is None:
-            self._rates = self.rates()
-        amax, dmax, rmax = self._rates
+        amax, dmax, rmax = self.step_rates()
         rejected_here = 0
         sts_max, switch = self._sts
+        dt_fixed = 0.0 if self.dt_fixed is None else self.dt_fixed
         while self.t < t_end * (1.0 - 1e-14):
-            # the acoustic and accuracy limit, and whether the diffusion is split off
-            step = self.cfl / amax if amax > 0 else math.inf
-            if rmax > 0:
-                step = min(step, self.accuracy / rmax)
-            if self.dt_fixed is not None:
-                step = self.dt_fixed
-            elif dt_cap is not None:
-                step = min(step, dt_cap)
-            q = step * dmax / self.cfl_diff if self.viscous else 0.0  # explicit diffusion steps per step
-            sts = sts_max > 0 and q > (min(switch, 1.0) if self.dt_fixed is not None else switch)
-            if self.dt_fixed is None:
-                if self.viscous and dmax > 0:
-                    step = min(step, self.cfl_diff * (0.5 * (sts_max * sts_max + sts_max - 2.0) if sts else 1.0) / dmax)
-                step *= self._shrink
-            step = min(step, t_end - self.t)
+            # the Cartesian loop's rule (hydro_kernels.step_length): acoustic CFL, accuracy, the
+            # diffusive limit (explicit or RKL2's), the rejection's shrink
+            step, sts = hk.step_length(self.t, t_end, amax, dmax, rmax, self._shrink, dt_fixed, self.cfl,
+                                       self.cfl_diff, self.accuracy, self.viscous, sts_max, sts_max, switch)
             self.U0[...] = self.U
             self._rates = (amax, dmax, rmax)
             status, too_long, (a2, d2), r, removed = self._try_step(step, sts)

@@ -119,7 +119,7 @@ class FenicsxHydroEquation:
     def check_frame(self, state, t):
         from continuum.discretisation import hydro_kernels as hk
 
-        if self.solver._check(state.data)[0] != hk.OK:
+        if self.solver.check_state(state.data)[0] != hk.OK:
             raise SolverFailure(f"the FEniCSx hydrodynamic state is outside the fluid range at t = {t:g} s")
 
     def restore(self, row):
@@ -172,23 +172,14 @@ class FenicsxHydroDriver(Driver):
         return _CellSeries(out_dir, eq)
 
     def checkpoint_extra(self, run):
-        s = self.eq.solver
-        rates = s._rates if s._rates is not None else (-1.0, -1.0, -1.0)
-        small = s.dt_range[0] if math.isfinite(s.dt_range[0]) else 0.0
-        return {"fenicsx_hydro": np.array([s.steps, s.rejected, s._shrink, s.dissipated, *rates, small,
-                                           s.dt_range[1]], float)}
+        return {"fenicsx_hydro": self.eq.solver.loop_state()}
 
     def restore(self, run, state, t0, extra):
-        v = extra["fenicsx_hydro"]
-        if v.shape != (9,) or np.any(v[:2] < 0) or not 0 < v[2] <= 1:
-            raise ValueError(f"--resume: the checkpoint in {run.out_dir} is damaged (fenicsx_hydro {v!r}); run the "
-                             "scene again with --force")
-        s = self.eq.solver
-        s.U[...] = state.data
-        s.t = float(t0)
-        s.steps, s.rejected, s._shrink, s.dissipated = int(v[0]), int(v[1]), float(v[2]), float(v[3])
-        s._rates = None if v[4] < 0 else (float(v[4]), float(v[5]), float(v[6]))
-        s.dt_range = [float(v[7]) if v[7] > 0 else math.inf, float(v[8])]
+        try:
+            self.eq.solver.set_loop_state(state.data, t0, extra["fenicsx_hydro"])
+        except ValueError:
+            raise ValueError(f"--resume: the checkpoint in {run.out_dir} is damaged (fenicsx_hydro "
+                             f"{extra['fenicsx_hydro']!r}); run the scene again with --force") from None
 
     def check(self, run, state):
         """Refuse, before the first step: output from several ranks; a fixed step above
@@ -200,15 +191,14 @@ class FenicsxHydroDriver(Driver):
         if s.comm.size > 1 and run.out_dir is not None:
             raise ParameterError("backend", "{backend=fenicsx} writes its output from serial runs only (no mpirun)")
         t_end = float(run.frame_times[-1]) - float(s.t)
-        amax, dmax, rmax = s._rates if s._rates is not None else s.rates()
-        s._rates = (amax, dmax, rmax)
+        amax, dmax, rmax = s.step_rates()
         if s.dt_fixed is not None:
             if t_end / s.dt_fixed > MAX_STEPS:
                 raise ParameterError("dt", f"dt = {s.dt_fixed:g} s needs {t_end / s.dt_fixed:.3g} steps to reach t_end "
                                      f"(at most {MAX_STEPS:.0e}); use a larger dt or the adaptive step")
             # the diffusion of a fixed step is split off and super-time-stepped where it would
             # limit it (FenicsxHydro.advance), so only the acoustic rate bounds it then
-            explicit = s.viscous and s._sts[0] == 0
+            explicit = s.viscous and not s.splits_diffusion
             rate = max(amax, dmax if explicit else 0.0)
             if rate > 0 and s.dt_fixed > FIXED_STEP_FACTOR / rate:
                 which = "acoustic and diffusive" if explicit else "acoustic"
@@ -216,7 +206,7 @@ class FenicsxHydroDriver(Driver):
                                      f"state on this mesh is {FIXED_STEP_FACTOR / rate:.3g} s; use a smaller dt or the "
                                      "adaptive default")
             return
-        stages = s._sts[0]
+        stages = s.sts_max if s.splits_diffusion else 0
         diffusive = s.cfl_diff * (0.5 * (stages * stages + stages - 2.0) if stages else 1.0)
         limits = {"h": min(s.cfl / amax if amax > 0 else math.inf,
                            diffusive / dmax if s.viscous and dmax > 0 else math.inf),
