@@ -492,10 +492,16 @@ def _profile_drivers(mod):
                 s += coef(W, C, nd, rho, transport, h, g, n)[0]
             return s
 
-    @nb.njit
-    def d_rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux, K):
-        for _ in range(K):
-            rhs_(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux)
+    if "wall_faces" in inspect.signature(getattr(rhs_, "py_func", rhs_)).parameters:
+        @nb.njit
+        def d_rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux, K):
+            for _ in range(K):  # (the benchmark's box is periodic: no wall faces)
+                rhs_(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, 0, wl, wr, fl, fr, flux)
+    else:  # a baseline before rhs took the wall faces
+        @nb.njit
+        def d_rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux, K):
+            for _ in range(K):
+                rhs_(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux)
 
     @nb.njit
     def d_sink(U, dt, nd, ncomp, rot, rho, s_args, g, n, K):

@@ -137,9 +137,9 @@ def duration(help, optional=False, none_means=""):
     return _q(help=help, unit="s", lo=0.0, lo_open=True, optional=optional, none_means=none_means)
 
 
-def number(help, lo=-math.inf, hi=math.inf, lo_open=False, hi_open=False):
+def number(help, lo=-math.inf, hi=math.inf, lo_open=False, hi_open=False, optional=False, none_means=""):
     """A dimensionless number in [lo, hi] (ends open as given)."""
-    return _q(help=help, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open)
+    return _q(help=help, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, optional=optional, none_means=none_means)
 
 
 def whole(help, lo=0):

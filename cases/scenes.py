@@ -44,6 +44,9 @@ Conductivity = choice("conductivity closure (closures.conductivity): lun (3D), e
 Level = choice("model level", LEVELS, optional=True,
                none_means="the lowest that represents the scene: homogeneous, else hydrodynamic")
 Cells = whole("cells per axis", lo=4)
+Specularity = number("specularity coefficient of the Johnson-Jackson walls' partial slip (hydrodynamic level; "
+                     "0: specular, 1: diffuse)", lo=0.0, hi=1.0, optional=True,
+                     none_means="specular walls, no wall friction")
 TEnd = duration("end time")
 Phi2 = fraction("area fraction of the monolayer", 2)
 Phi3 = fraction("volume fraction", 3)
@@ -128,18 +131,19 @@ def steel_cell(model: Model = "model-ii", restitution: Restitution = "velocity",
                                    lo=0.0) = 3.0,
                wall_width: length("decay length of the hot layer at the walls") = 0.01,
                e_w: number("restitution of the Johnson-Jackson walls", lo=0.0, hi=1.0, lo_open=True) = 0.9,
-               phi: Phi2Field = DEFAULT_PHI, level: Level = None):
+               specularity: Specularity = None, phi: Phi2Field = DEFAULT_PHI, level: Level = None):
     """(b) The steel-bead monolayer cell of Figs. 8-9 cooling between dissipative side walls.
 
     Hot near the vibrated side walls: Theta_T0 = theta_core (1 + wall_excess (exp(-x/w) +
-    exp(-(lx-x)/w))); Johnson-Jackson walls (e_w) at x = 0 and lx, periodic in y.
+    exp(-(lx-x)/w))); Johnson-Jackson walls (e_w; partial slip with ``specularity`` at the
+    hydrodynamic level, specular without) at x = 0 and lx, periodic in y.
     """
     ny = max(4, cells // 4)
     return Scene(
         conductivity=conductivity,
         name="steel_cell", description=__doc_line(steel_cell), model=make_model(monolayer(), model, restitution, closure, radial=radial),
         box=[(0.0, lx), (0.0, ly)], cells=[cells, ny],
-        walls=[JohnsonJacksonWall(e_w), PeriodicBoundary()], phi=phi,
+        walls=[JohnsonJacksonWall(e_w, specularity=specularity), PeriodicBoundary()], phi=phi,
         theta_t0=lambda x, y: theta_core * (1 + wall_excess * (np.exp(-x / wall_width) + np.exp(-(lx - x) / wall_width))),
         t_end=t_end, min_feature=wall_width, level=level)
 
@@ -250,12 +254,13 @@ def round_cell(model: Model = "model-i", restitution: Restitution = "velocity", 
                t_end: TEnd = 0.2, theta0: temperature("initial Theta_T0 (uniform)", field=True) = DEFAULT_THETA_T0,
                e_w: number("restitution of the bead-rim collisions (Johnson-Jackson rim)", lo=0.0, hi=1.0,
                            lo_open=True) = 0.9,
-               phi: Phi2Field = DEFAULT_PHI, level: Level = None):
+               specularity: Specularity = None, phi: Phi2Field = DEFAULT_PHI, level: Level = None):
     """The steel monolayer of the main case (Figs. 8-9) cooling in a round cell with a dissipative rim.
 
     The particles and model of cases/steel_monolayer.py's Fig. 9 run (2 mm steel beads, phi = 0.2,
     Theta_T0 = 2.5e-3 m^2/s^2, e(v) of Eq. (1), Model I) in a disk of ``radius`` R, starting
-    uniform. The rim is a Johnson-Jackson wall (``e_w``): in the experiment the cell stops being
+    uniform. The rim is a Johnson-Jackson wall (``e_w``; with ``specularity`` its partial slip, without
+    it specular): in the experiment the cell stops being
     vibrated when the free cooling starts, so its rim is a passive wall that the beads hit
     inelastically and that takes energy out of the gas (a sink proportional to (1 - e_w^2)
     Theta^{3/2}); a thermal wall would hold the rim at a fixed temperature and feed a gas colder
@@ -278,7 +283,7 @@ def round_cell(model: Model = "model-i", restitution: Restitution = "velocity", 
     return Scene(
         conductivity=conductivity, name="round_cell", description=__doc_line(round_cell),
         model=make_model(monolayer(), model, restitution, closure, radial=radial), box=None, cells=None,
-        walls={"rim": JohnsonJacksonWall(e_w)}, phi=phi, theta_t0=theta0, t_end=t_end, n_frames=21,
+        walls={"rim": JohnsonJacksonWall(e_w, specularity=specularity)}, phi=phi, theta_t0=theta0, t_end=t_end, n_frames=21,
         frame_spacing="linear", level=level, mesh=DiskMesh(radius, h),
         solver_options=_mesh_scene_options(level))
 
@@ -292,13 +297,14 @@ def cylinder_3d(model: Model = "model-i", restitution: Restitution = "constant",
                 theta_bottom: temperature("temperature of the vibrated bottom (a thermal wall)") = DEFAULT_THETA_T0,
                 e_w: number("restitution of the side and top walls (Johnson-Jackson)", lo=0.0, hi=1.0,
                             lo_open=True) = 0.9,
-                phi: Phi3Field = 0.1, level: Level = None):
+                specularity: Specularity = None, phi: Phi3Field = 0.1, level: Level = None):
     """3D steel spheres in a cylinder with a vibrated bottom and dissipative side and top walls.
 
     2 mm steel spheres (phi = 0.1, e = 0.9, Model I) in a cylinder of ``radius`` and ``height``
     (axis z), starting uniform at theta0. The bottom is vibrated: a thermal wall at theta_bottom
     (a vibrating wall feeds the gas next to it at about the temperature its motion sets, here
-    that of the start); the side and top walls are passive Johnson-Jackson walls (``e_w``). The
+    that of the start); the side and top walls are passive Johnson-Jackson walls (``e_w``;
+    ``specularity`` as in round_cell). The
     bulk cools, the bottom keeps its layer warm and heat flows up from it.
 
     Hydrodynamic level by default (the warm bottom layer expands, the cold top densifies), on the
@@ -317,7 +323,8 @@ def cylinder_3d(model: Model = "model-i", restitution: Restitution = "constant",
     return Scene(
         conductivity=conductivity, name="cylinder_3d", description=__doc_line(cylinder_3d),
         model=make_model(steel_spheres(), model, restitution, closure, radial=radial), box=None, cells=None,
-        walls={"side": JohnsonJacksonWall(e_w), "bottom": ThermalWall(theta_bottom), "top": JohnsonJacksonWall(e_w)},
+        walls={"side": JohnsonJacksonWall(e_w, specularity=specularity), "bottom": ThermalWall(theta_bottom),
+               "top": JohnsonJacksonWall(e_w, specularity=specularity)},
         phi=phi, theta_t0=theta0, t_end=t_end, n_frames=21, frame_spacing="linear", level=level,
         mesh=CylinderMesh(radius, height, h), solver_options=_mesh_scene_options(level))
 

@@ -146,6 +146,31 @@ def test_jj_sink_hand_value():
     assert cond.kappa(phi, th) * c * th == pytest.approx(wall.sink(P3, phi, th), rel=1e-13)
 
 
+def test_jj_partial_slip_hand_value_and_refusals():
+    """F = sqrt(3) pi phi' rho phi g0 sqrt(Theta) / (6 phi_max) (MFIX calc_grbdry's F_2), 0 for a
+    specular JJ wall; "partial-slip" needs a specularity in [0, 1] and refuses the other momenta."""
+    phi, th = 0.3, 0.05
+    g = (2 - phi) / (2 * (1 - phi) ** 3)
+    wall = JohnsonJacksonWall(0.8, specularity=0.25)
+    assert wall.momentum == "partial-slip" and wall.tangential_sign == 1.0
+    hand = math.sqrt(3) * math.pi * 0.25 / (6 * 0.64) * RHO * phi * g * math.sqrt(th)
+    assert wall.friction(P3, phi, th) == pytest.approx(hand, rel=1e-14)
+    assert JohnsonJacksonWall(0.8).friction(P3, phi, th) == 0.0
+    assert JohnsonJacksonWall(0.8, specularity=0.0).slip_coefficient(P2) == 0.0
+    assert JohnsonJacksonWall(0.8, specularity=1.0).slip_coefficient(P2) == pytest.approx(
+        math.sqrt(3) * math.pi / (6 * 0.82), rel=1e-14)
+    for sp in (-0.1, 1.01, math.nan):
+        with pytest.raises(ValueError, match=r"specularity \(Johnson-Jackson specularity coefficient\)"):
+            JohnsonJacksonWall(0.9, specularity=sp)
+    with pytest.raises(ValueError, match="does not fit momentum='no-slip'"):
+        JohnsonJacksonWall(0.9, momentum="no-slip", specularity=0.5)
+    with pytest.raises(ValueError, match="needs specularity"):
+        JohnsonJacksonWall(0.9, momentum="partial-slip")
+    with pytest.raises(ValueError, match=r"momentum \(the wall's velocity condition\) must be one of \['no-slip', "
+                                         r"'specular'\]"):
+        AdiabaticWall(momentum="partial-slip")
+
+
 @pytest.mark.parametrize("e_w", [0.0, -0.2, 1.0001, math.nan, "x"])
 def test_bad_e_w(e_w):
     with pytest.raises(ValueError, match=r"e_w \(particle-wall restitution\)"):

@@ -84,15 +84,18 @@ def _perturbed(model, walls, n=10, length=0.04):
 
 
 @needs_dolfinx
-@pytest.mark.parametrize("momentum", ["specular", "no-slip"])
+@pytest.mark.parametrize("momentum", ["specular", "no-slip", "partial-slip"])
 def test_mass_conserved_and_energy_closed_by_the_sink_with_adiabatic_walls(momentum):
     """Model II with e(v), density, temperature and velocity perturbed in a box of triangles with
-    adiabatic (specular or no-slip) walls: the mass is conserved to round-off, and the kinetic plus
-    fluctuation energy plus the energy the sink removed stays at its start to round-off (no mass or
-    energy crosses an adiabatic wall: the walls' images reflect the hyperbolic fluxes and do no
-    viscous work); a good part of the energy is dissipated."""
+    adiabatic walls (specular, no-slip, or Johnson-Jackson partial slip without wall dissipation,
+    e_w = 1): the mass is conserved to round-off, and the kinetic plus fluctuation energy plus the
+    energy the sink removed stays at its start to round-off (no mass or energy crosses an adiabatic
+    wall: the walls' images reflect the hyperbolic fluxes and do no viscous work; a partial-slip
+    wall's friction turns kinetic energy into heat); a good part of the energy is dissipated."""
     model = ModelII(MONO, VelocityDependentRestitution(), FRIC)
-    s = _perturbed(model, AdiabaticWall(momentum=momentum))
+    wall = (JohnsonJacksonWall(1.0, specularity=0.5) if momentum == "partial-slip"
+            else AdiabaticWall(momentum=momentum))
+    s = _perturbed(model, wall)
     before = s.statistics()
     s.advance(0.2)
     after = s.statistics()
@@ -101,6 +104,48 @@ def test_mass_conserved_and_energy_closed_by_the_sink_with_adiabatic_walls(momen
     e0 = before[4] + before[5]
     assert abs(after[4] + after[5] + after[6] - e0) < 1e-12 * e0
     assert after[6] > 0.2 * e0
+
+
+@needs_dolfinx
+def test_partial_slip_rim_decays_a_rotating_flow_at_the_robin_mode_rate():
+    """Elastic gas in a disk of radius R with a Johnson-Jackson partial-slip rim (e_w = 1) and the
+    azimuthal velocity u = U J1(k r), the mode of the rim condition eta r d(u/r)/dr = -F u:
+    k J2(k R) = C J1(k R), C = F/eta from the wall's friction (k R = 1.675, between the no-slip
+    3.832 and rigid rotation's 0). It decays at nu k^2 on the curved rim: 3.5e-2 off at h = R/4,
+    9.2e-3 at R/8, 3.3e-3 at R/16 (measured); asserted below 1.5e-2 at R/8 with the error falling
+    by more than 2.5x per halving of h, and the total energy conserved to round-off."""
+    from scipy.optimize import brentq
+    from scipy.special import jv
+
+    from closures.transport import transport_for_model
+
+    model = ClassicalKT(SPHERES, ConstantRestitution(1.0))
+    radius, phi = 0.02, 0.1  # (_disk's radius)
+    wall = JohnsonJacksonWall(1.0, specularity=0.05)
+    eta = float(transport_for_model(model).shear_viscosity.shear_viscosity(phi, THETA0))
+    c = float(wall.friction(SPHERES, phi, THETA0, model.radial)) / eta
+    k = brentq(lambda k: k * jv(2, k * radius) - c * jv(1, k * radius), 1e-6 / radius, 3.8317 / radius)
+    rate = eta / (SPHERES.density * phi) * k * k
+    u0 = 1e-3 * math.sqrt(THETA0)
+
+    def velocity(x, y):
+        a = u0 * jv(1, k * np.hypot(x, y)) / np.maximum(np.hypot(x, y), 1e-300)
+        return np.stack([-a * y, a * x])
+
+    errs = []
+    for h in (radius / 4, radius / 8):
+        s = _hydro(model, _disk(h, wall), phi, THETA0, velocity0=velocity)
+        e0 = sum(s.statistics()[4:6])
+        t_end = 0.5 / rate
+        s.advance(t_end)
+        _, u, _, _ = s.primitives()
+        xc, vol = s.geo.xc, s.geo.vol[:s.geo.n_owned]
+        r = np.hypot(xc[:, 0], xc[:, 1])
+        mode = jv(1, k * r)
+        amp = np.sum((u[1] * xc[:, 0] - u[0] * xc[:, 1]) / r * mode * vol) / np.sum(mode * mode * vol)
+        errs.append(math.log(u0 / amp) / t_end / rate - 1)
+        assert abs(sum(s.statistics()[4:6]) / e0 - 1) < 1e-12
+    assert abs(errs[1]) < 1.5e-2 and abs(errs[0]) > 2.5 * abs(errs[1]), errs
 
 
 @needs_dolfinx
@@ -118,7 +163,7 @@ def test_interior_faces_conserve_mass_momentum_and_energy():
     none = np.zeros(0, np.int64)
     mk.fluxes(s.X, s.K, s.G, s.PHI, s.dU, g.n_owned, s.nd, s.ncomp, s.rot, 2.0 / s.n_dof, True, True, g.xc, g.vol,
               g.fa, g.fb, g.fn, g.farea, g.fx, none, np.zeros((0, 2)), np.zeros(0), np.zeros((0, 2)), np.zeros(0),
-              np.zeros(0), np.zeros(0))
+              np.zeros(0), np.zeros(0), np.zeros(0))
     total = s.dU @ g.vol
     scale = np.abs(s.dU) @ g.vol
     assert np.all(np.abs(total) < 1e-13 * scale), (total, scale)

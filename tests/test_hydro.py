@@ -149,6 +149,63 @@ def test_no_slip_walls_decay_a_shear_flow_at_the_viscous_rate():
     assert abs(state.data[0].sum() / problem.m0.sum() - 1) < 1e-13  # walls let no mass through
 
 
+@pytest.mark.parametrize("specularity", [0.05, 0.2])
+def test_partial_slip_walls_decay_a_shear_flow_at_the_robin_mode_rate(specularity):
+    """Elastic gas at rest between Johnson-Jackson partial-slip walls (e_w = 1: no wall
+    dissipation) at x = 0, L with u_y = U cos(k (x - L/2)), the mode of eta du/dn = -F u: k tan(k L/2)
+    = C, C = F/eta from the wall's own friction (closures) and the shear viscosity. It decays at
+    nu k^2 to 1e-3 (measured 2.8e-4, 2.3e-4 at 32 cells; k L/pi = 0.50 and 0.77, between the
+    specular limit 0 and the no-slip 1); no mass crosses the walls, and the total energy is
+    conserved to round-off while the mean flow loses 60 % of its kinetic energy: the walls' friction
+    turns it into heat and they do no work."""
+    from scipy.optimize import brentq
+
+    from closures.walls import JohnsonJacksonWall
+
+    model = ClassicalKT(SPHERES, ConstantRestitution(1.0))
+    wall = JohnsonJacksonWall(1.0, specularity=specularity)
+    length, phi, n = 0.04, 0.1, 32
+    grid = pde.CartesianGrid([[0.0, length], [0.0, length / 8]], [n, 4], periodic=[False, True])
+    x = grid.cell_coords[..., 0]
+    eta = float(build_hydro_problem(model, grid, [wall, "periodic"], phi, THETA0).transport.shear_viscosity
+                .shear_viscosity(phi, THETA0))
+    c = float(wall.friction(SPHERES, phi, THETA0, model.radial)) / eta
+    k = brentq(lambda k: k * math.tan(0.5 * k * length) - c, 1e-9, (math.pi - 1e-9) / length)
+    mode = np.cos(k * (x - 0.5 * length))
+    u0 = 1e-3 * math.sqrt(THETA0)
+    problem = build_hydro_problem(model, grid, [wall, "periodic"], phi, THETA0,
+                                  velocity0=np.stack([np.zeros(grid.shape), u0 * mode]))
+    rate = eta / (SPHERES.density * phi) * k * k
+    e0 = problem.initial_state().data[3].sum()
+    t_end = 0.5 / rate
+    eq, state, _ = _run(problem, t_end)
+    _, u, _, _ = problem.primitive(state.data)
+    amp = np.sum(u[1] * mode) / np.sum(mode ** 2)
+    assert math.log(u0 / amp) / t_end == pytest.approx(rate, rel=1e-3)
+    assert 0.3 < k * length / math.pi < 0.9
+    assert abs(state.data[0].sum() / problem.m0.sum() - 1) < 1e-13
+    assert abs(state.data[3].sum() / e0 - 1) < 1e-13
+    assert (amp / u0) ** 2 < 0.4
+
+
+def test_thermal_walls_let_no_mass_through():
+    """A gas moving against a thermal wall twice as hot and a Johnson-Jackson wall, density and
+    temperature perturbed: the mass is conserved to round-off (the wall faces' hyperbolic flux is the
+    reflective one at the cell's own temperature; the wall's temperature enters by conduction)."""
+    from closures.walls import JohnsonJacksonWall, ThermalWall
+
+    model = ModelII(MONO, VelocityDependentRestitution(), FRIC)
+    length = 0.04
+    grid = pde.CartesianGrid([[0.0, length], [0.0, length]], [16, 16])
+    x, y = grid.cell_coords[..., 0], grid.cell_coords[..., 1]
+    vel = 0.2 * math.sqrt(THETA0) * np.stack([np.cos(np.pi * y / length), np.sin(np.pi * x / length)])
+    walls = [(ThermalWall(2 * THETA0), JohnsonJacksonWall(0.8, specularity=0.3)), ThermalWall(0.5 * THETA0)]
+    problem = build_hydro_problem(model, grid, walls, 0.2 * (1 + 0.1 * np.sin(2 * np.pi * x / length)),
+                                  THETA0 * (1 + 0.2 * np.cos(3 * np.pi * y / length)), velocity0=vel)
+    _, state, _ = _run(problem, 0.1)
+    assert abs(state.data[0].sum() / problem.m0.sum() - 1) < 1e-13
+
+
 def test_specular_walls_reflect_a_sound_pulse_and_keep_mass_and_energy():
     """A pressure pulse in a closed 1D box of specular adiabatic walls (elastic): mass and energy
     are conserved to round-off while the pulse reflects at the walls."""

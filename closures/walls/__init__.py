@@ -4,8 +4,8 @@
 and :class:`PeriodicBoundary` are plain ones. See :mod:`closures.walls.base` for the contract.
 """
 
-from .base import MOMENTUM, REGISTRY, Wall, WallCells, wall_theta_ghost
+from .base import MOMENTUM, REGISTRY, Wall, WallCells, wall_slip_factor, wall_theta_ghost
 from .johnson_jackson import JohnsonJacksonWall
 from .simple import AdiabaticWall, NoSlipWall, PeriodicBoundary, SpecularWall, ThermalWall
 
-__all__ = ["REGISTRY", "MOMENTUM", "Wall", "WallCells", "wall_theta_ghost", "SpecularWall", "NoSlipWall", "JohnsonJacksonWall", "ThermalWall", "AdiabaticWall", "PeriodicBoundary"]
+__all__ = ["REGISTRY", "MOMENTUM", "Wall", "WallCells", "wall_theta_ghost", "wall_slip_factor", "SpecularWall", "NoSlipWall", "JohnsonJacksonWall", "ThermalWall", "AdiabaticWall", "PeriodicBoundary"]

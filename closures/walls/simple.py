@@ -6,7 +6,7 @@ from typing import NamedTuple
 
 from .._compile import kernel
 from .._validate import positive
-from .base import REGISTRY, Wall, check_momentum, wall_theta_ghost
+from .base import REGISTRY, Wall, check_momentum, wall_slip_factor, wall_theta_ghost
 
 
 class PeriodicArgs(NamedTuple):
@@ -39,9 +39,17 @@ def thermal_ghost(theta_i, phi_i, dx, a):
     return 2.0 * a.theta_w - theta_i
 
 
+@kernel(inline="always")
+def mirror_slip(phi_i, dx, a):
+    """The tangential mirror factor of a specular (+1) or no-slip (-1) wall: its sign ``tsign``."""
+    return a.tsign
+
+
 wall_theta_ghost.register(PeriodicArgs, _periodic_ghost)
 wall_theta_ghost.register(AdiabaticArgs, adiabatic_ghost)
 wall_theta_ghost.register(ThermalArgs, thermal_ghost)
+for _args in (PeriodicArgs, AdiabaticArgs, ThermalArgs):
+    wall_slip_factor.register(_args, mirror_slip)
 
 
 @REGISTRY.register("periodic")
@@ -56,7 +64,7 @@ class PeriodicBoundary(Wall):
     def py_pde_condition(self, cells):
         return "periodic"
 
-    def hydro_args(self, particles, radial, conductivity):
+    def hydro_args(self, particles, radial, transport):
         return PeriodicArgs(1.0)
 
     def __repr__(self):
@@ -73,7 +81,7 @@ class AdiabaticWall(Wall):
     def __init__(self, momentum: str = "specular"):
         self.momentum = check_momentum(momentum)
 
-    def hydro_args(self, particles, radial, conductivity):
+    def hydro_args(self, particles, radial, transport):
         return AdiabaticArgs(self.tangential_sign)
 
     def ghost_form(self, cells):
@@ -98,7 +106,7 @@ class ThermalWall(Wall):
         self.theta_w = positive("theta_w (wall temperature)", theta_w, "m^2/s^2")
         self.momentum = check_momentum(momentum)
 
-    def hydro_args(self, particles, radial, conductivity):
+    def hydro_args(self, particles, radial, transport):
         return ThermalArgs(self.theta_w, self.tangential_sign)
 
     def ghost_form(self, cells):

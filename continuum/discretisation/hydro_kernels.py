@@ -18,7 +18,10 @@ One step (Strang splitting):
   the neighbouring cell values, so m and Theta at faces are positive), HLL flux with Davis wave
   speeds u_n -+ c; viscous stress and heat flux centred (face gradients; tangential derivatives
   averaged over the two cells), kappa grad Theta as kappa_hat grad psi with the conductivity's
-  flux potential psi (as the conduction level).
+  flux potential psi (as the conduction level). At a wall face (wall_mask) the HLL flux is that of
+  the interior face state and its reflection (no mass, energy or spin crosses), and the viscous
+  stress does no work (closures.walls.base); the ghost cells carry the walls' temperature and
+  tangential-velocity images for the diffusive fluxes.
 The step adapts: dt = min(cfl / max sum_a (|u_a| + c)/h_a, cfl_diff / max 2 D sum_a 1/h_a^2,
 accuracy / max local cooling rate); a step whose result has m <= 0, Theta_T <= 0 or Theta_R < 0 is
 rejected and retried with half the step (never clipped); phi reaching packing stops the run.
@@ -56,7 +59,7 @@ from closures.conductivity import flux_potential
 from closures.kernels import (collision_coefficient_kernel, haff_step, homogeneous_rates, local_sink_step,
                               sink_coefficients)
 from closures.transport import transport_hats
-from closures.walls import wall_theta_ghost
+from closures.walls import wall_slip_factor, wall_theta_ghost
 from continuum.discretisation.rkl2 import rkl2_coefficients, stages_for
 
 # status codes of the step loop
@@ -117,14 +120,17 @@ def primitives(U, W, nd, ncomp, rot, g, n):
 
 
 @kernel(inline="always", error_model=ERROR_MODEL)
-def _ghost_cell(W, nd, axis, tsign, src, dst, dist, wall, rho):
-    """Fill ghost cell dst (index tuple) as the mirror image of interior cell src across a wall."""
+def _ghost_cell(W, nd, axis, src, dst, dist, wall, rho):
+    """Fill ghost cell dst (index tuple) as the mirror image of interior cell src across a wall:
+    normal velocity odd, tangential velocity by the wall's factor (closures.walls.wall_slip_factor),
+    Theta_T by its energy condition (wall_theta_ghost), phi and Theta_R even."""
     i, j, k = src
     p, q, r = dst
     m = W[0, i, j, k]
     W[0, p, q, r] = m
+    st = wall_slip_factor(m / rho, dist, wall)
     for c in range(nd):
-        s = -1.0 if c == axis else tsign
+        s = -1.0 if c == axis else st
         W[1 + c, p, q, r] = s * W[1 + c, i, j, k]
     W[nd + 1, p, q, r] = wall_theta_ghost(W[nd + 1, i, j, k], m / rho, dist, wall)
     W[nd + 2, p, q, r] = W[nd + 2, i, j, k]
@@ -178,19 +184,19 @@ def fill_axis(W, axis, nd, g, n, periodic, h, rho, walls, do_lo, do_hi):
                                 W[v, du_[0], du_[1], du_[2]] = W[v, qu[0], qu[1], qu[2]]
                     elif axis == 0:  # literal indices: the walls tuple may hold records of different types
                         if do_lo:
-                            _ghost_cell(W, nd, 0, walls[0].tsign, sl, dl, dist, walls[0], rho)
+                            _ghost_cell(W, nd, 0, sl, dl, dist, walls[0], rho)
                         if do_hi:
-                            _ghost_cell(W, nd, 0, walls[1].tsign, su, du_, dist, walls[1], rho)
+                            _ghost_cell(W, nd, 0, su, du_, dist, walls[1], rho)
                     elif axis == 1:
                         if do_lo:
-                            _ghost_cell(W, nd, 1, walls[2].tsign, sl, dl, dist, walls[2], rho)
+                            _ghost_cell(W, nd, 1, sl, dl, dist, walls[2], rho)
                         if do_hi:
-                            _ghost_cell(W, nd, 1, walls[3].tsign, su, du_, dist, walls[3], rho)
+                            _ghost_cell(W, nd, 1, su, du_, dist, walls[3], rho)
                     else:
                         if do_lo:
-                            _ghost_cell(W, nd, 2, walls[4].tsign, sl, dl, dist, walls[4], rho)
+                            _ghost_cell(W, nd, 2, sl, dl, dist, walls[4], rho)
                         if do_hi:
-                            _ghost_cell(W, nd, 2, walls[5].tsign, su, du_, dist, walls[5], rho)
+                            _ghost_cell(W, nd, 2, su, du_, dist, walls[5], rho)
 
 
 @kernel(error_model=ERROR_MODEL)
@@ -261,14 +267,57 @@ def _lr(X, p, off, branch_free):
 
 
 @kernel(inline="always", error_model=ERROR_MODEL)
-def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, first):
+def _reflect(u1, u2, u3, a, ts):
+    """The velocity (u1, u2, u3) reflected at a wall normal to axis ``a``: the normal component
+    negated, the tangential ones times ``ts`` (+1 specular, -1 no-slip)."""
+    r1 = -u1 if a == 0 else ts * u1
+    r2 = -u2 if a == 1 else ts * u2
+    r3 = -u3 if a == 2 else ts * u3
+    return r1, r2, r3
+
+
+@kernel(inline="always")
+def wall_mask(g, periodic, lo, hi, walls):
+    """The wall faces of a grid for rhs (``wall_faces``): per axis a, bit 4a set where the lower
+    side is a wall (``lo[a]``: filled from the walls, not periodic and not another rank's), bit
+    4a + 1 where that wall's reflective state is no-slip (tsign < 0), bits 4a + 2, 4a + 3 the
+    same for the upper side."""
+    mask = 0
+    if g[0] > 0 and not periodic[0]:
+        if lo[0]:
+            mask |= 1 | (2 if walls[0].tsign < 0.0 else 0)
+        if hi[0]:
+            mask |= 4 | (8 if walls[1].tsign < 0.0 else 0)
+    if g[1] > 0 and not periodic[1]:
+        if lo[1]:
+            mask |= 16 | (32 if walls[2].tsign < 0.0 else 0)
+        if hi[1]:
+            mask |= 64 | (128 if walls[3].tsign < 0.0 else 0)
+    if g[2] > 0 and not periodic[2]:
+        if lo[2]:
+            mask |= 256 | (512 if walls[4].tsign < 0.0 else 0)
+        if hi[2]:
+            mask |= 1024 | (2048 if walls[5].tsign < 0.0 else 0)
+    return mask
+
+
+@kernel(inline="always", error_model=ERROR_MODEL)
+def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, first, wall_faces):
     """dU (interior cells) += the divergence of the fluxes through the faces normal to axis ``a``:
     the HLL flux of the MC-limited primitives and of p_hat, c^2/Theta (``hyperbolic``) minus the
     centred viscous stress, its work and the heat flux (``viscous``); two_n = 2/N. ``first``: dU
-    is assigned instead (no zeroing pass), the faces of a cell being summed left before right."""
+    is assigned instead (no zeroing pass), the faces of a cell being summed left before right.
+    At the wall faces of ``wall_faces`` (wall_mask) the HLL flux is that of the interior face state
+    and its reflection at the same temperature, with no mass, energy or spin flux (a thermal
+    wall's ghost temperature enters the heat flux only), and the viscous stress does no work (the
+    wall is at rest; closures.walls.base)."""
     o0 = 1 if a == 0 else 0
     o1 = 1 if a == 1 else 0
     o2 = 1 if a == 2 else 0
+    wlo = (wall_faces >> (4 * a)) & 1
+    tlo = -1.0 if (wall_faces >> (4 * a + 1)) & 1 else 1.0
+    whi = (wall_faces >> (4 * a + 2)) & 1
+    thi = -1.0 if (wall_faces >> (4 * a + 3)) & 1 else 1.0
     inv_h = 1.0 / h[a]
     has_r = dU.shape[0] > nd + 2
     bf = nd > 1  # the limiter's form (_lr)
@@ -288,6 +337,13 @@ def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, fir
                 iL, jL, kL = i - o0, j - o1, k - o2
                 q = i * s1 + j * s2 + k  # the right cell; q - off the left one
                 qL = q - off
+                # 0: an interior face; 1: a wall below it (q interior), 2: a wall above it (qL interior)
+                face = i if a == 0 else (j if a == 1 else k)
+                at_wall = 0
+                if wlo != 0 and face == g[a]:
+                    at_wall = 1
+                elif whi != 0 and face == g[a] + n[a]:
+                    at_wall = 2
                 # the face's flux (m, m u_1, m u_2, m u_3, E, R) in registers; components beyond nd stay 0
                 f0 = 0.0
                 f1 = 0.0
@@ -307,6 +363,15 @@ def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, fir
                         u2l, u2r = _lr(Wf, 2 * vs + q, off, bf)
                     if nd > 2:
                         u3l, u3r = _lr(Wf, 3 * vs + q, off, bf)
+                    trl, trr = 0.0, 0.0
+                    if rot > 0.0:
+                        trl, trr = _lr(Wf, (nd + 2) * vs + q, off, bf)
+                    if at_wall == 1:  # the reflection of the interior (right) face state
+                        ml, thl, phl, c2l, trl = mr, thr, phr, c2r, trr
+                        u1l, u2l, u3l = _reflect(u1r, u2r, u3r, a, tlo)
+                    elif at_wall == 2:
+                        mr, thr, phr, c2r, trr = ml, thl, phl, c2l, trl
+                        u1r, u2r, u3r = _reflect(u1l, u2l, u3l, a, thi)
                     pl, pr = phl * thl, phr * thr
                     if a == 0:
                         unl, unr = u1l, u1r
@@ -344,9 +409,6 @@ def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, fir
                         g3l += pl
                         g3r += pr
                     gel, ger = unl * (el + pl), unr * (er + pr)
-                    trl, trr = 0.0, 0.0
-                    if rot > 0.0:
-                        trl, trr = _lr(Wf, (nd + 2) * vs + q, off, bf)
                     grl, grr = unl * rot * ml * trl, unr * rot * mr * trr
                     if s_l >= 0.0:
                         f0, f1, f2, f3, fe, fr = mul, g1l, g2l, g3l, gel, grl
@@ -364,6 +426,10 @@ def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, fir
                         fe = (s_r * gel - s_l * ger + ss * (er - el)) / ds
                         if rot > 0.0:
                             fr = (s_r * grl - s_l * grr + ss * (rot * mr * trr - rot * ml * trl)) / ds
+                    if at_wall != 0:  # (HLL gives 0 up to rounding: exactly 0 here)
+                        f0 = 0.0
+                        fe = 0.0
+                        fr = 0.0
                 if viscous:
                     eta = 0.5 * (Cf[2 * vs + qL] + Cf[2 * vs + q])
                     zeta = 0.5 * (Cf[3 * vs + qL] + Cf[3 * vs + q])
@@ -385,7 +451,8 @@ def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, fir
                             f2 -= tau
                         else:
                             f3 -= tau
-                    fe -= work
+                    if at_wall == 0:
+                        fe -= work
                     fe -= kap * (Cf[5 * vs + q] - Cf[5 * vs + qL]) * inv_h
                 f0 *= inv_h
                 f1 *= inv_h
@@ -427,9 +494,10 @@ def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, fir
 
 
 @kernel(error_model=ERROR_MODEL)
-def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wl, wr, fl, fr, flux):
+def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wall_faces, wl, wr, fl, fr, flux):
     """dU/dt of the transport operator for the interior cells, its ``parts`` (HYPERBOLIC: the HLL
-    fluxes, DIFFUSIVE: the centred viscous and heat fluxes, BOTH); W, C with filled ghosts.
+    fluxes, DIFFUSIVE: the centred viscous and heat fluxes, BOTH); W, C with filled ghosts;
+    ``wall_faces``: the grid's wall faces (wall_mask).
     n_dof = N (translational dof for the (2/N) of tau). W, C, dU C-contiguous (of one cell
     layout); wl, wr, fl, fr, flux: not used (the faces' values are held in registers; kept for
     the callers)."""
@@ -437,14 +505,14 @@ def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wl, wr, fl, fr, flux):
     viscous = (parts & DIFFUSIVE) != 0
     two_n = 2.0 / n_dof
     if nd == 1:
-        _sweep_1_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous)
+        _sweep_1_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces)
     elif nd == 2:
-        _sweep_2_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous)
-        _sweep_2_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous)
+        _sweep_2_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces)
+        _sweep_2_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces)
     else:
-        _sweep_3_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous)
-        _sweep_3_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous)
-        _sweep_3_2(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous)
+        _sweep_3_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces)
+        _sweep_3_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces)
+        _sweep_3_2(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces)
 
 
 # _sweep with its dimension and axis literal (numba inlines the body and LLVM folds the constants;
@@ -452,33 +520,33 @@ def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wl, wr, fl, fr, flux):
 # (dimension, axis), each with a signature that does not depend on the closures, so each is
 # compiled once per cache
 @kernel(error_model=ERROR_MODEL)
-def _sweep_1_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous):
-    _sweep(W, C, dU, 0, 1, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, True)
+def _sweep_1_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces):
+    _sweep(W, C, dU, 0, 1, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, True, wall_faces)
 
 
 @kernel(error_model=ERROR_MODEL)
-def _sweep_2_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous):
-    _sweep(W, C, dU, 0, 2, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, True)
+def _sweep_2_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces):
+    _sweep(W, C, dU, 0, 2, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, True, wall_faces)
 
 
 @kernel(error_model=ERROR_MODEL)
-def _sweep_2_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous):
-    _sweep(W, C, dU, 1, 2, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, False)
+def _sweep_2_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces):
+    _sweep(W, C, dU, 1, 2, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, False, wall_faces)
 
 
 @kernel(error_model=ERROR_MODEL)
-def _sweep_3_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous):
-    _sweep(W, C, dU, 0, 3, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, True)
+def _sweep_3_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces):
+    _sweep(W, C, dU, 0, 3, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, True, wall_faces)
 
 
 @kernel(error_model=ERROR_MODEL)
-def _sweep_3_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous):
-    _sweep(W, C, dU, 1, 3, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, False)
+def _sweep_3_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces):
+    _sweep(W, C, dU, 1, 3, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, False, wall_faces)
 
 
 @kernel(error_model=ERROR_MODEL)
-def _sweep_3_2(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous):
-    _sweep(W, C, dU, 2, 3, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, False)
+def _sweep_3_2(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces):
+    _sweep(W, C, dU, 2, 3, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, False, wall_faces)
 
 
 @kernel(error_model=ERROR_MODEL)
@@ -696,7 +764,9 @@ def _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, parts, tr
     and rhs, the first three fused); returns cell_coefficients' two rates."""
     rates = primitives_coefficients(U, W, C, nd, ncomp, rot, rho, transport, h, g, n)
     _ghosts_coefficients(W, C, nd, rho, transport, g, n, periodic, h, walls)
-    rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wl, wr, fl, fr, flux)
+    every = (True, True, True)
+    rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wall_mask(g, periodic, every, every, walls),
+        wl, wr, fl, fr, flux)
     return rates
 
 

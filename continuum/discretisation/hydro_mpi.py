@@ -134,6 +134,15 @@ def subgrid_halo(problem, grid):
     return n, tuple(flags), tuple(exchanges)
 
 
+def wall_faces(problem, flags) -> int:
+    """hydro_kernels.wall_mask of a (sub)grid with subgrid_halo's ``flags``: its sides filled from
+    the walls are its wall faces (not a periodic wrap, not another rank's cells)."""
+    periodic = np.array([f[0] for f in flags], dtype=np.bool_)
+    lo = np.array([f[1] for f in flags], dtype=np.bool_)
+    hi = np.array([f[2] for f in flags], dtype=np.bool_)
+    return int(hk.wall_mask(problem.g, periodic, lo, hi, problem.wall_args))
+
+
 def make_rate(problem, state):
     """A numba function (state_data, t) -> rate of ``problem`` (continuum.equations.hydro.HydroProblem) on
     ``state``'s grid: the whole grid, or one MPI rank's subgrid (its ``_mesh``)."""
@@ -141,6 +150,7 @@ def make_rate(problem, state):
     grid = state.grid
     nd = pr.nd
     n, flags, exchanges = subgrid_halo(pr, grid)
+    faces = wall_faces(pr, flags)
     g = pr.g.copy()
     h = pr.h.copy()
     shape_pad = (pr.nvar,) + tuple(int(a + 2 * b) for a, b in zip(n, g))
@@ -171,7 +181,7 @@ def make_rate(problem, state):
             hk.fill_axis(W, 2, nd, g, n, p2, h, rho, walls, lo2, hi2)
             ex2(W)
         hk.cell_coefficients(W, C, nd, ncomp, rho, transport, h, g, n)
-        hk.rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, hk.BOTH, np.empty(nw), np.empty(nw), np.empty(nv),
+        hk.rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, hk.BOTH, faces, np.empty(nw), np.empty(nw), np.empty(nv),
                np.empty(nv), np.empty(nv))
         hk.add_sink_rates(U, dU, nd, ncomp, rot, rho, sink, g, n)
         out = np.empty((nv, n0_, n1_, n2_))

@@ -22,7 +22,7 @@ import math
 import numpy as np
 
 from continuum.discretisation import hydro_kernels as hk
-from continuum.discretisation.hydro_mpi import subgrid_halo
+from continuum.discretisation.hydro_mpi import subgrid_halo, wall_faces
 from continuum.discretisation.rkl2 import stages_for
 
 #: the key of an OK state check in the ranks' minimum (no offending cell)
@@ -40,6 +40,7 @@ class RankLoop:
         pr = self.pr = problem
         self.comm, self.MPI = comm, MPI
         self.n, self.flags, self.exchanges = subgrid_halo(pr, subgrid)
+        self.wall_faces = wall_faces(pr, self.flags)
         self.offset = np.array(list(offset) + [0] * (3 - pr.nd), dtype=np.int64)
         self.cfl, self.cfl_diff, self.accuracy, self.viscous = cfl, cfl_diff, accuracy, bool(viscous)
         self.sts_max, self.sts_switch = int(sts_max), float(sts_switch)
@@ -97,7 +98,7 @@ class RankLoop:
             self.exchanges[axis](W)
         for axis in range(pr.nd):
             hk.ghost_coefficients(W, C, axis, pr.nd, pr.rho, pr.transport_args, g, n)
-        hk.rhs(W, C, out, pr.nd, pr.ncomp, pr.rot, float(pr.n_dof), pr.h, g, n, parts, *self.work)
+        hk.rhs(W, C, out, pr.nd, pr.ncomp, pr.rot, float(pr.n_dof), pr.h, g, n, parts, self.wall_faces, *self.work)
         return self.allmax(*rates)
 
     def sink(self, X, dt):

@@ -17,8 +17,10 @@ One evaluation of the transport operator L(U) (a stage):
 * cell_values: per cell X = (m, u_1..u_d, Theta_T, Theta_R, p_hat, c^2/Theta, psi) and the hats
   K = (eta_hat, zeta_hat, kappa_hat) of closures.transport; the acoustic and diffusive rates of the
   owned cells;
-* wall_thetas (per wall, its record): the ghost Theta_T of each boundary face, the mirror image of
-  its cell at twice its distance from the face (the wall's own linear form, as the Cartesian ghosts);
+* wall_images (per wall, its record): the ghost Theta_T of each boundary face and the factor of the
+  tangential velocity's image (closures.walls.wall_slip_factor: specular, no-slip or the
+  Johnson-Jackson partial slip), the mirror image of its cell at twice its distance from the face
+  (the wall's own linear forms, as the Cartesian ghosts);
 * gradients: least-squares gradients of every X row (face neighbours and the walls' mirror images,
   weights 1/|d|^2) and the Barth-Jespersen limiter factor of the rows the fluxes reconstruct, so that
   face values stay between the largest and smallest neighbouring values (m and Theta_T positive);
@@ -28,8 +30,9 @@ One evaluation of the transport operator L(U) (a stage):
   gradients, corrected along the line of centres by the difference quotient); at walls the
   reflective HLL flux of the cell's face state and its mirror image with the same temperature (no
   mass or energy crosses a wall; the normal momentum flux is the wall pressure), and the diffusive
-  fluxes against the mirror image with the wall's ghost temperature (thermal and Johnson-Jackson
-  walls exchange energy only by conduction, as in the Cartesian kernels).
+  fluxes against the mirror image with the wall's ghost temperature and tangential factor, without
+  the viscous work (the wall is at rest: thermal and Johnson-Jackson walls exchange energy only by
+  conduction, and a partial-slip wall's friction heats the gas; closures.walls.base).
 Rates for the step: acoustic a = (c S_A + sum_j |u_j| S_j) / 2, diffusive D S_D, with S_A =
 sum_f A_f / V, S_j = sum_f |n_j| A_f / V, S_D = sum_f A_f / (|d_f| V) (|d_f| the distance of the
 centroids, twice the wall distance at a wall), D the largest diffusivity; on a Cartesian cell these
@@ -45,7 +48,7 @@ import numpy as np
 from closures._compile import kernel
 from closures.conductivity import flux_potential
 from closures.transport import transport_hats
-from closures.walls import wall_theta_ghost
+from closures.walls import wall_slip_factor, wall_theta_ghost
 from continuum.discretisation.hydro_kernels import ERROR_MODEL, OK, cell_status, sink_cell, sink_setup
 
 
@@ -88,18 +91,20 @@ def cell_values(U, X, K, n_owned, nd, ncomp, rot, rho, transport, sA, sN, sD):
 
 
 @kernel(error_model=ERROR_MODEL)
-def wall_thetas(X, nd, rho, ba, bdist, faces, theta_g, wall):
-    """theta_g[f] = the ghost Theta_T of boundary face f (for f in ``faces``, one wall's faces):
-    closures.walls.wall_theta_ghost of its cell's Theta_T and phi at the mirror distance 2 bdist."""
+def wall_images(X, nd, rho, ba, bdist, faces, theta_g, slip, wall):
+    """theta_g[f], slip[f] = the ghost Theta_T and the tangential velocity's image factor of boundary
+    face f (for f in ``faces``, one wall's faces): closures.walls.wall_theta_ghost and
+    wall_slip_factor of its cell's Theta_T and phi at the mirror distance 2 bdist."""
     for i in range(faces.size):
         f = faces[i]
         q = ba[f]
         theta_g[f] = wall_theta_ghost(X[nd + 1, q], X[0, q] / rho, 2.0 * bdist[f], wall)
+        slip[f] = wall_slip_factor(X[0, q] / rho, 2.0 * bdist[f], wall)
 
 
 @kernel(inline="always", error_model=ERROR_MODEL)
 def _ghost_value(X, v, q, nd, n, tsign, thg):
-    """Row v of X at the mirror image of cell q across a wall of outward normal n (tsign: the sign
+    """Row v of X at the mirror image of cell q across a wall of outward normal n (tsign: the factor
     of the tangential velocity's image, thg: the wall's ghost Theta_T)."""
     if 1 <= v <= nd:
         un = 0.0
@@ -116,10 +121,11 @@ def _ghost_value(X, v, q, nd, n, tsign, thg):
 
 @kernel(error_model=ERROR_MODEL)
 def gradients(X, G, PHI, B, XMAX, XMIN, n_owned, nd, n_limited, xc, fa, fb, fx, ba, bn, bx, bdist,
-              tsign, theta_g, Minv):
+              slip, theta_g, Minv):
     """G[v, q] = the least-squares gradient of row v of X at owned cell q (face neighbours and the
-    walls' mirror images, weights 1/|d|^2); PHI[v, q] = its Barth-Jespersen factor in [0, 1] for
-    the first ``n_limited`` rows (1 for the others). B, XMAX, XMIN: work arrays of G's, X's shapes."""
+    walls' mirror images with wall_images' slip factors and ghost temperatures, weights 1/|d|^2);
+    PHI[v, q] = its Barth-Jespersen factor in [0, 1] for the first ``n_limited`` rows (1 for the
+    others). B, XMAX, XMIN: work arrays of G's, X's shapes."""
     nv = X.shape[0]
     nc = X.shape[1]
     for v in range(nv):
@@ -152,7 +158,7 @@ def gradients(X, G, PHI, B, XMAX, XMIN, n_owned, nd, n_limited, xc, fa, fb, fx, 
         r = 2.0 * bdist[f]
         w = 1.0 / (r * r)
         for v in range(nv):
-            xg = _ghost_value(X, v, a, nd, bn[f], tsign[f], theta_g[f])
+            xg = _ghost_value(X, v, a, nd, bn[f], slip[f], theta_g[f])
             dv = w * (xg - X[v, a]) * r
             for j in range(nd):
                 B[v, a, j] += dv * bn[f, j]
@@ -234,9 +240,10 @@ def _hll(ml, mr, ul, ur, thl, thr, trl, trr, phl, phr, c2l, c2r, n, nd, ncomp, r
 
 
 @kernel(inline="always", error_model=ERROR_MODEL)
-def _diffusive(gu, gpsi, uf, eta, zeta, kap, n, nd, two_n, F):
-    """F -= the viscous traction tau.n, its work (tau.n).u_f and the heat flux -kap grad psi . n at a
-    face (gu[c, j] = d u_c / d x_j, gpsi = grad psi there; eta, zeta in Pa s)."""
+def _diffusive(gu, gpsi, uf, eta, zeta, kap, n, nd, two_n, with_work, F):
+    """F -= the viscous traction tau.n, its work (tau.n).u_f (``with_work``: not at a wall, which is
+    at rest) and the heat flux -kap grad psi . n at a face (gu[c, j] = d u_c / d x_j, gpsi = grad
+    psi there; eta, zeta in Pa s)."""
     div = 0.0
     for c in range(nd):
         div += gu[c, c]
@@ -251,15 +258,18 @@ def _diffusive(gu, gpsi, uf, eta, zeta, kap, n, nd, two_n, F):
     q = 0.0
     for j in range(nd):
         q += gpsi[j] * n[j]
+    if not with_work:
+        work = 0.0
     F[nd + 1] -= work + kap * q
 
 
 @kernel(error_model=ERROR_MODEL)
 def fluxes(X, K, G, PHI, dU, n_owned, nd, ncomp, rot, two_n, hyperbolic, viscous, xc, vol, fa, fb, fn, farea,
-           fx, ba, bn, barea, bx, bdist, tsign, theta_g):
+           fx, ba, bn, barea, bx, bdist, tsign, slip, theta_g):
     """dU (owned cells) = L(U): the divergence of the face fluxes (module docstring); ``hyperbolic``,
-    ``viscous``: the parts evaluated. Needs X, K of every local cell and G, PHI of every cell next
-    to an owned one."""
+    ``viscous``: the parts evaluated; per boundary face ``tsign`` the tangential sign of the
+    reflective state of the HLL flux (closures.walls.base), ``slip`` and ``theta_g`` wall_images'.
+    Needs X, K of every local cell and G, PHI of every cell next to an owned one."""
     nv = dU.shape[0]
     for v in range(nv):
         for q in range(n_owned):
@@ -312,7 +322,7 @@ def fluxes(X, K, G, PHI, dU, n_owned, nd, ncomp, rot, two_n, hyperbolic, viscous
             eta = 0.5 * (K[0, a] * sa + K[0, b] * sb)
             zeta = 0.5 * (K[1, a] * sa + K[1, b] * sb)
             kap = 0.5 * (K[2, a] + K[2, b])
-            _diffusive(gu, gpsi, uf, eta, zeta, kap, n, nd, two_n, F)
+            _diffusive(gu, gpsi, uf, eta, zeta, kap, n, nd, two_n, True, F)
         wa = farea[f] / vol[a]
         wb = farea[f] / vol[b]
         if a < n_owned:
@@ -349,14 +359,14 @@ def fluxes(X, K, G, PHI, dU, n_owned, nd, ncomp, rot, two_n, hyperbolic, viscous
         if viscous:
             r = 2.0 * bdist[f]
             thg = theta_g[f]
-            _wall_velocity_gradient(G, X, a, nd, n, tsign[f], r, gu, uf)
+            _wall_velocity_gradient(G, X, a, nd, n, slip[f], r, gu, uf)
             # (only the normal component of the face's grad psi enters the heat flux)
             _face_gradient(G, X, ipsi, a, a, flux_potential(thg), n, r, nd, gpsi)
             sa = math.sqrt(abs(X[nd + 1, a]))
             sg = math.sqrt(abs(thg))
             eta = 0.5 * K[0, a] * (sa + sg)
             zeta = 0.5 * K[1, a] * (sa + sg)
-            _diffusive(gu, gpsi, uf, eta, zeta, K[2, a], n, nd, two_n, F)
+            _diffusive(gu, gpsi, uf, eta, zeta, K[2, a], n, nd, two_n, False, F)
         if a < n_owned:
             wa = barea[f] / vol[a]
             for v in range(nv):
@@ -364,36 +374,32 @@ def fluxes(X, K, G, PHI, dU, n_owned, nd, ncomp, rot, two_n, hyperbolic, viscous
 
 
 @kernel(inline="always", error_model=ERROR_MODEL)
-def _wall_velocity_gradient(G, X, a, nd, n, tsign, r, gu, uf):
+def _wall_velocity_gradient(G, X, a, nd, n, s, r, gu, uf):
     """gu[c, j] = d u_c / d x_j at the wall face of cell a (outward normal n, image at distance r)
     and uf = the face velocity: the mean of the cell's gradient and its image's, S G R with
-    R = I - 2 n n^T the reflection and S = R (specular, tsign = 1) or -I (no-slip, tsign = -1), its
-    normal derivative replaced by the difference quotient to the image (as _face_gradient). The
-    image's tangential derivatives cancel those of the normal velocity at a specular wall (and all
-    of them at a no-slip wall), so a specular adiabatic wall does no work on the gas."""
+    R = I - 2 n n^T the reflection and S = s I - (1 + s) n n^T the image of the velocity (the
+    tangential part times s, the normal part negated: S = R for a specular wall, s = 1, -I for a
+    no-slip wall, s = -1), its normal derivative replaced by the difference quotient to the image
+    (as _face_gradient). The image's tangential derivatives cancel those of the normal velocity at
+    a specular wall (and all of them at a no-slip wall)."""
     for c in range(nd):
         gn = 0.0  # (G n)_c
         for j in range(nd):
             gn += G[1 + c, a, j] * n[j]
         for j in range(nd):
             gu[c, j] = G[1 + c, a, j] - 2.0 * gn * n[j]  # (G R)_cj
-    if tsign > 0.0:
-        for j in range(nd):
-            ng = 0.0  # (n^T G R)_j
-            for c in range(nd):
-                ng += n[c] * gu[c, j]
-            for c in range(nd):
-                gu[c, j] -= 2.0 * n[c] * ng
-    else:
+    for j in range(nd):
+        ng = 0.0  # (n^T G R)_j
         for c in range(nd):
-            for j in range(nd):
-                gu[c, j] = -gu[c, j]
+            ng += n[c] * gu[c, j]
+        for c in range(nd):
+            gu[c, j] = s * gu[c, j] - (1.0 + s) * n[c] * ng
     for c in range(nd):
         along = 0.0
         for j in range(nd):
             gu[c, j] = 0.5 * (G[1 + c, a, j] + gu[c, j])
             along += gu[c, j] * n[j]
-        xg = _ghost_value(X, 1 + c, a, nd, n, tsign, 0.0)
+        xg = _ghost_value(X, 1 + c, a, nd, n, s, 0.0)
         corr = (xg - X[1 + c, a]) / r - along
         for j in range(nd):
             gu[c, j] += corr * n[j]

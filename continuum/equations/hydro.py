@@ -71,11 +71,10 @@ class HydroProblem:
         self.g = np.array([2] * self.nd + [0] * (3 - self.nd), dtype=np.int64)
         self.h = np.array(list(self.grid.discretization) + [1.0] * (3 - self.nd), float)
         self.periodic = np.array(list(self.grid.periodic) + [True] * (3 - self.nd), dtype=np.bool_)
-        cond = self.transport.conductivity
         walls = []
         for ax in range(3):
             pair = self.walls[ax] if ax < self.nd else (PeriodicBoundary(), PeriodicBoundary())
-            walls += [w.hydro_args(p, self.model.radial, cond) for w in pair]
+            walls += [w.hydro_args(p, self.model.radial, self.transport) for w in pair]
         self.wall_args = tuple(walls)
         self.sink = self.model.kernel_args()
         self.transport_args = self.transport.kernel_args()

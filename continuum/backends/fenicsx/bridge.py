@@ -383,7 +383,8 @@ class FenicsxBackend(Backend):
         a stepper of the registry; and DOLFINx must be importable (one line saying how to install it)."""
         if scene.mesh is None and any(lo.periodic for lo, _ in scene.walls):
             raise ParameterError("backend", f"{{backend=fenicsx}}: {scene.name} has a periodic axis, which the FEniCSx "
-                                 "backend does not support (it would need dolfinx_mpc); run it with {backend=py-pde}")
+                                 "backend does not support (it needs dolfinx_mpc, which is not on PyPI, and the "
+                                 "package installs from PyPI alone); run it with {backend=py-pde}")
         hydro = scene.field_level() == "hydrodynamic"
         if not hydro and (callable(scene.velocity0) or np.any(np.asarray(scene.velocity0, float) != 0)):
             raise ParameterError("level", "{level=conduction} has no mean flow, but velocity0 is not 0: use the "

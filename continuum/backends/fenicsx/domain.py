@@ -47,8 +47,9 @@ def box_domain(box, cells, walls, cell_type="triangle", comm=None) -> Domain:
     n = len(box)
     walls = boundaries.normalise(walls, n)
     if any(lo.periodic for lo, _ in walls):
-        raise NotImplementedError("periodic boundaries need dolfinx_mpc (multi-point constraints); the FEniCSx "
-                                  "prototype supports thermal, adiabatic and Johnson-Jackson walls")
+        raise NotImplementedError("periodic boundaries need dolfinx_mpc (multi-point constraints), which is not on "
+                                  "PyPI (the package installs from PyPI alone); the FEniCSx backend supports thermal, "
+                                  "adiabatic and Johnson-Jackson walls, the py-pde backend periodic axes")
     m = dolfinx.mesh
     if n == 1:
         mesh = m.create_interval(comm, int(cells[0]), [float(box[0][0]), float(box[0][1])])
@@ -88,7 +89,8 @@ def wall_condition(cond, wall):
     """("dirichlet", (value,)) or ("flux", (g, c)) with dTheta/dn = g - c Theta, from a wall's
     py-pde condition (continuum.equations.conduction.py_pde_conditions: the walls' own statement)."""
     if cond == "periodic":
-        raise NotImplementedError("periodic walls need dolfinx_mpc; not in the FEniCSx prototype")
+        raise NotImplementedError("periodic walls need dolfinx_mpc, which is not on PyPI (the package installs from "
+                                  "PyPI alone): use the py-pde backend")
     if not isinstance(cond, dict):
         raise TypeError(f"{wall!r}: unsupported boundary condition {cond!r}")
     kind = cond.get("type")

@@ -125,8 +125,7 @@ class FenicsxHydro:
         self.packing = float(min(model.radial.packing, getattr(self.transport, "packing", np.inf)))
         self.sink = model.kernel_args()
         self.transport_args = self.transport.kernel_args()
-        cond = self.transport.conductivity
-        self.wall_args = {tag: w.hydro_args(p, model.radial, cond) for tag, w in domain.walls.items()}
+        self.wall_args = {tag: w.hydro_args(p, model.radial, self.transport) for tag, w in domain.walls.items()}
         self.tsign = np.zeros(geo.ba.size)
         for tag, faces in geo.wall_faces.items():
             self.tsign[faces] = float(self.wall_args[tag].tsign)
@@ -156,6 +155,7 @@ class FenicsxHydro:
         self._work = (np.zeros((nx, nc, self.nd)), np.zeros((nx, nc)), np.zeros((nx, nc)))
         self.dU, self.U0, self.U1 = np.zeros((nv, nc)), np.zeros((nv, nc)), np.zeros((nv, nc))
         self.theta_g = np.zeros(geo.ba.size)
+        self.slip = np.zeros(geo.ba.size)
         self._scatter = _Scatter(self.mesh, nv, nx * (self.nd + 1)) if self.comm.size > 1 else None
         self.t = 0.0
         self.steps = self.rejected = 0
@@ -200,15 +200,16 @@ class FenicsxHydro:
                                     self.transport_args, g.s_area, g.s_normal, g.s_diff)
         for tag, faces in g.wall_faces.items():
             if faces.size:
-                mk.wall_thetas(self.X, self.nd, self.rho, g.ba, g.bdist, faces, self.theta_g, self.wall_args[tag])
+                mk.wall_images(self.X, self.nd, self.rho, g.ba, g.bdist, faces, self.theta_g, self.slip,
+                               self.wall_args[tag])
         B, XMAX, XMIN = self._work
         mk.gradients(self.X, self.G, self.PHI, B, XMAX, XMIN, g.n_owned, self.nd, self.nd + 5, g.xc, g.fa, g.fb,
-                     g.fx, g.ba, g.bn, g.bx, g.bdist, self.tsign, self.theta_g, g.minv)
+                     g.fx, g.ba, g.bn, g.bx, g.bdist, self.slip, self.theta_g, g.minv)
         if self._scatter is not None:
             self._scatter.gradients(self.G, self.PHI)
         mk.fluxes(self.X, self.K, self.G, self.PHI, self.dU, g.n_owned, self.nd, self.ncomp, self.rot,
                   2.0 / self.n_dof, hyperbolic, viscous, g.xc, g.vol, g.fa, g.fb, g.fn, g.farea, g.fx, g.ba, g.bn,
-                  g.barea, g.bx, g.bdist, self.tsign, self.theta_g)
+                  g.barea, g.bx, g.bdist, self.tsign, self.slip, self.theta_g)
         return self._max(amax), self._max(dmax) if self.viscous else 0.0
 
     @property
