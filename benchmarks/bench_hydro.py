@@ -426,7 +426,7 @@ def profile(pr, module, reps=3):
     U = pr.padded(np.asarray(pr.initial_state().data, float))
     nw, nv = pr.nd + 3, U.shape[0]
     W = np.zeros((nw,) + U.shape[1:])
-    C = np.zeros((6,) + U.shape[1:])
+    C = np.zeros((getattr(module, 'NCOEF', 6),) + U.shape[1:])
     dU = np.zeros(U.shape)
     U0 = np.empty(U.shape)
     wl, wr = np.empty(nw), np.empty(nw)
@@ -492,10 +492,16 @@ def _profile_drivers(mod):
                 s += coef(W, C, nd, rho, transport, h, g, n)[0]
             return s
 
-    if "wall_faces" in inspect.signature(getattr(rhs_, "py_func", rhs_)).parameters:
+    params = inspect.signature(getattr(rhs_, "py_func", rhs_)).parameters
+    if "density_heat" in params:
         @nb.njit
         def d_rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux, K):
-            for _ in range(K):  # (the benchmark's box is periodic: no wall faces)
+            for _ in range(K):  # (the benchmark's box is periodic, its transport without mu)
+                rhs_(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, 0, False, 1.0, wl, wr, fl, fr, flux)
+    elif "wall_faces" in params:
+        @nb.njit
+        def d_rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux, K):
+            for _ in range(K):
                 rhs_(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, 0, wl, wr, fl, fr, flux)
     else:  # a baseline before rhs took the wall faces
         @nb.njit

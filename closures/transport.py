@@ -1,8 +1,11 @@
 """The transport closures of the level-3 (hydrodynamic) equations, chosen per model (docs/design.md section 4).
 
     p = p_hat(phi) Theta,  eta = eta_hat(phi) sqrt(Theta),  zeta_b = zeta_hat(phi) sqrt(Theta),
-    kappa = kappa_hat(phi) sqrt(Theta),  c^2 = sound_factor(phi) Theta
-(Pa, Pa s, Pa s, kg/(m s), m^2/s^2 in 3D; N/m, kg/s, kg/s, kg/s in 2D; Theta [m^2/s^2]).
+    kappa = kappa_hat(phi) sqrt(Theta),  c^2 = sound_factor(phi) Theta,
+    q = -kappa grad Theta - mu_hat(phi) Theta^{3/2} grad phi
+(Pa, Pa s, Pa s, kg/(m s), m^2/s^2 in 3D; N/m, kg/s, kg/s, kg/s in 2D; Theta [m^2/s^2]; mu_hat,
+the conductivity's density-gradient heat flux, is Garzo-Dufty's mu and zero for the other
+families: :func:`transport_density_heat`).
 :func:`transport_for_model` returns the four closures of a model as a :class:`Transport`;
 ``transport.kernel_args()`` is the compiled record :class:`TransportArgs` and
 :func:`transport_hats` evaluates all five Theta-free factors at one phi in compiled code (one
@@ -30,19 +33,29 @@ from . import conductivity as _conductivity
 from . import pressure as _pressure
 from . import viscosity as _viscosity
 from ._compile import kernel
-from .conductivity import conductivity_hat
+from .conductivity import NoDensityHeatArgs, conductivity_hat, density_heat_hat, density_heat_present
 from .pressure import pressure_hat, sound_factor
 from .radial_distribution import check_phi
 from .viscosity import bulk_viscosity_hat, shear_viscosity_hat
 
 
 class TransportArgs(NamedTuple):
-    """Compiled record of a :class:`Transport`: the four closures' own records."""
+    """Compiled record of a :class:`Transport`: the four closures' own records and the
+    conductivity's density-gradient heat flux record."""
 
     pressure: tuple
     shear: tuple
     bulk: tuple
     conductivity: tuple
+    density_heat: tuple
+
+
+@kernel(inline="always")
+def transport_density_heat(phi, args):
+    """(present, mu_hat): whether the conductivity has a density-gradient heat flux (a compile-time
+    constant of the record's type) and its mu_hat [kg/m^2 3D, kg/m 2D] at ``phi``, so that
+    q = -kappa grad Theta - mu_hat Theta^{3/2} grad phi. No input checks."""
+    return density_heat_present(phi, args.density_heat), density_heat_hat(phi, args.density_heat)
 
 
 @kernel(inline="always")
@@ -89,7 +102,13 @@ class Transport(NamedTuple):
     def kernel_args(self) -> TransportArgs:
         """The compiled record of :func:`transport_hats`."""
         return TransportArgs(self.pressure.kernel_args(), self.shear_viscosity.kernel_args(),
-                             self.bulk_viscosity.kernel_args(), self.conductivity.kernel_args())
+                             self.bulk_viscosity.kernel_args(), self.conductivity.kernel_args(),
+                             self.conductivity.density_heat_args())
+
+    @property
+    def has_density_heat(self) -> bool:
+        """Whether the conductivity has a density-gradient heat flux (Garzo-Dufty's mu)."""
+        return not isinstance(self.conductivity.density_heat_args(), NoDensityHeatArgs)
 
     def hats(self, phi):
         """(p_hat, c2_factor, eta_hat, zeta_hat, kappa_hat) at ``phi`` (checked), each of phi's shape,

@@ -163,7 +163,7 @@ def test_interior_faces_conserve_mass_momentum_and_energy():
     none = np.zeros(0, np.int64)
     mk.fluxes(s.X, s.K, s.G, s.PHI, s.dU, g.n_owned, s.nd, s.ncomp, s.rot, 2.0 / s.n_dof, True, True, g.xc, g.vol,
               g.fa, g.fb, g.fn, g.farea, g.fx, none, np.zeros((0, 2)), np.zeros(0), np.zeros((0, 2)), np.zeros(0),
-              np.zeros(0), np.zeros(0), np.zeros(0))
+              np.zeros(0), np.zeros(0), np.zeros(0), False, s.rho)
     total = s.dU @ g.vol
     scale = np.abs(s.dU) @ g.vol
     assert np.all(np.abs(total) < 1e-13 * scale), (total, scale)
@@ -391,3 +391,39 @@ def test_bad_hydro_input_is_refused():
         s.solver_options = {"scheme": "bdf2"}
         s.validate()
     assert err.value.parameter == "solver_options"
+
+
+@needs_dolfinx
+def test_density_gradient_heat_flux_on_triangles():
+    """Garzo-Dufty transport (e = 0.7) on a strip of triangles, the gas at rest at uniform Theta,
+    phi = phi0 (1 + 0.2 cos(2 pi x/L)) (adiabatic walls: the image's phi makes dphi/dn = 0 there,
+    as the profile has): the diffusive energy rate is d/dx(mu_hat Theta^{3/2} dphi/dx) (the closure's
+    mu_hat, exact derivatives of phi). On triangles the finite-volume rate converges at first order
+    pointwise (the solutions at second order; the heat flux kappa grad psi has the same faces):
+    mean relative error 7.1e-2, 3.8e-2, 2.0e-2 at 16, 32, 64 cells along x (measured, 2D and 3D
+    particles alike); asserted below 5e-2 at 32 and falling by more than 1.5x from 16. Lun's
+    transport (no mu) gives a zero rate."""
+    from closures.transport import transport_for_model
+
+    model = ClassicalKT(MONO, ConstantRestitution(0.7))
+    length, phi0 = 0.05, 0.2
+    k = 2 * math.pi / length
+    cond = transport_for_model(model, theory="garzo-dufty").conductivity
+    errs = []
+    for n in (16, 32):
+        for theory in ("garzo-dufty", None):
+            domain = fx.box_domain([(0.0, length), (0.0, length / 8)], [n, max(2, n // 8)], AdiabaticWall())
+            s = _hydro(model, domain, lambda x, y: phi0 * (1 + 0.2 * np.cos(k * x)), THETA0,
+                       transport=transport_for_model(model, theory=theory))
+            s.stage(s.U, viscous=True, hyperbolic=False)
+            x = s.geo.xc[:s.geo.n_owned, 0]
+            phi = phi0 * (1 + 0.2 * np.cos(k * x))
+            dmu = (cond.mu_hat(phi + 1e-6) - cond.mu_hat(phi - 1e-6)) / 2e-6
+            exact = THETA0 ** 1.5 * (dmu * (0.2 * phi0 * k * np.sin(k * x)) ** 2
+                                     - cond.mu_hat(phi) * 0.2 * phi0 * k * k * np.cos(k * x))
+            rate = s.dU[1 + s.nd]
+            if theory is None:
+                assert np.max(np.abs(rate)) < 1e-12 * np.max(np.abs(exact))
+            else:
+                errs.append(np.mean(np.abs(rate - exact)) / np.mean(np.abs(exact)))
+    assert errs[1] < 5e-2 and errs[0] > 1.5 * errs[1], errs

@@ -172,3 +172,48 @@ def test_strong_inelasticity_refused_or_positive():
                 phi = np.linspace(1e-6, law.radial.packing * (1 - 1e-9), 500)
                 vals = law.shear_viscosity_hat(phi) if reg is SHEAR_REGISTRY else law.kappa_hat(phi)
                 assert np.all(vals > 0)
+
+
+@pytest.mark.parametrize("dim", [3, 2])
+def test_density_gradient_heat_flux_in_the_hydrodynamic_rate(dim):
+    """A gas at rest at uniform Theta with phi = phi0 (1 + 0.2 cos(2 pi x/L)), Garzo-Dufty transport
+    (e = 0.7): the hydrodynamic level's diffusive energy rate is d/dx(mu_hat(phi) Theta^{3/2} dphi/dx)
+    (q = -mu_phi grad phi: kappa grad Theta and the viscous stress vanish here), computed here from
+    the closure's own mu_hat by exact differentiation of phi(x); the kernel's rate converges to it at
+    second order (error ratio > 3.5 per halving; the centred flux's truncation error, measured 4.6e-3
+    and 1.16e-3 of the largest rate at 32 and 64 cells in 3D) and is within 1.5e-3 at 64; with Lun's /
+    Enskog-disk transport (no mu) the same rate is zero to round-off."""
+    import pde
+
+    from continuum.discretisation import hydro_kernels as hk
+    from continuum.equations.hydro import build_hydro_problem
+
+    particles = Particles(dim, 2e-3, 7800.0 if dim == 3 else 7800.0 * 2e-3)
+    model = ClassicalKT(particles, ConstantRestitution(0.7))
+    theory = "garzo-dufty"  # (the family of the particles' dimension)
+    length, phi0, theta = 0.05, 0.2, 2.5e-3
+    k = 2 * math.pi / length
+    errs = []
+    for n in (32, 64):
+        grid = pde.CartesianGrid([[0.0, length]], [n], periodic=True)
+        x = grid.cell_coords[..., 0]
+        phi = phi0 * (1 + 0.2 * np.cos(k * x))
+        rates = []
+        for tr in (transport_for_model(model, theory=theory), transport_for_model(model)):
+            pr = build_hydro_problem(model, grid, "periodic", phi, theta, transport=tr)
+            U = pr.padded(pr.initial_state().data)
+            nw, nv = pr.nd + 3, U.shape[0]
+            dU = np.zeros_like(U)
+            hk._stage(U, np.zeros((nw,) + U.shape[1:]), np.zeros((hk.NCOEF,) + U.shape[1:]), dU, pr.nd, pr.ncomp,
+                      pr.rot, pr.n_dof, pr.rho, pr.h, pr.g, pr.n, pr.periodic, hk.DIFFUSIVE, pr.transport_args,
+                      pr.wall_args, np.empty(nw), np.empty(nw), np.empty(nv), np.empty(nv), np.empty(nv))
+            rates.append(pr.unpadded(dU)[1 + pr.nd])
+        cond = transport_for_model(model, theory=theory).conductivity
+        h = 1e-6
+        dmu = (cond.mu_hat(phi + h) - cond.mu_hat(phi - h)) / (2 * h)
+        dphi = -0.2 * phi0 * k * np.sin(k * x)
+        d2phi = -0.2 * phi0 * k * k * np.cos(k * x)
+        exact = theta ** 1.5 * (dmu * dphi ** 2 + cond.mu_hat(phi) * d2phi)
+        errs.append(np.max(np.abs(rates[0] - exact)) / np.max(np.abs(exact)))
+        assert np.max(np.abs(rates[1])) < 1e-12 * np.max(np.abs(exact))
+    assert errs[1] < 1.5e-3 and errs[0] > 3.5 * errs[1], errs

@@ -50,8 +50,8 @@ generic :func:`conductivity_hat`. Every closure here has kappa proportional to s
 psi = (2/3) Theta^{3/2} (:func:`flux_potential`), which the field solvers discretise.
 """
 
-from .base import (REGISTRY, Conductivity, conductivity_hat, flux_potential,
-                   flux_potential_and_root)
+from .base import (REGISTRY, Conductivity, NoDensityHeatArgs, conductivity_hat, density_heat_hat,
+                   density_heat_present, flux_potential, flux_potential_and_root, register_density_heat)
 from .enskog import (DILUTE_PREFACTOR, EnskogConductivityArgs, enskog_coefficients,
                      kappa_hat_kernel, kappa_kernel)
 from .lun import LunConductivity
@@ -61,7 +61,8 @@ from .garzo_dufty import (GarzoDuftyConductivity, GarzoDuftyDisksConductivity,
 from .select import conductivity_for, conductivity_for_model, default_conductivity_name
 
 __all__ = ["REGISTRY", "Conductivity", "LunConductivity", "EnskogDiskConductivity",
-           "conductivity_hat", "flux_potential", "flux_potential_and_root", "DILUTE_PREFACTOR", "EnskogConductivityArgs",
+           "conductivity_hat", "density_heat_hat", "density_heat_present", "NoDensityHeatArgs",
+           "register_density_heat", "flux_potential", "flux_potential_and_root", "DILUTE_PREFACTOR", "EnskogConductivityArgs",
            "enskog_coefficients", "kappa_hat_kernel", "kappa_kernel", "conductivity_for",
            "conductivity_for_model", "default_conductivity_name", "GarzoDuftyConductivity",
            "GarzoDuftySpheresConductivity", "GarzoDuftyDisksConductivity"]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -18,6 +19,47 @@ REGISTRY = family("conductivity")
 
 conductivity_hat = unary_generic(
     "conductivity_hat", "kappa_hat(phi, args) = kappa/sqrt(Theta) [kg/m^2 3D, kg/m 2D] (compiled).")
+
+#: The heat flux of a volume-fraction gradient, q = -kappa grad Theta - mu_hat Theta^{3/2} grad phi:
+#: mu_hat(phi, args) [kg/m^2 3D, kg/m 2D] of a conductivity's ``density_heat_args()`` record
+#: (Garzo-Dufty's mu; zero for the families without it).
+density_heat_hat = unary_generic(
+    "density_heat_hat", "mu_hat(phi, args) = mu_phi/Theta^{3/2} [kg/m^2 3D, kg/m 2D] (compiled).")
+#: Whether a ``density_heat_args()`` record carries a mu (a compile-time constant of its type, so
+#: that the solvers' kernels skip the term for the families without it).
+density_heat_present = unary_generic(
+    "density_heat_present", "True where the record's mu_hat is not identically zero (compiled).")
+
+
+class NoDensityHeatArgs(NamedTuple):
+    """The record of a conductivity without a density-gradient heat flux (mu = 0)."""
+
+    zero: float
+
+
+@kernel(inline="always")
+def _no_density_heat(phi, args):
+    return 0.0
+
+
+@kernel(inline="always")
+def _absent(phi, args):
+    return False
+
+
+@kernel(inline="always")
+def _present(phi, args):
+    return True
+
+
+density_heat_hat.register(NoDensityHeatArgs, _no_density_heat)
+density_heat_present.register(NoDensityHeatArgs, _absent)
+
+
+def register_density_heat(record_class, mu_hat_kernel):
+    """Register a family's mu_hat kernel for its record class (density_heat_hat, density_heat_present)."""
+    density_heat_hat.register(record_class, mu_hat_kernel)
+    density_heat_present.register(record_class, _present)
 
 
 @kernel(inline="always", error_model="numpy")
@@ -66,6 +108,11 @@ class Conductivity:
 
     def kernel_args(self):
         raise NotImplementedError
+
+    def density_heat_args(self):
+        """The record of density_heat_hat: mu = 0 here (a family with a density-gradient heat flux
+        returns its own, registered with register_density_heat)."""
+        return NoDensityHeatArgs(0.0)
 
     def kappa_hat_unchecked(self, phi):
         arr = np.asarray(phi, dtype=float)

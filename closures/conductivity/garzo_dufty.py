@@ -22,7 +22,7 @@ import numpy as np
 from .._compile import kernel
 from ..garzo_dufty import conductivity_coefficients, mu_coefficients
 from ..radial_distribution import radial_dg0, radial_g0
-from .base import REGISTRY
+from .base import REGISTRY, register_density_heat
 from .enskog import EnskogConductivity, EnskogConductivityArgs
 
 
@@ -51,6 +51,9 @@ def garzo_dufty_mu_hat(phi, args):
                + args.s * (1.0 + args.ap * (2.0 * pg + phi * phi * dg))
                - args.t * pg * (1.0 + 0.5 * phi * dg / g))
     return args.k0 * args.m * bracket * (1.0 + args.b1 * pg) / (g * phi)
+
+
+register_density_heat(GarzoDuftyMuArgs, garzo_dufty_mu_hat)
 
 
 @kernel
@@ -90,6 +93,10 @@ class GarzoDuftyConductivity(EnskogConductivity):
 
     def mu_kernel_args(self) -> GarzoDuftyMuArgs:
         """The record of :func:`garzo_dufty_mu_hat`."""
+        return self._mu_args
+
+    def density_heat_args(self) -> GarzoDuftyMuArgs:
+        """The record of closures.conductivity.density_heat_hat: this family's mu_hat."""
         return self._mu_args
 
     def _mu_unchecked(self, phi):

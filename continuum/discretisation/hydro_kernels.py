@@ -58,10 +58,12 @@ from closures._compile import kernel
 from closures.conductivity import flux_potential
 from closures.kernels import (collision_coefficient_kernel, haff_step, homogeneous_rates, local_sink_step,
                               sink_coefficients)
-from closures.transport import transport_hats
+from closures.transport import transport_density_heat, transport_hats
 from closures.walls import wall_slip_factor, wall_theta_ghost
 from continuum.discretisation.rkl2 import rkl2_coefficients, stages_for
 
+#: rows of the per-cell coefficients C (cell_coefficients)
+NCOEF = 7
 # status codes of the step loop
 OK, BAD_STATE, PACKING, MAX_STEPS, COLLAPSE = 0, 1, 2, 3, 4
 #: the parts of the transport operator rhs evaluates: the hyperbolic (HLL) fluxes, the diffusive
@@ -209,7 +211,7 @@ def fill_ghosts(W, nd, g, n, periodic, h, rho, walls):
 
 @kernel(error_model=ERROR_MODEL)
 def cell_coefficients(W, C, nd, ncomp, rho, transport, h, g, n):
-    """Per cell (ghosts included): C = (p_hat, c^2/Theta, eta, zeta_b, kappa_hat, psi) from the
+    """Per cell (ghosts included): C = (p_hat, c^2/Theta, eta, zeta_b, kappa_hat, psi, mu_phi) from the
     transport closures (closures.transport.transport_hats) and the conductivity's flux potential;
     eta and zeta_b in Pa s (hat times sqrt(Theta)). Returns (max wave rate sum_a (|u_a|+c)/h_a,
     max diffusion rate 2 D sum_a 1/h_a^2) over the interior, D the largest diffusivity."""
@@ -302,10 +304,11 @@ def wall_mask(g, periodic, lo, hi, walls):
 
 
 @kernel(inline="always", error_model=ERROR_MODEL)
-def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, first, wall_faces):
+def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, first, wall_faces, density_heat, rho_p):
     """dU (interior cells) += the divergence of the fluxes through the faces normal to axis ``a``:
     the HLL flux of the MC-limited primitives and of p_hat, c^2/Theta (``hyperbolic``) minus the
-    centred viscous stress, its work and the heat flux (``viscous``); two_n = 2/N. ``first``: dU
+    centred viscous stress, its work and the heat flux (``viscous``; with ``density_heat`` the
+    heat flux of the phi gradient, -mu_phi grad phi, mu_phi in C's last row); two_n = 2/N. ``first``: dU
     is assigned instead (no zeroing pass), the faces of a cell being summed left before right.
     At the wall faces of ``wall_faces`` (wall_mask) the HLL flux is that of the interior face state
     and its reflection at the same temperature, with no mass, energy or spin flux (a thermal
@@ -454,6 +457,8 @@ def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, fir
                     if at_wall == 0:
                         fe -= work
                     fe -= kap * (Cf[5 * vs + q] - Cf[5 * vs + qL]) * inv_h
+                    if density_heat:
+                        fe -= 0.5 * (Cf[6 * vs + qL] + Cf[6 * vs + q]) * (Wf[q] - Wf[qL]) * inv_h / rho_p
                 f0 *= inv_h
                 f1 *= inv_h
                 f2 *= inv_h
@@ -494,10 +499,11 @@ def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, fir
 
 
 @kernel(error_model=ERROR_MODEL)
-def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wall_faces, wl, wr, fl, fr, flux):
+def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wall_faces, density_heat, rho, wl, wr, fl, fr, flux):
     """dU/dt of the transport operator for the interior cells, its ``parts`` (HYPERBOLIC: the HLL
     fluxes, DIFFUSIVE: the centred viscous and heat fluxes, BOTH); W, C with filled ghosts;
-    ``wall_faces``: the grid's wall faces (wall_mask).
+    ``wall_faces``: the grid's wall faces (wall_mask); ``density_heat``: the conductivity has a
+    density-gradient heat flux (closures.transport.transport_density_heat), rho the material density.
     n_dof = N (translational dof for the (2/N) of tau). W, C, dU C-contiguous (of one cell
     layout); wl, wr, fl, fr, flux: not used (the faces' values are held in registers; kept for
     the callers)."""
@@ -505,14 +511,14 @@ def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wall_faces, wl, wr, fl,
     viscous = (parts & DIFFUSIVE) != 0
     two_n = 2.0 / n_dof
     if nd == 1:
-        _sweep_1_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces)
+        _sweep_1_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces, density_heat, rho)
     elif nd == 2:
-        _sweep_2_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces)
-        _sweep_2_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces)
+        _sweep_2_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces, density_heat, rho)
+        _sweep_2_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces, density_heat, rho)
     else:
-        _sweep_3_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces)
-        _sweep_3_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces)
-        _sweep_3_2(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces)
+        _sweep_3_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces, density_heat, rho)
+        _sweep_3_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces, density_heat, rho)
+        _sweep_3_2(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces, density_heat, rho)
 
 
 # _sweep with its dimension and axis literal (numba inlines the body and LLVM folds the constants;
@@ -520,33 +526,33 @@ def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wall_faces, wl, wr, fl,
 # (dimension, axis), each with a signature that does not depend on the closures, so each is
 # compiled once per cache
 @kernel(error_model=ERROR_MODEL)
-def _sweep_1_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces):
-    _sweep(W, C, dU, 0, 1, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, True, wall_faces)
+def _sweep_1_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces, density_heat, rho):
+    _sweep(W, C, dU, 0, 1, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, True, wall_faces, density_heat, rho)
 
 
 @kernel(error_model=ERROR_MODEL)
-def _sweep_2_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces):
-    _sweep(W, C, dU, 0, 2, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, True, wall_faces)
+def _sweep_2_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces, density_heat, rho):
+    _sweep(W, C, dU, 0, 2, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, True, wall_faces, density_heat, rho)
 
 
 @kernel(error_model=ERROR_MODEL)
-def _sweep_2_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces):
-    _sweep(W, C, dU, 1, 2, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, False, wall_faces)
+def _sweep_2_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces, density_heat, rho):
+    _sweep(W, C, dU, 1, 2, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, False, wall_faces, density_heat, rho)
 
 
 @kernel(error_model=ERROR_MODEL)
-def _sweep_3_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces):
-    _sweep(W, C, dU, 0, 3, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, True, wall_faces)
+def _sweep_3_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces, density_heat, rho):
+    _sweep(W, C, dU, 0, 3, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, True, wall_faces, density_heat, rho)
 
 
 @kernel(error_model=ERROR_MODEL)
-def _sweep_3_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces):
-    _sweep(W, C, dU, 1, 3, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, False, wall_faces)
+def _sweep_3_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces, density_heat, rho):
+    _sweep(W, C, dU, 1, 3, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, False, wall_faces, density_heat, rho)
 
 
 @kernel(error_model=ERROR_MODEL)
-def _sweep_3_2(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces):
-    _sweep(W, C, dU, 2, 3, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, False, wall_faces)
+def _sweep_3_2(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces, density_heat, rho):
+    _sweep(W, C, dU, 2, 3, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, False, wall_faces, density_heat, rho)
 
 
 @kernel(error_model=ERROR_MODEL)
@@ -651,6 +657,9 @@ def _coefficients_of(Wf, Cf, q, vs, nd, rho, transport):
     Cf[(3) * vs + q] = zeta_h * sq
     Cf[(4) * vs + q] = kap_h
     Cf[(5) * vs + q] = flux_potential(th)
+    present, mu_h = transport_density_heat(Wf[q] / rho, transport)
+    if present:  # (a constant of the record's type: no code for the families without mu)
+        Cf[(6) * vs + q] = mu_h * th * sq
     return eta_h, zeta_h, kap_h, c2, sq
 
 
@@ -766,7 +775,7 @@ def _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, parts, tr
     _ghosts_coefficients(W, C, nd, rho, transport, g, n, periodic, h, walls)
     every = (True, True, True)
     rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wall_mask(g, periodic, every, every, walls),
-        wl, wr, fl, fr, flux)
+        transport_density_heat(0.1, transport)[0], rho, wl, wr, fl, fr, flux)
     return rates
 
 
@@ -915,7 +924,7 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
     nv = U.shape[0]
     nw = nd + 3
     W = np.zeros((nw,) + U.shape[1:])
-    C = np.zeros((6,) + U.shape[1:])
+    C = np.zeros((NCOEF,) + U.shape[1:])
     dU = np.zeros(U.shape)
     U0 = np.empty(U.shape)
     U1 = np.empty(U.shape)

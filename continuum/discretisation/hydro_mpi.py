@@ -151,6 +151,7 @@ def make_rate(problem, state):
     nd = pr.nd
     n, flags, exchanges = subgrid_halo(pr, grid)
     faces = wall_faces(pr, flags)
+    density_heat = pr.transport.has_density_heat
     g = pr.g.copy()
     h = pr.h.copy()
     shape_pad = (pr.nvar,) + tuple(int(a + 2 * b) for a, b in zip(n, g))
@@ -168,7 +169,7 @@ def make_rate(problem, state):
         U = np.zeros(shape_pad)
         hk.pad_into(data, U, g, n)
         W = np.zeros((nw,) + shape_pad[1:])
-        C = np.zeros((6,) + shape_pad[1:])
+        C = np.zeros((hk.NCOEF,) + shape_pad[1:])
         dU = np.zeros(shape_pad)
         hk.primitives(U, W, nd, ncomp, rot, g, n)
         if nd > 0:
@@ -181,7 +182,7 @@ def make_rate(problem, state):
             hk.fill_axis(W, 2, nd, g, n, p2, h, rho, walls, lo2, hi2)
             ex2(W)
         hk.cell_coefficients(W, C, nd, ncomp, rho, transport, h, g, n)
-        hk.rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, hk.BOTH, faces, np.empty(nw), np.empty(nw), np.empty(nv),
+        hk.rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, hk.BOTH, faces, density_heat, rho, np.empty(nw), np.empty(nw), np.empty(nv),
                np.empty(nv), np.empty(nv))
         hk.add_sink_rates(U, dU, nd, ncomp, rot, rho, sink, g, n)
         out = np.empty((nv, n0_, n1_, n2_))

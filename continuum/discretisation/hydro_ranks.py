@@ -48,7 +48,7 @@ class RankLoop:
         shape = tuple(int(a + 2 * b) for a, b in zip(self.n, pr.g))
         self.U = np.zeros((nv,) + shape)
         self.W = np.zeros((nw,) + shape)
-        self.C = np.zeros((6,) + shape)
+        self.C = np.zeros((hk.NCOEF,) + shape)
         self.dU = np.zeros((nv,) + shape)
         self.U0, self.U1 = np.empty_like(self.U), np.empty_like(self.U)
         self.ns = 1 if self.sts_max > 0 and self.viscous else 0
@@ -98,7 +98,8 @@ class RankLoop:
             self.exchanges[axis](W)
         for axis in range(pr.nd):
             hk.ghost_coefficients(W, C, axis, pr.nd, pr.rho, pr.transport_args, g, n)
-        hk.rhs(W, C, out, pr.nd, pr.ncomp, pr.rot, float(pr.n_dof), pr.h, g, n, parts, self.wall_faces, *self.work)
+        hk.rhs(W, C, out, pr.nd, pr.ncomp, pr.rot, float(pr.n_dof), pr.h, g, n, parts, self.wall_faces,
+               pr.transport.has_density_heat, pr.rho, *self.work)
         return self.allmax(*rates)
 
     def sink(self, X, dt):

@@ -15,8 +15,9 @@ from the face's plane); per cell the inverse least-squares matrix Minv of its ne
 
 One evaluation of the transport operator L(U) (a stage):
 * cell_values: per cell X = (m, u_1..u_d, Theta_T, Theta_R, p_hat, c^2/Theta, psi) and the hats
-  K = (eta_hat, zeta_hat, kappa_hat) of closures.transport; the acoustic and diffusive rates of the
-  owned cells;
+  K = (eta_hat, zeta_hat, kappa_hat, mu_phi) of closures.transport (mu_phi = mu_hat Theta^{3/2}, the
+  density-gradient heat flux coefficient, where the conductivity has one); the acoustic and
+  diffusive rates of the owned cells;
 * wall_images (per wall, its record): the ghost Theta_T of each boundary face and the factor of the
   tangential velocity's image (closures.walls.wall_slip_factor: specular, no-slip or the
   Johnson-Jackson partial slip), the mirror image of its cell at twice its distance from the face
@@ -26,8 +27,8 @@ One evaluation of the transport operator L(U) (a stage):
   face values stay between the largest and smallest neighbouring values (m and Theta_T positive);
 * fluxes: at interior faces the HLL flux (Davis speeds u_n -+ c) of the limited linear
   reconstructions of m, u, Theta_T, Theta_R, p_hat and c^2/Theta, minus the viscous traction, its
-  work and the heat flux -kappa_hat grad psi . n from face gradients (the mean of the two cells'
-  gradients, corrected along the line of centres by the difference quotient); at walls the
+  work and the heat flux -(kappa_hat grad psi + mu_phi grad phi) . n from face gradients (the mean
+  of the two cells' gradients, corrected along the line of centres by the difference quotient); at walls the
   reflective HLL flux of the cell's face state and its mirror image with the same temperature (no
   mass or energy crosses a wall; the normal momentum flux is the wall pressure), and the diffusive
   fluxes against the mirror image with the wall's ghost temperature and tangential factor, without
@@ -47,7 +48,7 @@ import numpy as np
 
 from closures._compile import kernel
 from closures.conductivity import flux_potential
-from closures.transport import transport_hats
+from closures.transport import transport_density_heat, transport_hats
 from closures.walls import wall_slip_factor, wall_theta_ghost
 from continuum.discretisation.hydro_kernels import ERROR_MODEL, OK, cell_status, sink_cell, sink_setup
 
@@ -77,6 +78,9 @@ def cell_values(U, X, K, n_owned, nd, ncomp, rot, rho, transport, sA, sN, sD):
         K[0, q] = eta_h
         K[1, q] = zeta_h
         K[2, q] = kap_h
+        present, mu_h = transport_density_heat(m / rho, transport)
+        if present:  # (a constant of the record's type)
+            K[3, q] = mu_h * th * math.sqrt(abs(th))
         if q < n_owned:
             sq = math.sqrt(abs(th))
             a = math.sqrt(c2 * abs(th)) * sA[q]
@@ -265,9 +269,10 @@ def _diffusive(gu, gpsi, uf, eta, zeta, kap, n, nd, two_n, with_work, F):
 
 @kernel(error_model=ERROR_MODEL)
 def fluxes(X, K, G, PHI, dU, n_owned, nd, ncomp, rot, two_n, hyperbolic, viscous, xc, vol, fa, fb, fn, farea,
-           fx, ba, bn, barea, bx, bdist, tsign, slip, theta_g):
+           fx, ba, bn, barea, bx, bdist, tsign, slip, theta_g, density_heat, rho):
     """dU (owned cells) = L(U): the divergence of the face fluxes (module docstring); ``hyperbolic``,
-    ``viscous``: the parts evaluated; per boundary face ``tsign`` the tangential sign of the
+    ``viscous``: the parts evaluated (``density_heat``: with the heat flux -mu_phi grad phi, rho
+    the material density); per boundary face ``tsign`` the tangential sign of the
     reflective state of the HLL flux (closures.walls.base), ``slip`` and ``theta_g`` wall_images'.
     Needs X, K of every local cell and G, PHI of every cell next to an owned one."""
     nv = dU.shape[0]
@@ -323,6 +328,12 @@ def fluxes(X, K, G, PHI, dU, n_owned, nd, ncomp, rot, two_n, hyperbolic, viscous
             zeta = 0.5 * (K[1, a] * sa + K[1, b] * sb)
             kap = 0.5 * (K[2, a] + K[2, b])
             _diffusive(gu, gpsi, uf, eta, zeta, kap, n, nd, two_n, True, F)
+            if density_heat:
+                _face_gradient(G, X, 0, a, b, X[0, b], e, r, nd, gpsi)
+                q = 0.0
+                for j in range(nd):
+                    q += gpsi[j] * n[j]
+                F[nd + 1] -= 0.5 * (K[3, a] + K[3, b]) * q / rho
         wa = farea[f] / vol[a]
         wb = farea[f] / vol[b]
         if a < n_owned:

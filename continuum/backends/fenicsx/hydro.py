@@ -150,7 +150,7 @@ class FenicsxHydro:
         nv, nc = self.U.shape
         self.nvar = nv
         nx = self.nd + 6
-        self.X, self.K = np.zeros((nx, nc)), np.zeros((3, nc))
+        self.X, self.K = np.zeros((nx, nc)), np.zeros((4, nc))
         self.G, self.PHI = np.zeros((nx, nc, self.nd)), np.ones((nx, nc))
         self._work = (np.zeros((nx, nc, self.nd)), np.zeros((nx, nc)), np.zeros((nx, nc)))
         self.dU, self.U0, self.U1 = np.zeros((nv, nc)), np.zeros((nv, nc)), np.zeros((nv, nc))
@@ -209,7 +209,8 @@ class FenicsxHydro:
             self._scatter.gradients(self.G, self.PHI)
         mk.fluxes(self.X, self.K, self.G, self.PHI, self.dU, g.n_owned, self.nd, self.ncomp, self.rot,
                   2.0 / self.n_dof, hyperbolic, viscous, g.xc, g.vol, g.fa, g.fb, g.fn, g.farea, g.fx, g.ba, g.bn,
-                  g.barea, g.bx, g.bdist, self.tsign, self.slip, self.theta_g)
+                  g.barea, g.bx, g.bdist, self.tsign, self.slip, self.theta_g, self.transport.has_density_heat,
+                  self.rho)
         return self._max(amax), self._max(dmax) if self.viscous else 0.0
 
     @property
