@@ -46,13 +46,12 @@ from cases._common import (DEFAULT_PHI, STEEL_A, STEEL_BETA0, STEEL_DENSITY_KG_M
 from cases.cli import UsageError
 from closures import Particles
 from closures.errors import ComputationError
-from closures.models import REGISTRY as MODELS
 from continuum.fit import CoolingProblem, ModelSetup, parameters_of, read_cooling_csv
-from continuum.fit import plots
+from continuum.fit import dsmc_forward, plots
 from continuum.fit.compare import candidate_setups, compare, given_parameters_used
 from continuum.fit.data import TIME_COLUMN, SERIES
 from continuum.fit.estimate import PROFILE_MODES, fit_problem, jsonable
-from continuum.fit.problem import FitInputError
+from continuum.fit.problem import FitInputError, model_names
 from continuum.io.files import remove_files, write_csv, write_json
 
 #: the value flags: parameter name -> (flag, default); the parser's default is None (not typed)
@@ -81,7 +80,9 @@ def add_parser(sub):
     p = sub.add_parser("fit", help="fit collision parameters to a measured cooling curve (CSV)",
                        description=__doc__.split("\n\n")[0])
     p.add_argument("data", help="CSV with t_s, theta_t_m2_s2 [, theta_r_m2_s2, theta_r_over_theta_t, sigma_...]")
-    p.add_argument("--model", default="model-ii", choices=MODELS.names(), help="kinetic-theory model (default model-ii)")
+    p.add_argument("--model", default="model-ii", choices=model_names(),
+                   help="kinetic-theory model (default model-ii; model-ii-sonine: Model II with evolved Sonine "
+                   "cumulants, docs/sonine.md, constant e when collision parameters are free)")
     p.add_argument("--restitution", default="velocity", choices=("constant", "velocity"),
                    help="constant e, or e(v) = e0 [1 - A exp(-(v/Va)^2)] (default velocity)")
     p.add_argument("--free", required=True, help="comma-separated parameters to fit, e.g. e0,mu,beta0 "
@@ -116,7 +117,48 @@ def add_parser(sub):
     p.add_argument("--holdout", type=float, default=None,
                    help=f"fraction of the latest times held out for the comparison (0: none; default "
                    f"{DEFAULT_HOLDOUT:g})")
+    d = p.add_argument_group("the DSMC as forward model (model-ii, model-ii-sonine; docs/sonine.md)")
+    d.add_argument("--forward", default="analytic", choices=("analytic", "dsmc"),
+                   help="analytic: the model's curves (default); dsmc: refine the analytic fit with the DSMC "
+                   "of the same collision rule as forward model (implies --model-error)")
+    d.add_argument("--model-error", action="store_true",
+                   help="report the analytic model's error against a DSMC run at the fitted parameters, and "
+                   "widen or flag the intervals where it is not small")
+    d.add_argument("--dsmc-particles", type=int, default=None,
+                   help=f"particles per DSMC run (default {dsmc_forward.DSMCForward.n_particles}; raised "
+                   f"until the ensemble's noise is below {dsmc_forward.NOISE_RATIO:.2g} of the data's sigma)")
+    d.add_argument("--dsmc-runs", type=int, default=None,
+                   help=f"DSMC runs in the ensemble (default {dsmc_forward.DSMCForward.runs}, >= 2)")
+    d.add_argument("--dsmc-seed", type=int, default=None,
+                   help="seed of the first DSMC run (the others: seed + 1, ...; default 0)")
     return p
+
+
+#: the DSMC flags: (flag, DSMCForward field)
+_DSMC_FLAGS = (("--dsmc-particles", "dsmc_particles", "n_particles"), ("--dsmc-runs", "dsmc_runs", "runs"),
+               ("--dsmc-seed", "dsmc_seed", "seed"))
+
+
+def dsmc_from(args, setup):
+    """The DSMC ensemble of --forward dsmc / --model-error (None without either); UsageError naming
+    the flag for a model without the DSMC's collision rule, a bad value, or a DSMC flag unused."""
+    wanted = args.forward == "dsmc" or args.model_error
+    typed = {field: getattr(args, dest) for _, dest, field in _DSMC_FLAGS if getattr(args, dest) is not None}
+    if not wanted:
+        for flag, dest, _ in _DSMC_FLAGS:
+            if getattr(args, dest) is not None:
+                raise UsageError(flag, f"{flag} does not apply: it sets the DSMC of --forward dsmc or --model-error")
+        return None
+    why = dsmc_forward.unsupported(setup)
+    if why is not None:
+        flag = "--forward" if args.forward == "dsmc" else "--model-error"
+        raise UsageError(flag, f"{flag} needs --model model-ii or model-ii-sonine: {why}")
+    try:
+        return dsmc_forward.DSMCForward(**typed)
+    except ValueError as err:
+        text = str(err)
+        flag = next((f for f, _, field in _DSMC_FLAGS if text.startswith(field)), "--dsmc-particles")
+        raise UsageError(flag, f"{flag}: {text}") from None
 
 
 def _names(text, flag):
@@ -384,11 +426,13 @@ def run(args) -> int:
     values = _values(typed)
     if "theta_t0" not in values and "theta_t0" not in free:
         free.append("theta_t0")
+    forward = dsmc_from(args, setup)
     prob = _problem(data, setup, free, values, args, series)
     out = check_output(args.output, args.force)
     with _interrupts():
         try:
-            return _compute_and_write(prob, setup, particles, data, values, candidates, holdout, out, args, start)
+            return _compute_and_write(prob, setup, particles, data, values, candidates, holdout, out, args, start,
+                                      forward)
         except BaseException as err:
             stop = _interruption(err)
             if isinstance(stop, _Terminated):
@@ -411,12 +455,15 @@ def _interruption(err):
     return None
 
 
-def _compute_and_write(prob, setup, particles, data, values, candidates, holdout, out, args, start):
+def _compute_and_write(prob, setup, particles, data, values, candidates, holdout, out, args, start, forward=None):
     print(f"fit: {setup.label} e, {particles.dim}D, {data.n_points(prob.series)} points of "
           f"{', '.join(prob.series)} from {data.source}; free: {', '.join(prob.free)}", flush=True)
     result = fit_problem(prob, profile=args.profile, progress=lambda line: print("  " + line, flush=True))
     print(f"  level {prob.level}; {result.optimizer['nfev']} evaluations + {result.optimizer['njev']} "
           f"Jacobians, {result.optimizer['ode_solves']} solves in {result.optimizer['wall_time_s']:.2f} s")
+    if forward is not None:
+        print(f"model error of {setup.model} against the DSMC at the fitted parameters ...", flush=True)
+        dsmc_forward.model_error(result, forward)
     for line in report_lines(result):
         print("  " + line)
     comparison = None
@@ -428,6 +475,13 @@ def _compute_and_write(prob, setup, particles, data, values, candidates, holdout
         comparison = compare(prob, result, values=values, candidates=None if candidates == "all" else candidates,
                              holdout=holdout)
         for line in comparison.table():
+            print("  " + line)
+    if args.forward == "dsmc":
+        print("refining with the DSMC as forward model ...", flush=True)
+        analytic, result = result, dsmc_forward.refine(result, forward,
+                                                       progress=lambda line: print("  " + line, flush=True))
+        result.dsmc_forward["analytic_model_error"] = analytic.model_error
+        for line in report_lines(result):
             print("  " + line)
     files = write_outputs(out, result, comparison, args, time.perf_counter() - start)
     print(f"wrote {', '.join(str(out / f) for f in files)}")
@@ -443,13 +497,14 @@ def _num(v, spec=".2f"):
 
 def report_lines(result) -> list[str]:
     """The parameter table, the goodness of fit and the identifiability report as text lines."""
-    lines = [f"{'parameter':10s} {'value':>12s}  {'95 % interval':31s} {'method':8s} status"]
+    width = max([8] + [len(result.parameters[n].method) for n in result.free])
+    lines = [f"{'parameter':10s} {'value':>12s}  {'95 % interval':31s} {'method':{width}s} status"]
     for name in result.free:
         e = result.parameters[name]
         lo, hi = e.ci95
         ci = f"[{'...' if lo is None else f'{lo:.5g}'}, {'...' if hi is None else f'{hi:.5g}'}]"
         unit = f" {e.unit}" if e.unit else ""
-        lines.append(f"{name:10s} {_num(e.value, '12.5g')}  {ci:31s} {e.method:8s} {e.status}"
+        lines.append(f"{name:10s} {_num(e.value, '12.5g')}  {ci:31s} {e.method:{width}s} {e.status}"
                      f"{unit and ' (' + e.unit + ')'}")
     lines.append(f"chi2 {_num(result.chi2)} for {result.n} points, {len(result.free)} free "
                  f"(k = {result.k}); AIC {_num(result.aic)}, AICc {_num(result.aicc)}, BIC {_num(result.bic)}")
@@ -466,8 +521,34 @@ def report_lines(result) -> list[str]:
                  + (", times the Birge ratio" if result.inflation > 1 else "") + "):")
     for c in result.combinations:
         lines.append(f"  std {_num(c.std, '10.3g')}  {c.status:18s} {c.text}")
+    lines.extend(_dsmc_lines(result))
     for w in result.warnings:
         lines.append(f"warning: {w}")
+    return lines
+
+
+def _dsmc_lines(result) -> list[str]:
+    """The model-error report and the DSMC refinement's summary (when the fit has them)."""
+    lines = []
+    me = getattr(result, "model_error", None)
+    if me is not None:
+        d = me["dsmc"]
+        lines.append(f"model error against the DSMC ({d['runs']} x {d['n_particles']} particles, "
+                     f"{d['collisions_per_particle']:.0f} collisions per particle, {d['wall_time_s']:.1f} s; its noise "
+                     + ", ".join(f"{k} {v:.2f}" for k, v in me["noise_ratio"].items()) + " sigma at most):")
+        lines.append("  rms (analytic - DSMC)/sigma per series: "
+                     + ", ".join(f"{k} {v:.2f}" for k, v in me["series_chi"].items()))
+        for name, e in me["parameters"].items():
+            lines.append(f"  {name:10s} shift {e['shift']:+.4g} = {e['shift_in_sd']:.2f} sd -> "
+                         f"{'small' if e['small'] else e['status']}")
+    fw = getattr(result, "dsmc_forward", None)
+    if fw is not None:
+        d = fw["dsmc"]
+        lines.append(f"DSMC forward model: {len(fw['iterations'])} refinement(s), "
+                     f"{'settled' if fw['converged'] else 'NOT settled'}; chi2 of the data against the DSMC at "
+                     f"the refined values {fw['chi2_dsmc']:.2f} for {fw['n_points']} points; ensemble {d['runs']} x "
+                     f"{d['n_particles']} (noise " + ", ".join(f"{k} {v:.2f}" for k, v in fw["noise_ratio"].items())
+                     + f" sigma at most); DSMC time {fw['dsmc_wall_time_s']:.1f} s of {fw['wall_time_s']:.1f} s")
     return lines
 
 
@@ -486,6 +567,8 @@ def fit_json(result, comparison, args, elapsed) -> dict:
            "fixed": s["fixed"], "identifiability": s["identifiability"], "noise": s["noise"],
            "quantile_95": s["quantile"], "profiles": s["profiles"], "optimizer": s["optimizer"],
            "warnings": s["warnings"],
+           "model_error": getattr(result, "model_error", None),
+           "dsmc_forward": getattr(result, "dsmc_forward", None),
            "data": {"file": str(Path(prob.data.source).resolve()), "series": list(prob.series),
                     "n_points": result.n, "t_range_s": [float(prob.data.t[0]), float(prob.data.t[-1])]},
            "arguments": _arguments(args), "elapsed_s": round(elapsed, 3), "versions": versions()}

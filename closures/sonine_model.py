@@ -68,22 +68,38 @@ class ModelIISonine(ModelII):
     ``closure``: the collision rule's cap e as for :class:`closures.ModelII` ("paper" or "exact").
     ``n_samples``, ``seed``, ``lam_max``, ``n_lam``, ``x_range``, ``n_x``: the Monte Carlo table
     (:class:`closures.kinetic.sonine.SonineTable`), built on first use and shared by every model
-    of the same collision model and table settings.
+    of the same collision model and table settings. ``table``: a table to use instead (sampled
+    for a nearby collision model of the same particles and kind of restitution law, e.g. the
+    table a fit holds fixed while it varies the collision parameters, continuum.fit.problem);
+    the Maxwellian parts of the rates stay this model's own.
     """
 
     name = "Model II + Sonine"
     n_cumulants = 4
 
     def __init__(self, particles, restitution, friction=None, *, closure=DEFAULT_CLOSURE, radial=None,
-                 n_samples=400_000, seed=0, lam_max=30.0, n_lam=14, x_range=(-10.0, 5.0), n_x=14):
+                 n_samples=400_000, seed=0, lam_max=30.0, n_lam=14, x_range=(-10.0, 5.0), n_x=14,
+                 table=None):
         super().__init__(particles, restitution, friction, closure=closure, radial=radial)
         self._table_args = dict(closure=closure, n_samples=n_samples, seed=seed, lam_max=lam_max,
                                 n_lam=n_lam, x_range=tuple(x_range), n_x=n_x)
         SonineTable.check_settings(**self._table_args)
         self._nd, self._nr = float(particles.dim), float(particles.n_rot)
+        if table is not None:
+            if not isinstance(table, SonineTable):
+                raise TypeError("table must be a closures.kinetic.sonine.SonineTable")
+            tp = table.particles
+            if (tp.dim, tp.q) != (particles.dim, particles.q) or \
+                    table.restitution.is_constant != restitution.is_constant:
+                raise ValueError(f"table: sampled for dim {tp.dim}, q {tp.q:g} and a "
+                                 f"{'constant' if table.restitution.is_constant else 'velocity-dependent'} e, "
+                                 f"not this model's dim {particles.dim}, q {particles.q:g} and its law")
+        self._given_table = table
 
     @property
     def table(self) -> SonineTable:
+        if self._given_table is not None:
+            return self._given_table
         key = (self.particles.dim, self.particles.q, self.restitution, self.friction,
                tuple(sorted(self._table_args.items())))
         if key not in _TABLES:

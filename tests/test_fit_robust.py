@@ -174,6 +174,16 @@ BAD = [
     (["DATA:good.csv", "--free", "e0", "--compare", "model-x/constant"], "--compare"),
     (["DATA:good.csv", "--free", "e0", "--compare", "classical/velocity,classical/velocity"], "--compare"),
     (["DATA:ratio_only.csv", "--free", "mu"], "--theta-t0"),
+    # the DSMC forward model and the corrected model (issue 28)
+    (["DATA:good.csv", "--free", "e0", "--model", "classical", "--forward", "dsmc"], "--forward"),
+    (["DATA:good.csv", "--free", "e0", "--model", "model-i", "--model-error"], "--model-error"),
+    (["DATA:good.csv", "--free", "e0", "--dsmc-runs", "4"], "--dsmc-runs"),  # no DSMC asked for
+    (["DATA:good.csv", "--free", "e0", "--forward", "dsmc", "--dsmc-runs", "1"], "--dsmc-runs"),
+    (["DATA:good.csv", "--free", "e0", "--forward", "dsmc", "--dsmc-particles", "10"], "--dsmc-particles"),
+    (["DATA:good.csv", "--free", "e0", "--model-error", "--dsmc-particles", "1000000"], "--dsmc-particles"),
+    (["DATA:good.csv", "--free", "e0", "--forward", "dsmc", "--dsmc-seed", "-1"], "--dsmc-seed"),
+    (["DATA:good.csv", "--free", "e0", "--forward", "particles"], "--forward"),
+    (["DATA:good.csv", "--free", "e0,A", "--model", "model-ii-sonine"], "--restitution"),  # e(v) tables per trial
     (["DATA:single.csv", "--free", "e0"], "--free"),  # 1 point cannot determine 2 parameters
     # the output folder
     (["DATA:good.csv", "--free", "e0", "--output", ""], "--output"),

@@ -39,6 +39,14 @@ does not profile it), no parameter or combination is called "determined", and a 
 means the sigma overstate the noise (intervals too wide; warned, not changed). With a noise scale
 estimated chi^2 is n - p by construction and not tested.
 
+A model with Sonine cumulants (model-ii-sonine) and a free collision parameter: its Monte Carlo
+table depends on e, mu, beta0 and costs about a second to sample. The optimizer holds it fixed
+(CoolingProblem.freeze_table) and it is re-sampled at each optimum until the collision parameters
+move by at most TABLE_TOL (a fixed-point iteration, usually two or three tables); the fixed
+point misses the table's own derivative, so the Jacobian of the uncertainty samples a table per
+trial, and a Gauss-Newton step with it is taken when larger than TABLE_STEP_SD standard deviations
+(``optimizer["table_step_sd"]`` reports it).
+
 Bounds on the work: the optimizer runs within FIT_SOLVES_PER_PARAMETER (p + 1) model evaluations
 and FIT_SECONDS, each profile within PROFILE_SOLVES_PER_PARAMETER (p + 1) and PROFILE_SECONDS
 (half per direction). The optimizer stopped by its bound keeps the best point it evaluated and
@@ -77,6 +85,16 @@ DIFF_STEP = 1e-6
 #: step of the central-difference Jacobian at the optimum, relative to max(1, |z|)
 CENTRAL_STEP = 1e-5
 PROFILE_MODES = ("auto", "all", "none")
+#: a cumulant model's Sonine table is held fixed during an optimisation and re-sampled at its
+#: optimum until the collision parameters move by at most TABLE_TOL in fit coordinates, at most
+#: MAX_TABLES times (a fixed-point iteration: the table carries about a tenth of the curve's
+#: sensitivity to e, 6e-4 of 6.5e-3 per 1e-3 in e on the reference case, so each re-sampling
+#: shrinks the error about tenfold)
+TABLE_TOL = 2e-4
+MAX_TABLES = 6
+#: ... then a Gauss-Newton step with the full Jacobian (each trial its own table) is taken when
+#: it is larger than this many standard deviations
+TABLE_STEP_SD = 0.05
 #: tolerance (ftol, xtol, gtol) of the inner fits of a profile
 PROFILE_TOL = 1e-4
 #: a fit whose chi^2 has a tail probability below this is "model inadequate" (or has sigma too large)
@@ -194,6 +212,8 @@ class FitResult:
     inflation: float = 1.0
     #: False when the optimizer stopped at a bound before converging
     converged: bool = True
+    #: the weighted Jacobian dr/dz at z (central differences; n x p)
+    jacobian: np.ndarray | None = None
 
     @property
     def free(self):
@@ -421,17 +441,34 @@ def fit_problem(prob: CoolingProblem, *, profile="auto", z0=None, progress=None,
     warnings = []
     budget = int(max_solves or FIT_SOLVES_PER_PARAMETER * (p + 1))
     seconds = float(max_seconds or FIT_SECONDS)
+    follow = prob.table_follows_parameters
+    collision = [j for j, name in enumerate(prob.free) if name not in ("theta_t0", "theta_r0", "phi")]
+    tables = 0
     with prob.limit(budget, seconds, "the fit"):
-        for passes in range(1, 4):
-            z, r, info = _optimize(prob, z)
-            nfev += info["nfev"]
-            njev += info["njev"]
-            if info["status"] == LIMIT_STATUS:
+        for _ in range(MAX_TABLES if follow else 1):
+            if follow:
+                prob.freeze_table(prob.values_at(z))
+                tables += 1
+            z_table = np.array(z, float)
+            for passes in range(1, 4):
+                z, r, info = _optimize(prob, z)
+                nfev += info["nfev"]
+                njev += info["njev"]
+                if info["status"] == LIMIT_STATUS:
+                    break
+                n_weighted = sum(s is not None for s in prob.noise_scale.values())
+                changed = _estimate_noise(prob, r) if n_weighted else False
+                if not changed or (n_weighted == 1 and len(prob.series) == 1):
+                    break
+            moved = float(np.max(np.abs(z[collision] - z_table[collision]))) if follow else 0.0
+            if info["status"] == LIMIT_STATUS or moved <= TABLE_TOL:
                 break
-            n_weighted = sum(s is not None for s in prob.noise_scale.values())
-            changed = _estimate_noise(prob, r) if n_weighted else False
-            if not changed or (n_weighted == 1 and len(prob.series) == 1):
-                break
+        if follow:
+            if moved > TABLE_TOL:
+                warnings.append(f"the Sonine table was re-sampled {tables} times and the collision parameters "
+                                f"still moved by {moved:.2g} (> {TABLE_TOL:g}) at the last: the fit is not yet "
+                                "consistent with its own table")
+            prob.table = None  # from here every trial samples its own table (the Jacobian sees it)
     try:
         prob.residuals(z)
     except (ValueError, ComputationError):
@@ -447,13 +484,26 @@ def fit_problem(prob: CoolingProblem, *, profile="auto", z0=None, progress=None,
     fit_time = time.perf_counter() - start
     fit_solves = prob.n_solves - solves0
     result = _uncertainty(prob, z, profile, warnings, progress, converged=converged)
+    table_step = None
+    if follow:
+        # the fixed point of the frozen-table fits misses the table's own derivative: one
+        # Gauss-Newton step with the full Jacobian, taken when it exceeds TABLE_STEP_SD
+        step = -np.linalg.pinv(result.jacobian) @ result.residuals
+        sd = np.sqrt(np.diag(result.cov_z))
+        table_step = float(np.max(np.abs(step) / sd))
+        if table_step > TABLE_STEP_SD:
+            z2 = np.clip(z + step, prob.z_lower, prob.z_upper)
+            r2 = prob.safe_residuals(z2)
+            if float(r2 @ r2) < result.chi2:
+                result = _uncertainty(prob, z2, profile, warnings, progress, converged=converged)
     result.optimizer = {"method": "scipy.optimize.least_squares (trf)", "nfev": nfev, "njev": njev,
                         "passes": passes, "status": info["status"], "message": info["message"],
                         "converged": converged, "max_solves": budget, "max_seconds": seconds,
                         "ode_solves": fit_solves, "wall_time_s": fit_time,
                         "solve_time_s": prob.solve_time, "failed_evaluations": prob.n_failures,
                         "last_failure": prob.last_failure or None,
-                        "level": prob.level, "total_solves": prob.n_solves,
+                        "level": prob.level, "total_solves": prob.n_solves, "sonine_tables": tables,
+                        "table_step_sd": table_step,
                         "total_wall_time_s": time.perf_counter() - start}
     return result
 
@@ -542,6 +592,7 @@ def _uncertainty(prob, z, profile, warnings, progress=None, restarts=2, converge
                        n, k, k_eff, m2ll, aic, aic + (2 * k * (k + 1) / (n - k - 1) if n - k - 1 > 0 else math.inf),
                        m2ll + k * math.log(n), q, noise, r, {}, {}, warnings, goodness, inflation, converged)
     result._vt = vt
+    result.jacobian = jac
     better = None
     for j in to_profile:
         solves, t0 = prob.n_solves, time.perf_counter()

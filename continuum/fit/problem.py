@@ -61,6 +61,7 @@ from closures import CoulombFriction, Particles
 from closures._validate import positive, scalar_in_range
 from closures.errors import ComputationError
 from closures.models import REGISTRY as MODELS
+from closures.sonine_model import REGISTRY as CUMULANT_MODELS
 from closures.radial_distribution import as_radial
 from closures.restitution import REGISTRY as RESTITUTIONS
 from closures.scales import brownian_temperature
@@ -88,6 +89,28 @@ SIGMA_MIN_RTOLS = 100.0
 T_MAX_S = 4.35e17
 #: right-hand-side evaluations of one ODE solve (a normal curve takes 100-3000)
 MAX_RHS_EVALUATIONS = 20_000
+#: the Monte Carlo table of model-ii-sonine in a fit (closures.kinetic.sonine.SonineTable): held
+#: fixed by the optimiser and re-sampled at its optima (continuum.fit.estimate, TABLE_TOL), one per
+#: trial (e, mu, beta0) of the Jacobian; sampled with the same seed every time (common random
+#: numbers: the curve is a continuous function of the parameters), 8 Chebyshev nodes in lam (as accurate as
+#: the default 14 on the reference case: Theta_R/Theta_T at 80 collisions per particle 0.93642
+#: against 0.93641) and 2e5 pairs per node (its noise in that ratio about 6e-4, 0.03 of a 2 %
+#: sigma; the default 4e5 x 14 nodes costs 3.5 times as much per trial)
+SONINE_FIT_TABLE = (("n_samples", 200_000), ("n_lam", 8), ("seed", 0))
+
+
+def model_names() -> list:
+    """The models a fit accepts by name: closures.models.REGISTRY's and the cumulant models'."""
+    return MODELS.names() + CUMULANT_MODELS.names()
+
+
+def model_class(name: str):
+    """The class of model ``name`` (either registry); ValueError naming the valid names."""
+    if name in CUMULANT_MODELS.names():
+        return CUMULANT_MODELS.get(name)
+    if name in MODELS.names():
+        return MODELS.get(name)
+    raise ValueError(f"unknown model {name!r}; valid names: {', '.join(model_names())}")
 
 
 class EvaluationLimit(ComputationError):
@@ -147,10 +170,13 @@ def temperature_range(particles: Particles) -> tuple[float, float]:
 class ModelSetup:
     """What a fit holds fixed beside the parameters: the model and law names and the particles.
 
-    ``model``: a name of closures.models.REGISTRY; ``restitution``: a name of
+    ``model``: a name of closures.models.REGISTRY or of the cumulant models
+    (closures.sonine_model.REGISTRY: ``"model-ii-sonine"``, its Monte Carlo table set by
+    ``model_options``, default :data:`SONINE_FIT_TABLE`); ``restitution``: a name of
     closures.restitution.REGISTRY whose law declares ``DOMAINS``; ``closure``: ``"paper"``
     (``"exact"`` rebuilds the quadrature tables for every trial and is refused when any collision
-    parameter is free); ``radial``: the g0 closure (None: the package default).
+    parameter is free); ``radial``: the g0 closure (None: the package default);
+    ``model_options``: extra keyword arguments of the model's constructor, as (name, value) pairs.
     """
 
     particles: Particles
@@ -158,9 +184,12 @@ class ModelSetup:
     restitution: str = "velocity"
     closure: str = "paper"
     radial: object = None
+    model_options: tuple = ()
 
     def __post_init__(self):
-        MODELS.get(self.model)
+        cls = model_class(self.model)
+        if getattr(cls, "n_cumulants", 0) and not self.model_options:
+            object.__setattr__(self, "model_options", SONINE_FIT_TABLE)
         law = RESTITUTIONS.get(self.restitution)
         if not law.DOMAINS:
             raise ValueError(f"restitution {self.restitution!r} declares no parameter domains "
@@ -174,7 +203,12 @@ class ModelSetup:
 
     @property
     def model_class(self):
-        return MODELS.get(self.model)
+        return model_class(self.model)
+
+    @property
+    def has_cumulants(self) -> bool:
+        """True for a model that evolves Sonine cumulants (its table is sampled per trial)."""
+        return bool(getattr(self.model_class, "n_cumulants", 0))
 
     @property
     def law_class(self):
@@ -187,14 +221,17 @@ class ModelSetup:
         cls = self.model_class
         return bool(cls.carries_rotation or hasattr(cls, "lam_at"))
 
-    def make(self, values: dict):
-        """The model for ``values`` (a dict of the parameters by name), built by the constructors."""
+    def make(self, values: dict, table=None):
+        """The model for ``values`` (a dict of the parameters by name), built by the constructors;
+        ``table``: the Sonine table a cumulant model uses instead of its own (CoolingProblem.table)."""
         law = self.law_class(**{k: values[k] for k in self.law_class.DOMAINS})
         cls = self.model_class
         friction = None
         if cls.friction_parameters:
             friction = CoulombFriction(**{k: values.get(k, _UNUSED_FRICTION[k]) for k in CoulombFriction.DOMAINS})
-        kw = {"radial": self.radial}
+        kw = {"radial": self.radial, **dict(self.model_options)}
+        if table is not None:
+            kw["table"] = table
         if self.closure != "paper":
             kw["closure"] = self.closure
         return cls(self.particles, law, friction, **kw)
@@ -340,15 +377,16 @@ def law_defaults(setup: ModelSetup) -> dict:
             if k in setup.law_class.DOMAINS and p.default is not inspect.Parameter.empty}
 
 
-def model_curves(setup: ModelSetup, values: dict, t, rtol=1e-10, atol=1e-12):
-    """``({series: curve at t}, level)`` of ``setup`` with parameter ``values`` (SI), t [s] sorted.
+def model_curves(setup: ModelSetup, values: dict, t, rtol=1e-10, atol=1e-12, table=None):
+    """``({series: curve at t}, level)`` of ``setup`` with parameter ``values`` (SI), t [s] sorted;
+    ``table``: the Sonine table of a cumulant model (None: its own).
 
     theta_t and, for a model with rotation, theta_r and ratio = Theta_R/Theta_T, from
     :func:`continuum.homogeneous.cool` (closed form, or the ODE by :class:`BoundedDOP853`).
     ComputationError if a curve is not finite and positive (Theta_T) at every time.
     """
     t = np.asarray(t, float)
-    model = setup.make(values)
+    model = setup.make(values, table)
     with np.errstate(over="ignore", under="ignore", invalid="ignore", divide="ignore"):
         res = cool(model, values["phi"], values["theta_t0"], float(t[-1]),
                    theta_r0=values.get("theta_r0", EQUILIBRIUM), t_eval=t, rtol=rtol, atol=atol,
@@ -422,6 +460,12 @@ class CoolingProblem:
         if self.setup.closure != "paper" and set(self.free) - {"theta_t0", "theta_r0", "phi"}:
             raise FitInputError("closure", "closure='exact' tabulates the collision integrals for one set of "
                                 "collision parameters: fit them with closure='paper' (or fix them)")
+        if (self.setup.has_cumulants and not self.setup.law_class.is_constant
+                and set(self.free) - {"theta_t0", "theta_r0", "phi"}):
+            raise FitInputError("restitution", f"{self.setup.model} re-samples its Monte Carlo table as the "
+                                "collision parameters move (at each optimum and each trial of the Jacobian), and "
+                                "with e(v) that table has 16 times the nodes (about 30 s each): fit it with a "
+                                "constant e (--restitution constant), or fix the collision parameters")
         self.bounds = dict(bounds or {})
         self.z_lower, self.z_upper, self.end_kinds = self._z_bounds(self.bounds)
         try:
@@ -444,6 +488,12 @@ class CoolingProblem:
         self.last_failure = ""
         self._limit = None
         self._penalty = None
+        #: None, or (t, {series: curve}) added to the model's curves (interpolated in t): the
+        #: defect D - m of a forward model D that the analytic m stands in for
+        #: (continuum.fit.dsmc_forward.refine)
+        self.offset = None
+        #: the Sonine table a cumulant model uses at every trial (:meth:`freeze_table`), or None
+        self.table = None
 
     # -- set-up ----------------------------------------------------------------------------
     def _check_setup(self):
@@ -637,6 +687,20 @@ class CoolingProblem:
         #: per series: the noise scale s_k of a series without given sigma (1 until estimated)
         self.noise_scale = {name: (None if s is not None else 1.0) for name, s in zip(self.series, sig)}
 
+    # -- the Sonine table of a cumulant model ------------------------------------------------
+    @property
+    def table_follows_parameters(self) -> bool:
+        """True for a cumulant model with a free collision parameter: its Monte Carlo table
+        depends on the trial, and the fit holds it fixed between re-samplings (:meth:`freeze_table`)."""
+        return self.setup.has_cumulants and bool(set(self.free) - {"theta_t0", "theta_r0", "phi"})
+
+    def freeze_table(self, values: dict):
+        """Hold the Sonine table sampled at ``values`` (SI) for every trial that follows
+        (continuum.fit.estimate: re-sampled at each optimum until the collision parameters move
+        by less than TABLE_TOL)."""
+        self.table = None
+        self.table = self.setup.make(values).table
+
     # -- coordinates -----------------------------------------------------------------------
     @property
     def z0(self) -> np.ndarray:
@@ -681,9 +745,12 @@ class CoolingProblem:
         start = time.perf_counter()
         self.n_solves += 1
         try:
-            out, self.level = model_curves(self.setup, values, t, self.rtol, self.atol)
+            out, self.level = model_curves(self.setup, values, t, self.rtol, self.atol, self.table)
         finally:
             self.solve_time += time.perf_counter() - start
+        if self.offset is not None:
+            t_off, add = self.offset
+            out = {k: v + np.interp(t, t_off, add[k]) if k in add else v for k, v in out.items()}
         return out
 
     def weights(self) -> list:
@@ -737,8 +804,10 @@ class CoolingProblem:
         """The same problem on the data rows selected by ``mask`` (a held-out split)."""
         sub = self.data.rows(mask)
         vals = dict(self.values if values is None else values)
-        return CoolingProblem(sub, self.setup, self.free, vals, bounds=self.bounds, series=self.series,
-                              rtol=self.rtol, atol=self.atol)
+        out = CoolingProblem(sub, self.setup, self.free, vals, bounds=self.bounds, series=self.series,
+                             rtol=self.rtol, atol=self.atol)
+        out.table = self.table
+        return out
 
 
 #: the smallest residual of a trial the model cannot evaluate (raised to 1e3 times the rms of the
