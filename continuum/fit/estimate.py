@@ -594,23 +594,16 @@ def _uncertainty(prob, z, profile, warnings, progress=None, restarts=2, converge
     result._vt = vt
     result.jacobian = jac
     better = None
-    for j in to_profile:
-        solves, t0 = prob.n_solves, time.perf_counter()
-        prof, best = _profile(prob, result, j, q * q * inflation)
-        if progress is not None:
-            progress(f"profile of {names[j]}: {len(prof.values)} points, {prob.n_solves - solves} solves, "
-                     f"{time.perf_counter() - t0:.1f} s")
-        result.profiles[names[j]] = prof
-        est = estimates[names[j]]
-        est.ci95_profile = prof.interval
-        est.ci95 = prof.interval
-        est.method = "profile"
-        est.status = _override(_status(prof.ends), inadequate, converged)
-        if "evaluation limit" in prof.ends:
-            warnings.append(f"the profile of {names[j]} stopped at its bound of model evaluations or time: "
-                            "its interval is open on that side")
-        if best is not None and (better is None or best[0] < better[0]):
-            better = best
+    frozen = bool(to_profile) and prob.table_follows_parameters and prob.table is None
+    if frozen:
+        prob.freeze_table(result.values)
+    try:
+        for j in to_profile:
+            better = _profile_one(prob, result, j, names, q, inflation, estimates, warnings, progress, inadequate,
+                                  converged, better)
+    finally:
+        if frozen:
+            prob.table = None
     for name, est in estimates.items():
         if est.at_bound and converged:
             j = names.index(name)
@@ -627,6 +620,31 @@ def _uncertainty(prob, z, profile, warnings, progress=None, restarts=2, converge
         return _uncertainty(prob, z_new, profile, warnings, progress, restarts - 1,
                             converged and info["status"] > 0)
     return result
+
+
+def _profile_one(prob, result, j, names, q, inflation, estimates, warnings, progress, inadequate, converged,
+                 better):
+    """The profile of parameter j into ``result`` and its estimate; returns the lowest chi^2
+    point (chi2, z) found by any profile so far, or None. A cumulant model's profiles hold the
+    Sonine table of the fitted parameters fixed (one per trial would take minutes): their
+    intervals neglect the table's share of the curve's sensitivity (about a tenth, TABLE_TOL)."""
+    solves, t0 = prob.n_solves, time.perf_counter()
+    prof, best = _profile(prob, result, j, q * q * inflation)
+    if progress is not None:
+        progress(f"profile of {names[j]}: {len(prof.values)} points, {prob.n_solves - solves} solves, "
+                 f"{time.perf_counter() - t0:.1f} s")
+    result.profiles[names[j]] = prof
+    est = estimates[names[j]]
+    est.ci95_profile = prof.interval
+    est.ci95 = prof.interval
+    est.method = "profile"
+    est.status = _override(_status(prof.ends), inadequate, converged)
+    if "evaluation limit" in prof.ends:
+        warnings.append(f"the profile of {names[j]} stopped at its bound of model evaluations or time: "
+                        "its interval is open on that side")
+    if best is not None and (better is None or best[0] < better[0]):
+        better = best
+    return better
 
 
 def _override(status, inadequate, converged):
