@@ -11,7 +11,12 @@ initial Theta_T (theta_t0) is fitted unless ``--theta-t0`` fixes it; Model II's 
 equilibrium value unless given or free. A value flag the model does not have (``--e`` with e(v),
 ``--e0``/``--A``/``--Va`` with a constant e, ``--mu``/``--beta0``/``--q`` without friction,
 ``--theta-r0`` without an evolved Theta_R) is refused, unless a candidate named with ``--compare``
-uses it; ``--holdout`` needs a comparison.
+uses it; ``--holdout`` needs a comparison. ``--model model-ii-sonine`` fits the Sonine-corrected
+Model II (docs/sonine.md). ``--model-error`` runs the DSMC at the fitted parameters and states the
+analytic model's error (fit.json ``model_error``; intervals widened or "model error dominates");
+``--forward dsmc`` then refines the fit with the DSMC as forward model (fit.json ``dsmc_forward``);
+both need model-ii or model-ii-sonine, and ``--dsmc-particles``/``--dsmc-runs``/``--dsmc-seed``
+apply only with one of them.
 
 Writes fit.json (parameters with value, ci95, status; covariance; identifiability; criterion;
 goodness of fit; the ranking of the models on the same data; undefined numbers as null),

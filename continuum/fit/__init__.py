@@ -13,9 +13,11 @@ homogeneous level, each ODE solve bounded); :mod:`.estimate` does the weighted l
 (bounded in evaluations), covariance, intervals, profile likelihood, the chi^2 test of the model
 and the singular-value report of what the data cannot separate;
 :mod:`.compare` ranks the models on the same data (AIC/BIC and held-out residuals);
-:mod:`.plots` draws fit.png and profile.png.
+:mod:`.dsmc_forward` runs the homogeneous DSMC as forward model (the model error of an analytic
+fit, and the refinement of ``--forward dsmc``); :mod:`.plots` draws fit.png and profile.png.
 
-May import: closures, continuum.errors, continuum.homogeneous, continuum.io, scipy, matplotlib.
+May import: closures, continuum.errors, continuum.homogeneous, continuum.dsmc, continuum.io, scipy,
+matplotlib.
 """
 
 from .data import SERIES, CoolingData, read_cooling_csv, write_cooling_csv

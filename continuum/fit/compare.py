@@ -194,6 +194,8 @@ def compare(main: CoolingProblem, main_result, *, values=None, candidates=None, 
     if candidates is not None:
         setups = list(candidates)
         refused = {}
+    elif main.setup not in setups:  # a cumulant model (not among the default candidates) ranks beside them
+        setups.insert(0, main.setup)
     rows = [CandidateRow(label, *label.split("/"), status=f"not applicable: {why}") for label, why in refused.items()]
     t_cut = None
     deadline = time.monotonic() + COMPARE_SECONDS
