@@ -5,6 +5,8 @@
     setup = ModelSetup(Particles.monolayer_spheres(2e-3, 7800.0), "model-ii", "velocity")
     res = fit(data, setup, free=("e0", "mu", "beta0", "theta_t0"), values={"phi": 0.2, "A": 0.4, ...})
     res.parameters["mu"].value, res.parameters["mu"].ci95, res.parameters["mu"].status
+    model_error(res)        # its error against the DSMC at the fitted values (intervals widened or flagged)
+    refined = refine(res)   # the DSMC as forward model (Model II's collision rule only)
 
 :mod:`.data` reads and checks the CSV; :mod:`.problem` names the parameters, their domains (the
 closures' own), search ranges and fit coordinates, checks the data against the physical range of
@@ -21,6 +23,7 @@ matplotlib.
 """
 
 from .data import SERIES, CoolingData, read_cooling_csv, write_cooling_csv
+from .dsmc_forward import DSMCForward, model_error, refine
 from .estimate import FitResult, fit_problem
 from .problem import (CoolingProblem, EvaluationLimit, FitInputError, ModelSetup, model_curves, parameters_of,
                       simulate, temperature_range)
@@ -33,6 +36,7 @@ def fit(data, setup, free, values=None, *, bounds=None, series=None, profile="au
     return fit_problem(prob, profile=profile)
 
 
-__all__ = ["SERIES", "CoolingData", "read_cooling_csv", "write_cooling_csv", "FitResult", "fit_problem",
+__all__ = ["SERIES", "CoolingData", "read_cooling_csv", "write_cooling_csv", "DSMCForward", "model_error", "refine",
+           "FitResult", "fit_problem",
            "CoolingProblem", "EvaluationLimit", "FitInputError", "ModelSetup", "model_curves", "parameters_of",
            "simulate", "temperature_range", "fit"]

@@ -276,6 +276,8 @@ def refine(result, forward: DSMCForward = DSMCForward(), progress=None):
     final = quiet_ensemble(prob, cur.values, forward)
     runs_wall += final.wall_s
     r_dsmc = prob.residuals_of(final.mean)
+    _, c_fwd, _ = _shift(prob, cur.jacobian, final, final.mean)
+    sd_fwd = np.sqrt(np.maximum(np.diag(c_fwd), 0.0))
     cov = cur.cov_z + c_fwd
     q = cur.quantile
     for j, name in enumerate(prob.free):

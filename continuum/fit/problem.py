@@ -751,6 +751,7 @@ class CoolingProblem:
         if self.offset is not None:
             t_off, add = self.offset
             out = {k: v + np.interp(t, t_off, add[k]) if k in add else v for k, v in out.items()}
+            self.level += " + DSMC defect"
         return out
 
     def weights(self) -> list:
