@@ -690,7 +690,9 @@ def _crossing(point, za, ra, zb, rb, zstart, root, tol_r=0.05, max_iter=30):
     """z where the profile's signed root crosses ``root`` between (za, ra < root) and (zb, rb >= root):
     regula falsi where it falls in the middle 80 % of the bracket, else bisection (a flat profile
     that meets a wall, e.g. a partner parameter reaching its bound), to |r - root| < tol_r; at the
-    evaluation bound, the interpolation in the bracket reached so far."""
+    evaluation bound, the interpolation in the bracket reached so far, or None (an open end) when
+    that bracket's outer root is above 3 root (a failed trial's penalty, or a profile far from
+    linear: the interpolation would put the end next to the inside point)."""
     best = None
     for _ in range(max_iter):
         frac = (root - ra) / (rb - ra) if rb > ra else 0.5
@@ -700,6 +702,8 @@ def _crossing(point, za, ra, zb, rb, zstart, root, tol_r=0.05, max_iter=30):
         try:
             rc, zc_full, best = point(zc, zstart, best)
         except EvaluationLimit:
+            if rb > 3.0 * root:
+                return None
             break
         if abs(rc - root) < tol_r:
             return zc
@@ -790,7 +794,8 @@ def _profile(prob, result, j, crit):
                         start = np.clip(start, prob.z_lower, prob.z_upper)
                     rnext, znext_full, _ = point(znext, start, confirm=True)
                     if rnext >= root:
-                        end, kind = _crossing(point, zprev, rprev, znext, rnext, zfull, root), "data"
+                        end = _crossing(point, zprev, rprev, znext, rnext, zfull, root)
+                        kind = "data" if end is not None else "evaluation limit"
                         break
                     zback, zfull = zfull, znext_full
                     if hit is not None:

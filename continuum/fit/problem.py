@@ -94,8 +94,8 @@ MAX_RHS_EVALUATIONS = 20_000
 #: trial (e, mu, beta0) of the Jacobian; sampled with the same seed every time (common random
 #: numbers: the curve is a continuous function of the parameters), 8 Chebyshev nodes in lam (as accurate as
 #: the default 14 on the reference case: Theta_R/Theta_T at 80 collisions per particle 0.93642
-#: against 0.93641) and 2e5 pairs per node (its noise in that ratio about 6e-4, 0.03 of a 2 %
-#: sigma; the default 4e5 x 14 nodes costs 3.5 times as much per trial)
+#: against 0.93641) and 2e5 pairs per node (its noise in that ratio about 1e-3: 0.93736 and 0.93620
+#: with seeds 0 and 1, 0.05 of a 2 % sigma; the default 4e5 x 14 nodes costs 3.5 times as much)
 SONINE_FIT_TABLE = (("n_samples", 200_000), ("n_lam", 8), ("seed", 0))
 
 
