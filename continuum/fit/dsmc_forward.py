@@ -143,7 +143,7 @@ def noise_ratio(prob, run: EnsembleRun) -> dict:
     """max_i se_i / sigma_i per fitted series (the noise rule's number)."""
     sig = _sigmas(prob)
     return {name: float(np.max(run.se[name][rows] / sig[name]))
-            for name, rows in zip(prob.series, prob._rows)}
+            for name, rows in prob.measured_rows().items()}
 
 
 def quiet_ensemble(prob, values, forward: DSMCForward) -> EnsembleRun:
@@ -166,7 +166,7 @@ def quiet_ensemble(prob, values, forward: DSMCForward) -> EnsembleRun:
 
 def _weighted(prob, curves) -> np.ndarray:
     sig = _sigmas(prob)
-    return np.concatenate([curves[name][rows] / sig[name] for name, rows in zip(prob.series, prob._rows)])
+    return np.concatenate([curves[name][rows] / sig[name] for name, rows in prob.measured_rows().items()])
 
 
 def _shift(prob, jac, run: EnsembleRun, analytic: dict):
@@ -207,7 +207,8 @@ def model_error(result, forward: DSMCForward = DSMCForward(), run: EnsembleRun |
         b = abs(dz[j]) / sd if sd > 0 else math.inf
         small = b <= SMALL_SHIFT or abs(dz[j]) <= FWD_SIGNIFICANCE * sd_fwd
         shifted = par.from_z(result.z[j] + dz[j])
-        entry = {"shift": shifted - est.value, "shift_in_sd": b, "forward_noise_sd_in_sd": sd_fwd / sd if sd > 0 else None,
+        entry = {"shift": shifted - est.value, "shift_in_sd": b,
+                 "forward_noise_sd_in_sd": sd_fwd / sd if sd > 0 else None,
                  "corrected_value": shifted, "small": bool(small), "ci95_analytic": list(est.ci95)}
         if not small:
             lo, hi = est.ci95
@@ -289,13 +290,17 @@ def refine(result, forward: DSMCForward = DSMCForward(), progress=None):
         est.std = sdz * par.dvalue_dz(cur.z[j])
         est.method = "wald+dsmc noise"
     cur.cov_z = cov
+    # the bands (FitResult.band) read C_z = inflation V S^-2 V^T: the same form of the new covariance
+    w, v = np.linalg.eigh(cov / cur.inflation)
+    cur.singular_values, cur._vt = 1.0 / np.sqrt(np.maximum(w, 1e-300)), v.T
     d = np.array([prob.params[n].dvalue_dz(zj) for n, zj in zip(prob.free, cur.z)])
     cur.cov = cov * np.outer(d, d)
     if not converged:
         cur.warnings.append(f"the DSMC refinement did not settle within {MAX_ITERATIONS} iterations (steps above "
                             f"{STEP_TOL:g} standard deviations): its values are the last iterate")
     cur.dsmc_forward = {"iterations": history, "converged": converged, "chi2_dsmc": float(r_dsmc @ r_dsmc),
-                        "n_points": int(r_dsmc.size), "noise_ratio": noise_ratio(prob, final), "forward_noise_sd": sd_fwd.tolist(),
+                        "n_points": int(r_dsmc.size), "noise_ratio": noise_ratio(prob, final),
+                        "forward_noise_sd": sd_fwd.tolist(),
                         "dsmc": _run_info(final), "dsmc_wall_time_s": runs_wall,
                         "wall_time_s": time.perf_counter() - start,
                         "analytic": {n: {"value": result.parameters[n].value, "ci95": list(result.parameters[n].ci95)}

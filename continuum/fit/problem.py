@@ -793,6 +793,10 @@ class CoolingProblem:
             self.last_failure = str(err)
             return np.full(self.n_points, self._penalty or _PENALTY)
 
+    def measured_rows(self) -> dict:
+        """Indices into the data's times of each fitted series' measured points (residual order)."""
+        return dict(zip(self.series, self._rows))
+
     def series_slices(self) -> dict:
         """Slice of each series in the residual vector."""
         out, start = {}, 0
