@@ -4,9 +4,12 @@ Equations (m = rho phi the mass density, rho the material density 3D or mass per
 N = 2 or 3, Theta = Theta_T [m^2/s^2]):
     dm/dt + div(m u) = 0
     m (du/dt + u.grad u) = -grad p + div tau,   tau = eta (grad u + grad u^T - (2/N) div u I) + zeta_b div u I
-    (N/2) m (dTheta/dt + u.grad Theta) = -p div u + tau:grad u + div(kappa grad Theta) + Gamma_T
+    (N/2) m (dTheta/dt + u.grad Theta) = -p div u + tau:grad u - div q + Gamma_T,
+    q = -kappa grad Theta - mu_phi grad phi
 with p = p_hat(phi) Theta, eta = eta_hat sqrt(Theta), zeta_b = zeta_hat sqrt(Theta),
-kappa = kappa_hat sqrt(Theta) (closures.transport) and the model's sink
+kappa = kappa_hat sqrt(Theta) (closures.transport), mu_phi = mu_hat Theta^{3/2} the density-gradient
+heat flux coefficient of a conductivity closure that has one (``mu_hat``: Garzo-Dufty,
+closures.conductivity.garzo_dufty; 0 for the others) and the model's sink
     Gamma_T = -c_n X rho phi^2 g0(phi) Theta^{3/2} / (d sqrt(pi))     (closures.models, Eq. 21)
 with a state-independent X = 1 - e_eff^2 (below).
 
@@ -22,12 +25,15 @@ tau:grad u is quadratic):
     longitudinal (w = w.k/|k|), d/ds (rho', w, theta') = M (rho', w, theta') with
         M = [[ 0,                 -i k,                       0                      ],
              [ -i k A1,           zeta_hat/2 - nu_l k^2,      -i k Z                 ],
-             [ -zeta_hat c_g,     -(2/N) Z i k,               -zeta_hat/2 - chi k^2  ]]
+             [ -zeta_hat c_g - chi_mu k^2, -(2/N) Z i k,      -zeta_hat/2 - chi k^2  ]]
     Z = p_hat/(m0) (= p/(m Theta)), A1 = (dp/dm)_Theta / Theta = Z + phi Z'(phi),
-    nu_l = (2 (N-1)/N eta_hat + zeta_hat_b)/m0,  chi = 2 kappa_hat/(N m0)   [m],
+    nu_l = (2 (N-1)/N eta_hat + zeta_hat_b)/m0,  chi = 2 kappa_hat/(N m0),
+    chi_mu = 2 mu_hat phi0/(N m0)   [m]   (div(mu_phi grad phi) = -mu_hat Theta_h^{3/2} phi0 k^2 rho'),
     c_g = d ln Gamma_T/d ln m - 1 = 1 + phi g0'(phi)/g0(phi)   (Gamma_T ~ phi^2 g0 at fixed Theta).
-The derivatives of p and Gamma_T with respect to m and Theta enter; those of eta, zeta_b and kappa
-do not (they multiply gradients of the uniform state).
+The derivatives of p and Gamma_T with respect to m and Theta enter; those of eta, zeta_b, kappa
+and mu_phi do not (they multiply gradients of the uniform state). The level-3 solvers of
+continuum/ carry no mu_phi term: their linear theory is this one with chi_mu = 0 (a transport
+whose conductivity has no ``mu_hat``), which :func:`hcs_coefficients` gives with ``mu=False``.
 
 Limits: k -> 0 gives the homogeneous perturbations, eigenvalues 0 (density: the denser gas
 cools faster, at theta' = -2 c_g rho'), +zeta_hat/2 (a uniform velocity, constant in t, grows
@@ -37,12 +43,15 @@ family's sound factor) and the heat (entropy) mode, damped at O(k^2).
 
 Critical sizes (L = 2 pi/k_c): the shear mode changes sign at k_s^2 = zeta_hat/(2 nu_hat); the heat
 mode (the real longitudinal eigenvalue that is zeta_hat/2 > 0 at k -> 0) at det M = 0, i.e.
-    det M = -k^2 [A1 (zeta_hat/2 + chi k^2) - Z zeta_hat c_g] = 0,
-    k_h^2 = zeta_hat (Z c_g/A1 - 1/2) / chi.
+    det M = -k^2 [A1 (zeta_hat/2 + chi k^2) - Z (zeta_hat c_g + chi_mu k^2)] = 0,
+    k_h^2 = zeta_hat (Z c_g - A1/2) / (A1 chi - Z chi_mu)
+(if A1 chi <= Z chi_mu the heat mode grows at every k where Z c_g > A1/2: k_h = inf).
 Modes with k below k_c (boxes longer than L) grow: clustering (heat mode) and vortices (shear).
-Dilute (phi g0 -> 0, Z = A1 = c_g = 1): k_h^2/k_s^2 = nu_hat/chi = N eta/(2 kappa); with the elastic
-dilute eta0 and kappa0 = (N(N+2)/(2(N-1))) eta0: L_heat/L_shear = sqrt((N+2)/(N-1)), sqrt(5/2) in
-3D, 2 in 2D.
+Dilute (phi g0 -> 0, Z = A1 = c_g = 1): k_h^2/k_s^2 = nu_hat/(chi - chi_mu) = N eta/(2 (kappa - k0 mu*))
+(mu_phi = k0 mu* Theta^{3/2}/phi with Garzo-Dufty's reduced mu*, kappa0 = k0 sqrt(Theta)); with the
+elastic dilute eta0 and kappa0 = (N(N+2)/(2(N-1))) eta0: L_heat/L_shear = sqrt((N+2)/(N-1)),
+sqrt(5/2) in 3D, 2 in 2D; in Garzo-Dufty's reduced coefficients
+L_heat/L_shear = sqrt((N+2)/(N-1) (kappa* - mu*)/eta*).
 
 Which X: the model's high-temperature dissipation coefficient (the e_eff of the transport
 closures): classical KT 1 - e^2 (e0 for e(v)), a fit's 1 - e_eff^2, Model I's X (rotation slaved
@@ -77,6 +86,7 @@ class HCSCoefficients(NamedTuple):
     z: float
     a1: float
     c_g: float
+    chi_mu_hat: float = 0.0
 
 
 def dissipation_coefficient(model) -> float:
@@ -89,9 +99,10 @@ def dissipation_coefficient(model) -> float:
     return float(model.dissipation_coefficient(HIGH_THETA))
 
 
-def hcs_coefficients(model, transport, phi) -> HCSCoefficients:
+def hcs_coefficients(model, transport, phi, mu=True) -> HCSCoefficients:
     """The :class:`HCSCoefficients` of ``model`` (sink) and ``transport`` (closures.transport.Transport)
-    at solid (area) fraction ``phi`` (a scalar in (0, packing))."""
+    at solid (area) fraction ``phi`` (a scalar in (0, packing)); chi_mu from the conductivity's
+    ``mu_hat`` if it has one and ``mu`` is true, else 0 (the equations of the continuum solvers)."""
     if transport.dim != model.particles.dim:
         raise ValueError(f"transport is for dim={transport.dim}, the model's particles have "
                          f"dim={model.particles.dim}")
@@ -104,9 +115,11 @@ def hcs_coefficients(model, transport, phi) -> HCSCoefficients:
     a1 = c2 - (2.0 / n) * z * z
     g0 = model.radial.g0_unchecked(phi)
     c_g = 1.0 + phi * model.radial.dg0_unchecked(phi) / g0
+    mu_hat = getattr(transport.conductivity, "mu_hat", None) if mu else None
+    chi_mu = 0.0 if mu_hat is None else 2.0 * float(mu_hat(phi)) * phi / (n * m0)
     return HCSCoefficients(n, phi, zeta_hat, eta_hat / m0,
                            (2.0 * (n - 1.0) / n * eta_hat + zb_hat) / m0,
-                           2.0 * kappa_hat / (n * m0), z, a1, c_g)
+                           2.0 * kappa_hat / (n * m0), z, a1, c_g, chi_mu)
 
 
 def _wavenumber(k) -> np.ndarray:
@@ -126,9 +139,10 @@ def shear_mode_rate(model, transport, phi, k):
     return float(out) if out.ndim == 0 else out
 
 
-def longitudinal_matrix(model, transport, phi, k) -> np.ndarray:
-    """M of the module docstring [1/m], shape k.shape + (3, 3), acting on (rho', w, theta')."""
-    c = hcs_coefficients(model, transport, phi)
+def longitudinal_matrix(model, transport, phi, k, mu=True) -> np.ndarray:
+    """M of the module docstring [1/m], shape k.shape + (3, 3), acting on (rho', w, theta');
+    ``mu``: as :func:`hcs_coefficients`."""
+    c = hcs_coefficients(model, transport, phi, mu)
     k = _wavenumber(k)
     ik = 1j * k
     m = np.zeros(k.shape + (3, 3), dtype=complex)
@@ -136,43 +150,56 @@ def longitudinal_matrix(model, transport, phi, k) -> np.ndarray:
     m[..., 1, 0] = -ik * c.a1
     m[..., 1, 1] = 0.5 * c.zeta_hat - c.nu_long_hat * k * k
     m[..., 1, 2] = -ik * c.z
-    m[..., 2, 0] = -c.zeta_hat * c.c_g
+    m[..., 2, 0] = -c.zeta_hat * c.c_g - c.chi_mu_hat * k * k
     m[..., 2, 1] = -(2.0 / c.dim) * c.z * ik
     m[..., 2, 2] = -0.5 * c.zeta_hat - c.chi_hat * k * k
     return m
 
 
-def longitudinal_modes(model, transport, phi, k) -> np.ndarray:
-    """The three eigenvalues [1/m, per unit sqrt(Theta_h)] of the longitudinal system at k [1/m],
-    shape k.shape + (3,), complex, sorted by decreasing real part (then decreasing imaginary part).
-
-    Computed from the real matrix S^-1 M S, S = diag(1, -i, 1) (w = -i w_hat), which has the same
-    eigenvalues: real modes come out exactly real and oscillating ones as exact conjugate pairs.
-    """
-    m = longitudinal_matrix(model, transport, phi, k)
+def longitudinal_real_matrix(model, transport, phi, k, mu=True) -> np.ndarray:
+    """S^-1 M S [1/m], S = diag(1, -i, 1), shape k.shape + (3, 3): the real system of the amplitudes
+    (rho'_c, w_s, theta'_c) of rho' = rho'_c cos(k x), w = w_s sin(k x), theta' = theta'_c cos(k x)
+    (w = -i w_hat); the same eigenvalues as M. ``mu``: as :func:`hcs_coefficients`."""
+    m = longitudinal_matrix(model, transport, phi, k, mu)
     real = m.real.copy()
     real[..., 0, 1] = (m[..., 0, 1] * -1j).real
     real[..., 2, 1] = (m[..., 2, 1] * -1j).real
     real[..., 1, 0] = (m[..., 1, 0] * 1j).real
     real[..., 1, 2] = (m[..., 1, 2] * 1j).real
+    return real
+
+
+def longitudinal_modes(model, transport, phi, k, mu=True) -> np.ndarray:
+    """The three eigenvalues [1/m, per unit sqrt(Theta_h)] of the longitudinal system at k [1/m],
+    shape k.shape + (3,), complex, sorted by decreasing real part (then decreasing imaginary part).
+
+    Computed from the real matrix S^-1 M S (:func:`longitudinal_real_matrix`), which has the same
+    eigenvalues: real modes come out exactly real and oscillating ones as exact conjugate pairs.
+    """
+    real = longitudinal_real_matrix(model, transport, phi, k, mu)
     lam = np.linalg.eigvals(real).astype(complex)
     order = np.lexsort((-lam.imag, -lam.real), axis=-1)
     return np.take_along_axis(lam, order, axis=-1)
 
 
-def critical_wavenumbers(model, transport, phi) -> tuple[float, float]:
+def critical_wavenumbers(model, transport, phi, mu=True) -> tuple[float, float]:
     """(k_shear, k_heat) [1/m] where the shear and the heat mode change sign (module docstring);
-    0 where the mode is stable at every k > 0 (e.g. elastic grains)."""
-    c = hcs_coefficients(model, transport, phi)
+    0 where the mode is stable at every k > 0 (e.g. elastic grains), inf where it grows at every k;
+    ``mu``: as :func:`hcs_coefficients`."""
+    c = hcs_coefficients(model, transport, phi, mu)
     k_s2 = 0.5 * c.zeta_hat / c.nu_hat
-    k_h2 = c.zeta_hat * (c.z * c.c_g / c.a1 - 0.5) / c.chi_hat
+    num = c.zeta_hat * (c.z * c.c_g - 0.5 * c.a1)
+    den = c.a1 * c.chi_hat - c.z * c.chi_mu_hat
+    k_h2 = num / den if den > 0.0 else (math.inf if num > 0.0 else 0.0)
     return math.sqrt(max(k_s2, 0.0)), math.sqrt(max(k_h2, 0.0))
 
 
-def critical_lengths(model, transport, phi) -> tuple[float, float]:
+def critical_lengths(model, transport, phi, mu=True) -> tuple[float, float]:
     """(L_shear, L_heat) = 2 pi / k_c [m]: the box sizes above which the shear and the heat mode of
-    the HCS grow (module docstring); inf where the mode never grows."""
-    return tuple(2.0 * math.pi / k if k > 0.0 else math.inf for k in critical_wavenumbers(model, transport, phi))
+    the HCS grow (module docstring); inf where the mode never grows, 0 where it grows at every size;
+    ``mu``: as :func:`hcs_coefficients`."""
+    return tuple(2.0 * math.pi / k if k > 0.0 else math.inf
+                 for k in critical_wavenumbers(model, transport, phi, mu))
 
 
 def scale_report(model, phi, theta_t, box, transport=None) -> list[str]:

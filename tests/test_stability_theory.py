@@ -8,7 +8,9 @@
 * limits: k -> 0 (the homogeneous perturbations, from finite differences of Model.rates),
   elastic grains (sound modes +-i c k, ideal-gas c when dilute);
 * the critical sizes of docs/design.md section 4 (58 d, 92 d in 3D; 128 d, 256 d in 2D), which are the
-  dilute limit, and why the theory at phi = 0.05 gives other numbers.
+  dilute limit, and why the theory at phi = 0.05 gives other numbers;
+* Garzo-Dufty transport: the density-gradient heat flux -mu_phi grad phi in the sympy linearisation
+  and the sign changes, and the dilute heat/shear size ratio from the reduced coefficients.
 """
 
 import itertools
@@ -98,9 +100,11 @@ def _sympy_system(model, tr, phi0):
     """A function (k, Theta_h) -> (M_longitudinal, transverse rate) per unit sqrt(Theta_h), from the
     PDEs of docs/design.md section 4 linearised once with k and Theta_h as symbols:
         m_t = -(m u)_x,   u_t = -u u_x + (-p_x + (eta_l u_x)_x)/m,   v_t = -u v_x + (eta v_x)_x/m,
-        Theta_t = -u Theta_x + (2/(N m)) (-p u_x + eta_l u_x^2 + eta v_x^2 + (kappa Theta_x)_x + Gamma),
+        Theta_t = -u Theta_x + (2/(N m)) (-p u_x + eta_l u_x^2 + eta v_x^2 + (kappa Theta_x)_x
+                                      + (mu_phi phi_x)_x + Gamma),
     eta_l = 2(N-1)/N eta + zeta_b, p = m Theta (1 + 2^{N-2}(1+e) phi g0), Gamma = -c_n X rho phi^2 g0
-    Theta^{3/2}/(d sqrt(pi)), each transport coefficient c(m) sqrt(Theta) with an arbitrary slope in m.
+    Theta^{3/2}/(d sqrt(pi)), each transport coefficient c(m) sqrt(Theta) (mu_phi = mu_hat(m) Theta^{3/2},
+    0 unless the conductivity has a mu_hat) with an arbitrary slope in m.
     """
     n = model.particles.dim
     rho, d = model.particles.density, model.particles.diameter
@@ -124,12 +128,15 @@ def _sympy_system(model, tr, phi0):
     eta = eta_hat * vary * sp.sqrt(th)
     eta_l = (2 * (n - 1) * eta_hat / n + zb_hat) * vary * sp.sqrt(th)
     kappa = kappa_hat * vary * sp.sqrt(th)
+    mu_of = getattr(tr.conductivity, "mu_hat", None)
+    mu_phi = (0.0 if mu_of is None else float(mu_of(phi0))) * vary * th ** sp.Rational(3, 2)
     rhs_m = -sp.diff(m * u, x)
     rhs_u = -u * sp.diff(u, x) + (-sp.diff(p, x) + sp.diff(eta_l * sp.diff(u, x), x)) / m
     rhs_v = -u * sp.diff(v, x) + sp.diff(eta * sp.diff(v, x), x) / m
     rhs_t = -u * sp.diff(th, x) + 2 / (n * m) * (-p * sp.diff(u, x) + eta_l * sp.diff(u, x) ** 2
                                                 + eta * sp.diff(v, x) ** 2
-                                                + sp.diff(kappa * sp.diff(th, x), x) + gamma)
+                                                + sp.diff(kappa * sp.diff(th, x), x)
+                                                + sp.diff(mu_phi * sp.diff(ph, x), x) + gamma)
 
     def first(expr):
         return (sp.diff(expr, eps).subs(eps, 0) / E).subs(x, 0)
@@ -159,9 +166,31 @@ def _assert_same_spectrum(got, ref, atol):
     assert err < atol, (got, ref)
 
 
+GD_CASES = [
+    ("3D Garzo-Dufty e=0.7", ClassicalKT(P3, ConstantRestitution(0.7)), 0.2),
+    ("2D Garzo-Dufty e=0.6 dilute", ClassicalKT(P2, ConstantRestitution(0.6)), 0.05),
+]
+
+
 @pytest.mark.parametrize("name, model, phi", CASES, ids=[c[0] for c in CASES])
 def test_longitudinal_matrix_equals_sympy_linearisation(name, model, phi):
-    tr = transport_for_model(model)
+    _check_against_sympy(model, transport_for_model(model), phi)
+
+
+@pytest.mark.parametrize("name, model, phi", GD_CASES, ids=[c[0] for c in GD_CASES])
+def test_mu_heat_flux_equals_sympy_linearisation(name, model, phi):
+    tr = transport_for_model(model, theory="garzo-dufty")
+    assert hcs_coefficients(model, tr, phi).chi_mu_hat > 0
+    _check_against_sympy(model, tr, phi)
+    # the mu term is the only difference from the same transport without it
+    k = critical_wavenumbers(model, tr, phi)[1]
+    diff = longitudinal_matrix(model, tr, phi, k) - longitudinal_matrix(model, tr, phi, k, mu=False)
+    assert diff[2, 0] == pytest.approx(-hcs_coefficients(model, tr, phi).chi_mu_hat * k * k, rel=1e-14)
+    diff[2, 0] = 0.0
+    assert np.all(diff == 0)
+
+
+def _check_against_sympy(model, tr, phi):
     k_s, k_h = critical_wavenumbers(model, tr, phi)
     linearised = _sympy_system(model, tr, phi)
     for k in (0.3 * k_h, 1.7 * k_s):
@@ -275,7 +304,37 @@ def test_critical_sizes_of_the_full_theory_and_why_they_differ(particles, expect
 
 @pytest.mark.parametrize("name, model, phi", CASES, ids=[c[0] for c in CASES])
 def test_modes_change_sign_at_the_critical_wavenumbers(name, model, phi):
-    tr = transport_for_model(model)
+    _check_sign_changes(model, transport_for_model(model), phi)
+
+
+@pytest.mark.parametrize("name, model, phi", GD_CASES, ids=[c[0] for c in GD_CASES])
+def test_modes_change_sign_at_the_critical_wavenumbers_with_mu(name, model, phi):
+    tr = transport_for_model(model, theory="garzo-dufty")
+    _check_sign_changes(model, tr, phi)
+    # mu drives heat out of dense regions: the heat mode's critical size is shorter with it
+    assert critical_lengths(model, tr, phi)[1] < 0.95 * critical_lengths(model, tr, phi, mu=False)[1]
+
+
+@pytest.mark.parametrize("particles, e", [(P3, 0.7), (P2, 0.8)])
+def test_dilute_heat_to_shear_size_ratio_with_mu(particles, e):
+    """Dilute (phi -> 0): L_heat/L_shear = sqrt((N+2)/(N-1) (kappa* - mu*)/eta*) with Garzo & Dufty's
+    reduced dilute coefficients (Brey, Dufty, Kim & Santos 1998), written out here from
+    closures.garzo_dufty.numbers: eta* = 1/(nu_eta - zeta/2), kappa* = ((N-1)/N)(1+c*)/(nu_kappa - 2 zeta),
+    mu* = 2 zeta (kappa* + (N-1) c*/(2 N zeta))/(2 nu_kappa - 3 zeta). The sink's zeta cancels in the ratio."""
+    from closures.garzo_dufty import numbers
+
+    n = particles.dim
+    g = numbers(n, e)
+    eta = 1 / (g.n_eta - g.z / 2)
+    kap = (n - 1) / n * (1 + g.c_star) / (g.n_kappa - 2 * g.z)
+    mu = 2 * g.z * (kap + (n - 1) * g.c_star / (2 * n * g.z)) / (2 * g.n_kappa - 3 * g.z)
+    model = ClassicalKT(particles, ConstantRestitution(e))
+    ls, lh = critical_lengths(model, transport_for_model(model, theory="garzo-dufty"), 1e-7)
+    assert lh / ls == pytest.approx(math.sqrt((n + 2) / (n - 1) * (kap - mu) / eta), rel=1e-5)
+    assert mu > 0.05 * kap   # the mu term matters at this e
+
+
+def _check_sign_changes(model, tr, phi):
     k_s, k_h = critical_wavenumbers(model, tr, phi)
     assert shear_mode_rate(model, tr, phi, k_s * (1 - 1e-6)) > 0 > shear_mode_rate(model, tr, phi, k_s * (1 + 1e-6))
     below, at, above = (longitudinal_modes(model, tr, phi, k_h * f) for f in (1 - 1e-4, 1.0, 1 + 1e-4))
