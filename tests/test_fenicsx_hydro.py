@@ -208,7 +208,8 @@ def test_agrees_with_the_py_pde_level_and_converges_to_it():
     the start temperature), Model II with e(v), phi and Theta_T varying: the FEniCSx level on n x n
     squares split into triangles converges to the py-pde level's 64^2 solution, the L1 difference of
     Theta_T falling more than 2.5x per halving of the cells (measured 3.8x and 5.6x from 8 to 32; the
-    reference's own error, py-pde 64^2 against 128^2, is 4e-4 in the mean), 1e-3 at 32^2."""
+    reference's own error, py-pde 64^2 against 128^2, is 4e-4 in the mean), 1e-3 at 32^2; the py-pde
+    run keeps its mass to round-off."""
     from continuum.equations.hydro import HydroPDE, build_hydro_problem
     from continuum.steppers.hydro import HydroSolver
 
@@ -227,6 +228,9 @@ def test_agrees_with_the_py_pde_level_and_converges_to_it():
     problem = build_hydro_problem(model, grid, walls, phi(x, y), theta(x, y))
     state = problem.initial_state()
     HydroSolver(HydroPDE(problem)).make_stepper(state)(state, 0.0, t_end)
+    # no mass crosses the thermal wall, though the gas moves against it (the wall face's Riemann
+    # flux is the reflective one at the cell's own temperature: docs/design.md section 4.3)
+    assert abs(state.data[0].sum() / problem.m0.sum() - 1) < 1e-13
     reference = pde.ScalarField(grid, problem.primitive(state.data)[2])
     errs = []
     for n in (8, 16, 32):

@@ -188,24 +188,6 @@ def test_partial_slip_walls_decay_a_shear_flow_at_the_robin_mode_rate(specularit
     assert (amp / u0) ** 2 < 0.4
 
 
-def test_thermal_walls_let_no_mass_through():
-    """A gas moving against a thermal wall twice as hot and a Johnson-Jackson wall, density and
-    temperature perturbed: the mass is conserved to round-off (the wall faces' hyperbolic flux is the
-    reflective one at the cell's own temperature; the wall's temperature enters by conduction)."""
-    from closures.walls import JohnsonJacksonWall, ThermalWall
-
-    model = ModelII(MONO, VelocityDependentRestitution(), FRIC)
-    length = 0.04
-    grid = pde.CartesianGrid([[0.0, length], [0.0, length]], [16, 16])
-    x, y = grid.cell_coords[..., 0], grid.cell_coords[..., 1]
-    vel = 0.2 * math.sqrt(THETA0) * np.stack([np.cos(np.pi * y / length), np.sin(np.pi * x / length)])
-    walls = [(ThermalWall(2 * THETA0), JohnsonJacksonWall(0.8, specularity=0.3)), ThermalWall(0.5 * THETA0)]
-    problem = build_hydro_problem(model, grid, walls, 0.2 * (1 + 0.1 * np.sin(2 * np.pi * x / length)),
-                                  THETA0 * (1 + 0.2 * np.cos(3 * np.pi * y / length)), velocity0=vel)
-    _, state, _ = _run(problem, 0.1)
-    assert abs(state.data[0].sum() / problem.m0.sum() - 1) < 1e-13
-
-
 def test_specular_walls_reflect_a_sound_pulse_and_keep_mass_and_energy():
     """A pressure pulse in a closed 1D box of specular adiabatic walls (elastic): mass and energy
     are conserved to round-off while the pulse reflects at the walls."""
