@@ -217,3 +217,37 @@ def test_density_gradient_heat_flux_in_the_hydrodynamic_rate(dim):
         errs.append(np.max(np.abs(rates[0] - exact)) / np.max(np.abs(exact)))
         assert np.max(np.abs(rates[1])) < 1e-12 * np.max(np.abs(exact))
     assert errs[1] < 1.5e-3 and errs[0] > 3.5 * errs[1], errs
+
+
+def test_hydrodynamic_heat_mode_follows_the_linear_theory_with_mu():
+    """The growing heat mode of the HCS (k = 0.6 k_heat, 3D, phi = 0.05, e = 0.8) run by the
+    hydrodynamic level with Garzo-Dufty transport grows at the longitudinal eigenvalue of
+    closures.stability WITH the density-gradient heat flux (measured 9.813 against 9.827 1/m per
+    unit s = int sqrt(Theta) dt, 1.4e-3; asserted 1 %), and well away from the theory without it
+    (8.666, 12 % lower): the solvers' mu term and the linear theory's entry agree in sign and size."""
+    import pde
+
+    from closures.stability import critical_wavenumbers, longitudinal_matrix
+    from continuum.equations.hydro import build_hydro_problem
+    from test_hydro_linear import EPS, PHI, THETA0, _evolve
+
+    model = ClassicalKT(Particles(3, 2e-3, 7800.0), ConstantRestitution(0.8))
+    tr = transport_for_model(model, theory="garzo-dufty")
+    k = 0.6 * critical_wavenumbers(model, tr, PHI)[1]
+    lam, vec = np.linalg.eig(longitudinal_matrix(model, tr, PHI, k))
+    i = int(np.argmax(lam.real))
+    lam, v = lam[i].real, vec[:, i] / vec[0, i]
+    without = float(np.max(np.linalg.eigvals(longitudinal_matrix(model, tr, PHI, k, mu=False)).real))
+    grid = pde.CartesianGrid([[0.0, 2 * math.pi / k]], [64], periodic=True)
+    wave = np.exp(1j * k * grid.cell_coords[..., 0])
+    rho1, w1, th1 = (EPS * (v[j] * wave).real for j in range(3))
+    problem = build_hydro_problem(model, grid, "periodic", PHI * (1 + rho1), THETA0 * (1 + th1),
+                                  velocity0=(math.sqrt(THETA0) * w1)[None], transport=tr)
+    zeta_hat = -model.rates(PHI, 1.0)[0]  # Haff: the time at which s reaches 2/lam
+    t0 = 2.0 / (zeta_hat * math.sqrt(THETA0))
+    t_end = t0 * math.expm1(2.0 / lam / (math.sqrt(THETA0) * t0))
+    s, a = _evolve(problem, t_end, 161, lambda phi, u, th, sq: np.mean((phi / PHI - 1) * np.conj(wave)))
+    keep = s >= 0.1 * s[-1]
+    growth = np.polyfit(s[keep], np.log(np.abs(a[keep])), 1)[0]
+    assert growth == pytest.approx(lam, rel=0.01)
+    assert abs(without / lam - 1) > 0.08
