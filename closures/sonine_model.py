@@ -184,7 +184,25 @@ class ModelIISonine(ModelII):
         return self.cumulant_rates(phi, theta_t, theta_r, a)[:2]
 
     def rate_function(self, phi):
-        raise ValueError("model-ii-sonine has cumulant state: use cumulant_rates")
+        raise ValueError("model-ii-sonine has cumulant state: use cumulant_rate_function")
+
+    def cumulant_rate_function(self, phi):
+        """:meth:`cumulant_rates` at a fixed, validated ``phi`` as a fast function
+        (theta_t, theta_r, cumulants array) -> rates, for the ODE's inner loop (no input checks)."""
+        phi = float(self.check_phi(phi))
+        return lambda theta_t, theta_r, a: self._cumulant_rates_unchecked(phi, theta_t, theta_r, a)
+
+    def cumulant_effective_restitution(self, phi, theta_t, theta_r, cumulants):
+        """e_eff = sqrt(1 - X) along a curve, X = -dTheta_T/dt / ((2/N) c_n coef(phi) Theta_T^{3/2})
+        from :meth:`cumulant_rates` (the restitution of the Haff law with the same instantaneous
+        cooling rate); ``theta_t``, ``theta_r`` [m^2/s^2] arrays, ``cumulants`` (4, n). NaN where
+        X > 1 (the corrected rate exceeds the totally inelastic one)."""
+        coef = float(self.collision_coefficient(float(phi)))
+        x = np.array([-self.cumulant_rates(phi, tt, tr, a)[0]
+                      for tt, tr, a in zip(theta_t, theta_r, np.asarray(cumulants).T)])
+        x /= (2.0 / self.particles.dim) * self.c_n * coef * np.asarray(theta_t) ** 1.5
+        with np.errstate(invalid="ignore"):
+            return np.sqrt(1.0 - x)
 
     # -- the homogeneous cooling state ---------------------------------------------------
     def hcs(self, theta_t=1.0, *, linear=False) -> HCS:

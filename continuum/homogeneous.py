@@ -163,21 +163,11 @@ def cool(model, phi, theta_t0, t_end, theta_r0="equilibrium", t_eval=None, *,
                else np.zeros_like(theta_t))
         theta_r = q * lam * theta_t
     if n_cum:
-        e_eff = _cumulant_e_eff(model, phi, theta_t, theta_r, cum)
+        e_eff = model.cumulant_effective_restitution(phi, theta_t, theta_r, cum)
     else:
         e_eff = np.asarray(model.effective_restitution(theta_t, theta_r), dtype=float) * np.ones_like(theta_t)
     return CoolingResult(t=t, theta_t=theta_t, theta_r=theta_r, e_eff=e_eff, lam=lam,
                          level=level, model_name=model.name, info=info, cumulants=cum)
-
-
-def _cumulant_e_eff(model, phi, theta_t, theta_r, cum):
-    """sqrt(1 - X) with X = -dTheta_T/dt / ((2/N) c_n coef Theta_T^{3/2}) of the model's rates."""
-    coef = float(model.collision_coefficient(float(phi)))
-    p = model.particles
-    x = np.array([-model.cumulant_rates(phi, tt, tr, a)[0] for tt, tr, a in zip(theta_t, theta_r, cum.T)])
-    x /= (2.0 / p.dim) * model.c_n * coef * theta_t ** 1.5
-    with np.errstate(invalid="ignore"):
-        return np.sqrt(1.0 - x)
 
 
 def _integrate_cumulants(model, phi, theta_t0, theta_r0, a0, t, method, rtol, atol):
@@ -185,14 +175,14 @@ def _integrate_cumulants(model, phi, theta_t0, theta_r0, a0, t, method, rtol, at
     q = model.particles.q
     u0 = theta_t0 ** -0.5
     phi = float(model.check_phi(phi))
-    rates = model._cumulant_rates_unchecked
+    rates = model.cumulant_rate_function(phi)
     n = a0.size
 
     def rhs(_t, y):
         u = y[0] * u0
         th_t = 1.0 / (u * u)
         lam = max(y[1], 1e-300)
-        r = rates(phi, th_t, q * lam * th_t, y[2:])
+        r = rates(th_t, q * lam * th_t, y[2:])
         return [-0.5 * u ** 3 * r[0] / u0, (r[1] / q - lam * r[0]) / th_t, *r[2:2 + n]]
 
     y0 = [1.0, theta_r0 / (q * theta_t0), *a0]

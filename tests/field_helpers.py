@@ -1,5 +1,7 @@
 """Small builders shared by the field-solver tests (tiny grids keep compile and run times low)."""
 
+import math
+
 import numpy as np
 import pde
 
@@ -52,3 +54,42 @@ def shear_wave_between_walls(n, aspect, theta0=2.5e-3):
     problem = build_hydro_problem(model, grid, [NoSlipWall(), "periodic"], phi, theta0, velocity0=vel)
     nu = float(problem.transport.shear_viscosity.shear_viscosity(phi, theta0)) / (particles.density * phi)
     return problem, x, u0, nu * (np.pi / length) ** 2
+
+
+def mode_history(problem, t_end, n_frames, project):
+    """(s, amplitudes) of a hydrodynamic run of ``problem`` (continuum.equations.hydro) to t_end:
+    project(phi, u, Theta_T, sqrt<Theta_T>) at n_frames times, s the scaled time int sqrt(<Theta>) dt
+    [m] (trapezoid over the frames)."""
+    from continuum.equations.hydro import HydroPDE
+    from continuum.steppers.hydro import HydroSolver
+
+    eq = HydroPDE(problem)
+    state = problem.initial_state()
+    stepper = HydroSolver(eq, cfl=0.3).make_stepper(state)
+    times = np.linspace(0.0, t_end, n_frames)
+    sq, amp = [], []
+    for i, t in enumerate(times):
+        if i:
+            stepper(state, times[i - 1], t)
+        phi, u, th, _ = problem.primitive(state.data)
+        sq.append(math.sqrt(np.mean(th)))
+        amp.append(project(phi, u, th, sq[-1]))
+    s = np.concatenate(([0.0], np.cumsum(0.5 * (np.array(sq[1:]) + np.array(sq[:-1])) * np.diff(times))))
+    return s, np.array(amp)
+
+
+def haff_time_for(model, phi, theta0, s_end):
+    """The time [s] at which the scaled time int sqrt(Theta_h) dt reaches s_end [m] on Haff's law
+    Theta_h = Theta0/(1 + t/t0)^2, t0 = 2/(zeta_hat sqrt(Theta0)), zeta_hat from the model's rate."""
+    zeta_hat = -model.rates(phi, 1.0)[0]
+    t0 = 2.0 / (zeta_hat * math.sqrt(theta0))
+    return t0 * math.expm1(s_end / (math.sqrt(theta0) * t0))
+
+
+def sod_tube(dim):
+    """Sod's problem for an elastic dilute gas of tiny particles (the mean free path far below any
+    cell): (model, gamma = 1 + 2/N, the left and right states (phi, u, phi Theta) as
+    riemann_exact.sample takes them (phi in place of the density), t_end [s])."""
+    particles = Particles(dim, 1e-11, 1.0)
+    model = ClassicalKT(particles, ConstantRestitution(1.0))
+    return model, 1.0 + 2.0 / dim, (1e-5, 0.0, 1e-5 * 1e4), (1.25e-6, 0.0, 1.25e-6 * 8e3), 2e-3

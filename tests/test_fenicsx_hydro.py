@@ -16,14 +16,14 @@ import pde
 import pytest
 
 from cases.scenes import round_cell
-from closures import ClassicalKT, ConstantRestitution, ModelI, ModelII, Particles, VelocityDependentRestitution
+from closures import ClassicalKT, ConstantRestitution, ModelI, ModelII, VelocityDependentRestitution
 from closures.walls import AdiabaticWall, JohnsonJacksonWall, SpecularWall, ThermalWall
 from continuum.backends import fenicsx as fx
 from continuum.errors import RunInterrupted
 from continuum.homogeneous import cool
 from continuum.io.files import read_csv
 
-from field_helpers import FRIC, MONO, SPHERES
+from field_helpers import FRIC, MONO, SPHERES, sod_tube
 from fenicsx_helpers import serial_and_two_ranks
 from riemann_exact import sample
 
@@ -178,11 +178,7 @@ def test_shock_tube_converges_to_the_ideal_gas_riemann_solution(dim, shape):
     with gamma = 1 + 2/N; the L1 error of phi falls at order ~0.85 (0.6-1.2: second order with a
     contact discontinuity; measured 0.78-0.89) and is below 2.5e-3 at 400 cells along x (measured
     1.4e-3 to 2.2e-3, as the py-pde level's test asks)."""
-    particles = Particles(dim, 1e-11, 1.0)
-    model = ClassicalKT(particles, ConstantRestitution(1.0))
-    gamma = 1.0 + 2.0 / dim
-    left, right = (1e-5, 0.0, 1e-5 * 1e4), (1.25e-6, 0.0, 1.25e-6 * 8e3)
-    t_end = 2e-3
+    model, gamma, left, right, t_end = sod_tube(dim)
     errs = []
     for n in (100, 200, 400):
         if shape == "interval":

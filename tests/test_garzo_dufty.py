@@ -204,7 +204,7 @@ def test_density_gradient_heat_flux_in_the_hydrodynamic_rate(dim):
             U = pr.padded(pr.initial_state().data)
             nw, nv = pr.nd + 3, U.shape[0]
             dU = np.zeros_like(U)
-            hk._stage(U, np.zeros((nw,) + U.shape[1:]), np.zeros((hk.NCOEF,) + U.shape[1:]), dU, pr.nd, pr.ncomp,
+            hk.stage(U, np.zeros((nw,) + U.shape[1:]), np.zeros((hk.NCOEF,) + U.shape[1:]), dU, pr.nd, pr.ncomp,
                       pr.rot, pr.n_dof, pr.rho, pr.h, pr.g, pr.n, pr.periodic, hk.DIFFUSIVE, pr.transport_args,
                       pr.wall_args, np.empty(nw), np.empty(nw), np.empty(nv), np.empty(nv), np.empty(nv))
             rates.append(pr.unpadded(dU)[1 + pr.nd])
@@ -229,7 +229,9 @@ def test_hydrodynamic_heat_mode_follows_the_linear_theory_with_mu():
 
     from closures.stability import critical_wavenumbers, longitudinal_matrix
     from continuum.equations.hydro import build_hydro_problem
-    from test_hydro_linear import EPS, PHI, THETA0, _evolve
+    from field_helpers import haff_time_for, mode_history
+
+    PHI, THETA0, EPS = 0.05, 2.5e-3, 1e-4
 
     model = ClassicalKT(Particles(3, 2e-3, 7800.0), ConstantRestitution(0.8))
     tr = transport_for_model(model, theory="garzo-dufty")
@@ -243,10 +245,8 @@ def test_hydrodynamic_heat_mode_follows_the_linear_theory_with_mu():
     rho1, w1, th1 = (EPS * (v[j] * wave).real for j in range(3))
     problem = build_hydro_problem(model, grid, "periodic", PHI * (1 + rho1), THETA0 * (1 + th1),
                                   velocity0=(math.sqrt(THETA0) * w1)[None], transport=tr)
-    zeta_hat = -model.rates(PHI, 1.0)[0]  # Haff: the time at which s reaches 2/lam
-    t0 = 2.0 / (zeta_hat * math.sqrt(THETA0))
-    t_end = t0 * math.expm1(2.0 / lam / (math.sqrt(THETA0) * t0))
-    s, a = _evolve(problem, t_end, 161, lambda phi, u, th, sq: np.mean((phi / PHI - 1) * np.conj(wave)))
+    t_end = haff_time_for(model, PHI, THETA0, 2.0 / lam)  # two e-foldings
+    s, a = mode_history(problem, t_end, 161, lambda phi, u, th, sq: np.mean((phi / PHI - 1) * np.conj(wave)))
     keep = s >= 0.1 * s[-1]
     growth = np.polyfit(s[keep], np.log(np.abs(a[keep])), 1)[0]
     assert growth == pytest.approx(lam, rel=0.01)

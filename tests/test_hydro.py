@@ -11,14 +11,14 @@ import pde
 import pytest
 
 from closures import (ChialvoSundaresan, ClassicalKT, ConstantRestitution, ModelI,
-                      ModelII, Particles, VelocityDependentRestitution)
+                      ModelII, VelocityDependentRestitution)
 from closures.walls import SpecularWall
 from continuum.errors import SolverFailure
 from continuum.homogeneous import cool
 from continuum.equations.hydro import HydroPDE, build_hydro_problem
 from continuum.steppers.hydro import HydroSolver
 
-from field_helpers import FRIC, MONO, SPHERES, shear_wave_between_walls
+from field_helpers import FRIC, MONO, SPHERES, shear_wave_between_walls, sod_tube
 from riemann_exact import sample
 
 THETA0 = 2.5e-3
@@ -115,11 +115,7 @@ def test_shock_tube_converges_to_the_ideal_gas_riemann_solution(dim):
     far below the cell size: Sod's problem converges to the exact ideal-gas Riemann solution with
     gamma = 1 + 2/N (5/3 in 3D, 2 in 2D); the L1 error of the density falls at order ~0.8 (a
     second-order scheme's rate with a contact discontinuity)."""
-    particles = Particles(dim, 1e-11, 1.0)
-    model = ClassicalKT(particles, ConstantRestitution(1.0))
-    gamma = 1.0 + 2.0 / dim
-    left, right = (1e-5, 0.0, 1e-5 * 1e4), (1.25e-6, 0.0, 1.25e-6 * 8e3)
-    t_end = 2e-3
+    model, gamma, left, right, t_end = sod_tube(dim)
     errs = []
     for n in (100, 200, 400):
         grid = pde.CartesianGrid([[0.0, 1.0]], [n])

@@ -18,8 +18,9 @@ import pytest
 from closures import ClassicalKT, ConstantRestitution, Particles
 from closures.stability import critical_wavenumbers, shear_mode_rate
 from closures.transport import transport_for_model
-from continuum.equations.hydro import HydroPDE, build_hydro_problem
-from continuum.steppers.hydro import HydroSolver
+from continuum.equations.hydro import build_hydro_problem
+
+from field_helpers import haff_time_for, mode_history
 
 PARTICLES = Particles(3, 2e-3, 7800.0)
 MODEL = ClassicalKT(PARTICLES, ConstantRestitution(0.9))
@@ -28,29 +29,11 @@ PHI, THETA0, EPS = 0.05, 2.5e-3, 1e-4
 
 
 def _evolve(problem, t_end, n_frames, project):
-    """(s, amplitudes): the mode amplitude relative to its HCS scale at n_frames times, s the
-    scaled time int sqrt(<Theta>) dt [m]."""
-    eq = HydroPDE(problem)
-    state = problem.initial_state()
-    stepper = HydroSolver(eq, cfl=0.3).make_stepper(state)
-    times = np.linspace(0.0, t_end, n_frames)
-    sq, amp = [], []
-    for i, t in enumerate(times):
-        if i:
-            stepper(state, times[i - 1], t)
-        phi, u, th, _ = problem.primitive(state.data)
-        sq.append(math.sqrt(np.mean(th)))
-        amp.append(project(phi, u, th, sq[-1]))
-    s = np.concatenate(([0.0], np.cumsum(0.5 * (np.array(sq[1:]) + np.array(sq[:-1])) * np.diff(times))))
-    return s, np.array(amp)
+    return mode_history(problem, t_end, n_frames, project)
 
 
 def _time_for(s_end):
-    """The time [s] at which the scaled time int sqrt(Theta_h) dt reaches s_end [m] on Haff's law
-    Theta_h = Theta0/(1 + t/t0)^2, t0 = 2/(zeta_hat sqrt(Theta0))."""
-    zeta_hat = -MODEL.rates(PHI, 1.0)[0]
-    t0 = 2.0 / (zeta_hat * math.sqrt(THETA0))
-    return t0 * math.expm1(s_end / (math.sqrt(THETA0) * t0))
+    return haff_time_for(MODEL, PHI, THETA0, s_end)
 
 
 def _slope(s, a, skip=0.2):

@@ -767,7 +767,7 @@ def check_state(U, nd, ncomp, rot, rho, packing, g, n):
 
 
 @kernel(error_model=ERROR_MODEL)
-def _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, parts, transport, walls,
+def stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, parts, transport, walls,
            wl, wr, fl, fr, flux):
     """dU = the ``parts`` of the transport operator at U (primitives, fill_ghosts, cell_coefficients
     and rhs, the first three fused); returns cell_coefficients' two rates."""
@@ -786,7 +786,7 @@ def diffusion_sts(U, tau, cfl_diff, sts_max, Y0, Ya, Yb, L0, Lj, W, C, nd, ncomp
     heat flux) by RKL2 super-time-stepping (continuum.discretisation.rkl2), the stage count s the
     least with tau rho <= cfl_diff (s^2 + s - 2)/2 for the spectral bound rho = 2 dmax of U (its
     diffusive rate, cell_coefficients). Returns (s, dmax); s > sts_max: U untouched (too long)."""
-    d = _stage(U, W, C, L0, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, DIFFUSIVE, transport, walls,
+    d = stage(U, W, C, L0, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, DIFFUSIVE, transport, walls,
                wl, wr, fl, fr, flux)[1]
     s = stages_for(tau * 2.0 * d, cfl_diff, sts_max)
     if s > sts_max:
@@ -794,7 +794,7 @@ def diffusion_sts(U, tau, cfl_diff, sts_max, Y0, Ya, Yb, L0, Lj, W, C, nd, ncomp
     rkl2_first(U, L0, tau, s, Y0, Ya, Yb, g, n)
     # Ya holds Y_{j-1}, Yb Y_{j-2}; stage j writes Y_j over Y_{j-2} and the two swap
     for st in range(2, s + 1):
-        _stage(Ya, W, C, Lj, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, DIFFUSIVE, transport, walls,
+        stage(Ya, W, C, Lj, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, DIFFUSIVE, transport, walls,
                wl, wr, fl, fr, flux)
         rkl2_update(Ya, Yb, Y0, Lj, L0, tau, st, s, g, n)
         Ya, Yb = Yb, Ya
@@ -951,7 +951,7 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
             if rmax <= 0.0:  # the local relaxation rate of the start (a step of length 0 changes nothing)
                 rmax = sink_half(U, 0.0, nd, ncomp, rot, rho, sink, g, n)[1]
             # the rates of the state for the first step; later the rates of the second RK stage
-            amax, dmax = _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, full,
+            amax, dmax = stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, full,
                                 transport, walls, wl, wr, fl, fr, flux)
         shrink = 1.0
         done, undone = 0.0, 0.0  # steps and rejections of the segment before this call
@@ -973,7 +973,7 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
                 status, ci, cj, ck = check_state(U, nd, ncomp, rot, rho, packing, g, n)
         if status == OK and not too_long:
             # SSP-RK2 (Heun): U1 = U + dt L(U); U = (U + U1 + dt L(U1)) / 2
-            ta, td = _stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, part,
+            ta, td = stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, part,
                             transport, walls, wl, wr, fl, fr, flux)
             too_long = dt_fixed <= 0.0 and (dt * ta > 1.5 * cfl or (viscous and not sts and dt * td > 1.5 * cfl_diff))
         rem2 = 0.0
@@ -983,7 +983,7 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
             rk_predict(U, dU, dt, U1, g, n)
             status, ci, cj, ck = check_state(U1, nd, ncomp, rot, rho, packing, g, n)
         if status == OK and not too_long:
-            a2, d2 = _stage(U1, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, part,
+            a2, d2 = stage(U1, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, part,
                             transport, walls, wl, wr, fl, fr, flux)
             rk_average(U, U1, dU, dt, g, n)
             status, ci, cj, ck = check_state(U, nd, ncomp, rot, rho, packing, g, n)

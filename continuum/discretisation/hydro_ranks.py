@@ -88,7 +88,7 @@ class RankLoop:
         return st, i, j, k
 
     def stage(self, X, out, parts):
-        """out = the ``parts`` of the transport operator at X (hydro_kernels._stage with the halo);
+        """out = the ``parts`` of the transport operator at X (hydro_kernels.stage with the halo);
         returns the two rates (maxima over the ranks)."""
         pr, g, n, W, C = self.pr, self.pr.g, self.n, self.W, self.C
         rates = hk.primitives_coefficients(X, W, C, pr.nd, pr.ncomp, pr.rot, pr.rho, pr.transport_args, pr.h, g, n)

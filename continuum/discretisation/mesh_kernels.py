@@ -267,6 +267,15 @@ def _diffusive(gu, gpsi, uf, eta, zeta, kap, n, nd, two_n, with_work, F):
     F[nd + 1] -= work + kap * q
 
 
+@kernel(inline="always", error_model=ERROR_MODEL)
+def _face_value(X, G, PHI, v, q, point, xc, nd):
+    """Row v of cell q's limited linear reconstruction at ``point`` (a face centroid)."""
+    s = 0.0
+    for j in range(nd):
+        s += G[v, q, j] * (point[j] - xc[q, j])
+    return X[v, q] + PHI[v, q] * s
+
+
 @kernel(error_model=ERROR_MODEL)
 def fluxes(X, K, G, PHI, dU, n_owned, nd, ncomp, rot, two_n, hyperbolic, viscous, xc, vol, fa, fb, fn, farea,
            fx, ba, bn, barea, bx, bdist, tsign, slip, theta_g, density_heat, rho):
@@ -297,13 +306,8 @@ def fluxes(X, K, G, PHI, dU, n_owned, nd, ncomp, rot, two_n, hyperbolic, viscous
             F[v] = 0.0
         if hyperbolic:
             for v in range(nd + 5):
-                sa = 0.0
-                sb = 0.0
-                for j in range(nd):
-                    sa += G[v, a, j] * (fx[f, j] - xc[a, j])
-                    sb += G[v, b, j] * (fx[f, j] - xc[b, j])
-                rl[v] = X[v, a] + PHI[v, a] * sa
-                rr[v] = X[v, b] + PHI[v, b] * sb
+                rl[v] = _face_value(X, G, PHI, v, a, fx[f], xc, nd)
+                rr[v] = _face_value(X, G, PHI, v, b, fx[f], xc, nd)
             for c in range(nd):
                 ul[c] = rl[1 + c]
                 ur[c] = rr[1 + c]
@@ -349,10 +353,7 @@ def fluxes(X, K, G, PHI, dU, n_owned, nd, ncomp, rot, two_n, hyperbolic, viscous
             F[v] = 0.0
         if hyperbolic:
             for v in range(nd + 5):
-                sa = 0.0
-                for j in range(nd):
-                    sa += G[v, a, j] * (bx[f, j] - xc[a, j])
-                rl[v] = X[v, a] + PHI[v, a] * sa
+                rl[v] = _face_value(X, G, PHI, v, a, bx[f], xc, nd)
             un = 0.0
             for c in range(nd):
                 un += rl[1 + c] * n[c]

@@ -48,7 +48,7 @@ from closures.errors import ComputationError
 from closures.models import ModelII
 from continuum.dsmc import simulate
 
-from .estimate import _wald, fit_problem
+from .estimate import fit_problem, wald_interval
 
 #: the DSMC ensemble's standard error at most this fraction of the data's sigma (module docstring)
 NOISE_RATIO = 1.0 / 3.0
@@ -285,16 +285,11 @@ def refine(result, forward: DSMCForward = DSMCForward(), progress=None):
         est = cur.parameters[name]
         par = prob.params[name]
         sdz = math.sqrt(cov[j, j])
-        est.ci95, _ = _wald(prob, j, cur.z[j], sdz, q)
+        est.ci95, _ = wald_interval(prob, j, cur.z[j], sdz, q)
         est.ci95_wald = est.ci95
         est.std = sdz * par.dvalue_dz(cur.z[j])
         est.method = "wald+dsmc noise"
-    cur.cov_z = cov
-    # the bands (FitResult.band) read C_z = inflation V S^-2 V^T: the same form of the new covariance
-    w, v = np.linalg.eigh(cov / cur.inflation)
-    cur.singular_values, cur._vt = 1.0 / np.sqrt(np.maximum(w, 1e-300)), v.T
-    d = np.array([prob.params[n].dvalue_dz(zj) for n, zj in zip(prob.free, cur.z)])
-    cur.cov = cov * np.outer(d, d)
+    cur.set_covariance(cov)
     if not converged:
         cur.warnings.append(f"the DSMC refinement did not settle within {MAX_ITERATIONS} iterations (steps above "
                             f"{STEP_TOL:g} standard deviations): its values are the last iterate")

@@ -229,7 +229,17 @@ class FitResult:
         """The Wald interval of ``name`` at confidence ``level`` (SI, clipped to its domain)."""
         j = self.free.index(name)
         q = _quantile(level, self.problem, self.n, self.inflation > 1.0)
-        return _wald(self.problem, j, self.z[j], math.sqrt(self.cov_z[j, j]), q)[0]
+        return wald_interval(self.problem, j, self.z[j], math.sqrt(self.cov_z[j, j]), q)[0]
+
+    def set_covariance(self, cov_z):
+        """Replace the covariance of the fitted z by ``cov_z`` (e.g. with a forward model's noise
+        added), with what reads it: the values' covariance and the factorisation
+        C_z = inflation V S^-2 V^T of the bands and the Mahalanobis distance."""
+        self.cov_z = cov_z
+        w, v = np.linalg.eigh(cov_z / self.inflation)
+        self.singular_values, self._vt = 1.0 / np.sqrt(np.maximum(w, 1e-300)), v.T
+        d = np.array([self.problem.params[n].dvalue_dz(zj) for n, zj in zip(self.free, self.z)])
+        self.cov = cov_z * np.outer(d, d)
 
     def mahalanobis(self, truth: dict) -> float:
         """(z* - z_true)^T C_z^-1 (z* - z_true): chi^2 with p degrees of freedom if the fit is right."""
@@ -567,7 +577,7 @@ def _uncertainty(prob, z, profile, warnings, progress=None, restarts=2, converge
     estimates, to_profile = {}, []
     for j, name in enumerate(names):
         se = math.sqrt(cov_z[j, j])
-        ci, ends = _wald(prob, j, z[j], se, q)
+        ci, ends = wald_interval(prob, j, z[j], se, q)
         loaded = any(abs(vt[k, j]) > 0.2 for k in range(len(s)) if 1.0 / s[k] > POOR_STD)
         poor = se > POOR_STD or any(e != "data" for e in ends) or loaded
         if profile == "all" or (profile == "auto" and poor and not inadequate):
@@ -626,7 +636,7 @@ def _profile_one(prob, result, j, names, q, inflation, estimates, warnings, prog
                  better):
     """The profile of parameter j into ``result`` and its estimate; returns the lowest chi^2
     point (chi2, z) found by any profile so far, or None. A cumulant model's profiles hold the
-    Sonine table of the fitted parameters fixed (one per trial would take minutes): their
+    Sonine table of the fitted parameters fixed (a table per trial costs a Monte Carlo sampling each): their
     intervals neglect the table's share of the curve's sensitivity (about a tenth, TABLE_TOL)."""
     solves, t0 = prob.n_solves, time.perf_counter()
     prof, best = _profile(prob, result, j, q * q * inflation)
@@ -671,7 +681,7 @@ def _status(ends):
     return "undetermined"
 
 
-def _wald(prob, j, zj, se, q):
+def wald_interval(prob, j, zj, se, q):
     """The Wald interval in SI, clipped to the bounds, and what sets each end ("data", "bound",
     or "search limit": then that end is None, open)."""
     par = prob.params[prob.free[j]]

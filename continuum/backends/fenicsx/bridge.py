@@ -44,6 +44,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from continuum.backends.base import Backend, Driver, register
+from continuum.backends.fenicsx.output import FrameSeries, RunState
 from continuum.equations.units import STATS_COLUMNS, per_extent
 from continuum.errors import ParameterError, SolverFailure
 from continuum.run.progress import ProgressLine
@@ -78,35 +79,6 @@ def acoustic_report(scene, phi, theta_t0):
             "largest extent); the frozen phi holds while this is well below 1")
 
 
-class _NodalState:
-    """The solver's state as FieldRun sees it: ``data`` (arrays, nodes) of the nodal arrays."""
-
-    def __init__(self, data):
-        self.data = data
-
-    def copy(self):
-        return _NodalState(np.array(self.data, copy=True))
-
-
-class _PointSeries:
-    """VTKFrames with the interface FieldRun's frames use (write_frame, entries, stem)."""
-
-    def __init__(self, frames):
-        self.frames = frames
-        self.stem = frames.series.stem
-
-    @property
-    def entries(self):
-        return self.frames.series.entries
-
-    @entries.setter
-    def entries(self, value):
-        self.frames.series.entries = value
-
-    def write_frame(self, index, t, _data):
-        self.frames.write(index, t)
-
-
 class FenicsxEquation:
     """The FieldRun side of a :class:`continuum.backends.fenicsx.FenicsxConduction`: statistics columns,
     frame checks, snapshots and the mesh of the figures. No physics."""
@@ -139,7 +111,7 @@ class FenicsxEquation:
     def state(self):
         """The nodal arrays: Theta_T^n, Theta_T^{n-1} (and Theta_R^n, Theta_R^{n-1}: Model II,
         lumped P1, whose sink points are the nodes) [m^2/s^2]."""
-        return _NodalState(np.array(self._history(), float))
+        return RunState(np.array(self._history(), float))
 
     def load(self, state, t, scalars, control=None, history=None):
         """Put a checkpoint's arrays, step history and step control back into the solver
@@ -236,7 +208,8 @@ class FenicsxDriver(Driver):
     def series(self, out_dir, eq):
         from continuum.backends.fenicsx import VTKFrames
 
-        return _PointSeries(VTKFrames(out_dir, eq.solver))
+        frames = VTKFrames(out_dir, eq.solver)
+        return FrameSeries(frames.series, lambda index, t, _data: frames.write(index, t))
 
     def dt_fixed(self):
         return 0.0  # frames are landed on exactly

@@ -31,7 +31,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from continuum.backends.base import Driver
-from continuum.backends.fenicsx.output import PHI_NAME, THETA_R_NAME, THETA_T_NAME
+from continuum.backends.fenicsx.output import PHI_NAME, THETA_R_NAME, THETA_T_NAME, FrameSeries, RunState
 from continuum.equations.units import per_extent
 from continuum.errors import ParameterError, SolverFailure
 from continuum.run.progress import ProgressLine
@@ -44,16 +44,6 @@ MAX_STEPS = 1e8
 FIXED_STEP_FACTOR = 0.9
 PROGRESS_EVERY_S = 0.25
 _MESHIO = {1: "line", 2: "triangle", 3: "tetra"}
-
-
-class _State:
-    """The solver's state as FieldRun sees it: ``data`` = the conserved state (variables, local cells)."""
-
-    def __init__(self, data):
-        self.data = data
-
-    def copy(self):
-        return _State(np.array(self.data, copy=True))
 
 
 class FenicsxHydroEquation:
@@ -82,7 +72,7 @@ class FenicsxHydroEquation:
         self._node_weight = 1.0 / np.maximum(counts, 1.0)
 
     def state(self):
-        return _State(np.array(self.solver.U, float))
+        return RunState(np.array(self.solver.U, float))
 
     def _of(self, state, method):
         """The solver's ``method`` (primitives, statistics) evaluated on ``state`` instead of its own."""
@@ -136,30 +126,6 @@ class FenicsxHydroEquation:
         return out
 
 
-class _CellSeries:
-    """VTKSeries on the mesh's owned cells (FieldRun's write_frame, entries, stem)."""
-
-    def __init__(self, directory, eq):
-        from pathlib import Path
-
-        from continuum.io.vtk import VTKSeries
-
-        Path(directory).mkdir(parents=True, exist_ok=True)
-        self.series = VTKSeries.from_mesh(directory, eq.points, [(_MESHIO[eq.solver.nd], eq.cells)])
-        self.stem = self.series.stem
-
-    @property
-    def entries(self):
-        return self.series.entries
-
-    @entries.setter
-    def entries(self, value):
-        self.series.entries = value
-
-    def write_frame(self, index, t, data):
-        self.series.write_frame(index, t, data)
-
-
 class FenicsxHydroDriver(Driver):
     """Advances a :class:`FenicsxHydroEquation`'s solver between frames (the module docstring)."""
 
@@ -169,7 +135,14 @@ class FenicsxHydroDriver(Driver):
         self.eq = eq
 
     def series(self, out_dir, eq):
-        return _CellSeries(out_dir, eq)
+        """The VTKSeries of the mesh's owned cells."""
+        from pathlib import Path
+
+        from continuum.io.vtk import VTKSeries
+
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
+        series = VTKSeries.from_mesh(out_dir, eq.points, [(_MESHIO[eq.solver.nd], eq.cells)])
+        return FrameSeries(series, series.write_frame)
 
     def checkpoint_extra(self, run):
         return {"fenicsx_hydro": self.eq.solver.loop_state()}

@@ -4,8 +4,9 @@
 py-pde side's, here point data). :class:`VTKFrames` writes a
 :class:`continuum.backends.fenicsx.conduction.FenicsxConduction`'s state as the series field.pvd +
 field_*.vtu (continuum.io.vtk.VTKSeries), from serial runs only; :func:`meshio_cells` turns the VTK
-connectivity of ``dolfinx.plot.vtk_mesh`` into meshio cell blocks. Importing this module does not
-import DOLFINx.
+connectivity of ``dolfinx.plot.vtk_mesh`` into meshio cell blocks; :class:`RunState` and
+:class:`FrameSeries` are a solver's state and series as the run loop sees them. Importing this
+module does not import DOLFINx.
 """
 
 from __future__ import annotations
@@ -46,6 +47,38 @@ class VTKFrames:
         if s.rotating and s.lumped:
             data[THETA_R_NAME] = s.theta_r  # at the P1 nodes (with quadrature points it is not nodal)
         self.series.write_frame(index, t, {}, point_data=data)
+
+
+class RunState:
+    """A solver's state as the run loop (continuum.run.loop.FieldRun) sees it: ``data``, an array
+    (the nodal arrays of the conduction level, the conserved state of the hydrodynamic one)."""
+
+    def __init__(self, data):
+        self.data = data
+
+    def copy(self):
+        return RunState(np.array(self.data, copy=True))
+
+
+class FrameSeries:
+    """A continuum.io.vtk.VTKSeries ``series`` with the interface the run loop's frames use
+    (write_frame, entries, stem); ``write(index, t, data)`` writes one frame."""
+
+    def __init__(self, series, write):
+        self.series = series
+        self.stem = series.stem
+        self._write = write
+
+    @property
+    def entries(self):
+        return self.series.entries
+
+    @entries.setter
+    def entries(self, value):
+        self.series.entries = value
+
+    def write_frame(self, index, t, data):
+        self._write(index, t, data)
 
 
 _VTK_TO_MESHIO = {3: "line", 5: "triangle", 9: "quad", 10: "tetra", 12: "hexahedron", 21: "line3",
