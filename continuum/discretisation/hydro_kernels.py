@@ -22,8 +22,8 @@ One step (Strang splitting):
   the interior face state and its reflection (no mass, energy or spin crosses), and the viscous
   stress does no work (closures.walls.base); the ghost cells carry the walls' temperature and
   tangential-velocity images for the diffusive fluxes.
-The step adapts: dt = min(cfl / max sum_a (|u_a| + c)/h_a, cfl_diff / max 2 D sum_a 1/h_a^2,
-accuracy / max local cooling rate); a step whose result has m <= 0, Theta_T <= 0 or Theta_R < 0 is
+The step adapts: dt = min(cfl / amax, cfl_diff / (dmax + amax), accuracy / max local cooling rate),
+amax = max sum_a (|u_a| + c)/h_a, dmax = max 2 D sum_a 1/h_a^2 (step_length); a step whose result has m <= 0, Theta_T <= 0 or Theta_R < 0 is
 rejected and retried with half the step (never clipped); phi reaching packing stops the run.
 
 Passes over memory (the step loop's; the public kernels primitives, fill_ghosts, cell_coefficients,
@@ -878,8 +878,9 @@ def step_length(t, t_end, amax, dmax, rmax, shrink, dt_fixed, cfl, cfl_diff, acc
     cfl/amax and the accuracy/rmax limit (or the fixed dt_fixed > 0), whether the diffusion is split
     off and super-time-stepped (``ns`` > 0 allows it; it is where that step exceeds ``sts_switch``
     explicit diffusive limits cfl_diff/dmax, 1 for a fixed step), then the diffusive limit (RKL2's
-    sts_max stages per half step, or the explicit one) and the rejection's ``shrink``, landing on
-    t_end. The one rule of advance_from, the MPI loop (continuum.discretisation.hydro_ranks) and the
+    sts_max stages per half step, or the explicit one, cfl_diff/(dmax + amax): SSP-RK2 is stable on
+    the negative real axis to -2, and at the grid scale the upwind part of the HLL flux adds
+    -2 dt amax to the diffusion's -2 dt dmax) and the rejection's ``shrink``, landing on t_end. The one rule of advance_from, the MPI loop (continuum.discretisation.hydro_ranks) and the
     mesh solver (continuum.backends.fenicsx.hydro)."""
     dt_h = cfl / amax if amax > 0.0 else math.inf
     if rmax > 0.0:
@@ -895,8 +896,8 @@ def step_length(t, t_end, amax, dmax, rmax, shrink, dt_fixed, cfl, cfl_diff, acc
         if viscous and dmax > 0.0:
             if sts:  # at most sts_max stages in each half step
                 dt = min(dt, cfl_diff * 0.5 * (sts_max * sts_max + sts_max - 2.0) / dmax)
-            else:
-                dt = min(dt, cfl_diff / dmax)
+            else:  # the HLL flux's upwind dissipation adds to the diffusion's (docs/design.md 4.7)
+                dt = min(dt, cfl_diff / (dmax + amax))
         dt *= shrink
     return min(dt, t_end - t), sts
 
@@ -975,7 +976,8 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
             # SSP-RK2 (Heun): U1 = U + dt L(U); U = (U + U1 + dt L(U1)) / 2
             ta, td = stage(U, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, part,
                             transport, walls, wl, wr, fl, fr, flux)
-            too_long = dt_fixed <= 0.0 and (dt * ta > 1.5 * cfl or (viscous and not sts and dt * td > 1.5 * cfl_diff))
+            too_long = dt_fixed <= 0.0 and (dt * ta > 1.5 * cfl or
+                                            (viscous and not sts and dt * (td + ta) > 1.5 * cfl_diff))
         rem2 = 0.0
         r2 = 0.0
         a2, d2 = amax, dmax

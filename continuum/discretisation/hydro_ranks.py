@@ -164,7 +164,8 @@ class RankLoop:
                     status, ci, cj, ck = self.check(U)
             if status == hk.OK and not too_long:
                 ta, td = self.stage(U, dU, part)
-                too_long = dt_fixed <= 0.0 and (dt * ta > 1.5 * cfl or (viscous and not sts and dt * td > 1.5 * cfl_diff))
+                too_long = dt_fixed <= 0.0 and (dt * ta > 1.5 * cfl or
+                                                (viscous and not sts and dt * (td + ta) > 1.5 * cfl_diff))
             rem2 = r2 = 0.0
             a2, d2 = amax, dmax
             if status == hk.OK and not too_long:

@@ -13,8 +13,8 @@ rejection are those of the Cartesian solver, so both levels answer the same ques
 
 One step (Strang splitting, as continuum.discretisation.hydro_kernels.advance_from):
     sink(dt/2) -> SSP-RK2 (Heun) of the transport operator L -> sink(dt/2)
-with dt = min(cfl / max acoustic rate, cfl_diff / max diffusive rate, accuracy / max local cooling
-rate) (mesh_kernels' rates), or a fixed ``dt``; where the acoustic and accuracy limit exceeds
+with dt = min(cfl / max acoustic rate, cfl_diff / (max diffusive rate + max acoustic rate),
+accuracy / max local cooling rate) (mesh_kernels' rates; hydro_kernels.step_length), or a fixed ``dt``; where the acoustic and accuracy limit exceeds
 STS_SWITCH explicit diffusive limits (``diffusion="auto"``, the default; "sts" always, "explicit"
 never) the diffusive fluxes are split off and super-time-stepped by RKL2
 (continuum.discretisation.rkl2, at most ``sts_max`` stages per half step):
@@ -301,7 +301,8 @@ class FenicsxHydro:
                 return status, False, (0.0, 0.0), 0.0, 0.0
         explicit = self.viscous and not sts
         ta, td = self.stage(self.U, viscous=explicit)
-        too_long = self.dt_fixed is None and (dt * ta > 1.5 * self.cfl or (explicit and dt * td > 1.5 * self.cfl_diff))
+        too_long = self.dt_fixed is None and (dt * ta > 1.5 * self.cfl or
+                                              (explicit and dt * (td + ta) > 1.5 * self.cfl_diff))
         if too_long:
             return hk.OK, True, (ta, td), 0.0, 0.0
         mk.rk_update(self.U, self.U1, self.dU, dt, n_own, False)
