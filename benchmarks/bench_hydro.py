@@ -67,7 +67,7 @@ from benchmarks._bench import measure  # noqa: E402
 from cases.scenes import CLUSTER_HAFF_TIMES, clustering_2d  # noqa: E402
 from closures.conductivity import flux_potential  # noqa: E402
 from closures.kernels import collision_coefficient_kernel, haff_step, sink_coefficients  # noqa: E402
-from closures.transport import transport_hats  # noqa: E402
+from closures.transport import transport_density_heat, transport_hats  # noqa: E402
 from continuum.discretisation import hydro_kernels as hk  # noqa: E402
 from continuum.steppers.fused import FusedSolver  # noqa: E402
 from continuum.equations.hydro import HydroPDE  # noqa: E402
@@ -111,11 +111,12 @@ def _hll(fl, fr, ul, ur, s_l, s_r):
 
 
 @nb.njit(inline="always", **JIT)
-def _face(P, i, j, di, dj, h_n, h_t, ncomp, two_over_n):
+def _face(P, i, j, di, dj, h_n, h_t, ncomp, two_over_n, rho):
     """(mass, momentum x, momentum y, energy) flux through the face between padded cells
     (i-di, j-dj) and (i, j), normal x (di = 1) or y (dj = 1): HLL of the MC-reconstructed
-    primitives, then the centred viscous stress and heat flux. P: m, ux, uy, Theta, p_hat,
-    c^2/Theta, eta, zeta, kappa_hat, psi."""
+    primitives, then the centred viscous stress and heat flux (with the density-gradient heat flux
+    -mu_phi grad phi, zero for a conductivity without mu). P: m, ux, uy, Theta, p_hat, c^2/Theta,
+    eta, zeta, kappa_hat, psi, mu_phi."""
     ml, mr = _lr(P, 0, i, j, di, dj)
     uxl, uxr = _lr(P, 1, i, j, di, dj)
     uyl, uyr = _lr(P, 2, i, j, di, dj)
@@ -156,6 +157,7 @@ def _face(P, i, j, di, dj, h_n, h_t, ncomp, two_over_n):
     tau_t = eta * (dt_n + dn_t)
     work = tau_n * 0.5 * (P[n_v, il, jl] + P[n_v, i, j]) + tau_t * 0.5 * (P[t_v, il, jl] + P[t_v, i, j])
     fe = fe - work - kap * (P[9, i, j] - P[9, il, jl]) / h_n
+    fe -= 0.5 * (P[10, il, jl] + P[10, i, j]) * (P[0, i, j] - P[0, il, jl]) / h_n / rho
     fn = fn - tau_n
     ft = ft - tau_t
     if di == 1:
@@ -165,7 +167,7 @@ def _face(P, i, j, di, dj, h_n, h_t, ncomp, two_over_n):
 
 @nb.njit(**JIT)
 def hand_stage(U, P, dU, hx, hy, ncomp, two_over_n, rho, targs):
-    """dU = L(U) on an nx x ny periodic grid (U, dU: (4, nx, ny); P: (10, nx+4, ny+4)).
+    """dU = L(U) on an nx x ny periodic grid (U, dU: (4, nx, ny); P: (11, nx+4, ny+4)).
     Returns (max wave rate, max diffusion rate) of U as the package's cell_coefficients."""
     nx, ny = U.shape[1], U.shape[2]
     amax = 0.0
@@ -190,10 +192,11 @@ def hand_stage(U, P, dU, hx, hy, ncomp, two_over_n, rho, targs):
             P[7, a, b] = zeta_h * sq
             P[8, a, b] = kap_h
             P[9, a, b] = flux_potential(th)
+            P[10, a, b] = transport_density_heat(m / rho, targs)[1] * th * sq
             c = math.sqrt(c2 * abs(th))
             amax = max(amax, (abs(ux) + c) / hx + (abs(uy) + c) / hy)
             dmax = max(dmax, 2.0 * max((2.0 * eta_h + zeta_h) * sq / m, kap_h * sq / (ncomp * m)) * inv2)
-    for v in range(10):  # periodic ghosts: rows over the interior columns, then columns over all rows
+    for v in range(11):  # periodic ghosts: rows over the interior columns, then columns over all rows
         for g in range(2):
             for j in range(2, ny + 2):
                 P[v, g, j] = P[v, nx + g, j]
@@ -208,7 +211,7 @@ def hand_stage(U, P, dU, hx, hy, ncomp, two_over_n, rho, targs):
                 dU[v, i, j] = 0.0
     for i in range(nx + 1):  # x faces between rows i-1 and i
         for j in range(ny):
-            f = _face(P, i + 2, j + 2, 1, 0, hx, hy, ncomp, two_over_n)
+            f = _face(P, i + 2, j + 2, 1, 0, hx, hy, ncomp, two_over_n, rho)
             for v in range(4):
                 if i < nx:
                     dU[v, i, j] += f[v] / hx
@@ -216,7 +219,7 @@ def hand_stage(U, P, dU, hx, hy, ncomp, two_over_n, rho, targs):
                     dU[v, i - 1, j] -= f[v] / hx
     for i in range(nx):  # y faces between columns j-1 and j
         for j in range(ny + 1):
-            f = _face(P, i + 2, j + 2, 0, 1, hy, hx, ncomp, two_over_n)
+            f = _face(P, i + 2, j + 2, 0, 1, hy, hx, ncomp, two_over_n, rho)
             for v in range(4):
                 if j < ny:
                     dU[v, i, j] += f[v] / hy
@@ -247,7 +250,7 @@ def hand_steps(U, dt, nsteps, hx, hy, ncomp, two_over_n, rho, targs, b_per_coef,
     package's checks (m > 0, Theta > 0 after each stage, fused into the updates). Returns the
     number of steps done (fewer if a state check failed)."""
     nx, ny = U.shape[1], U.shape[2]
-    P = np.zeros((10, nx + 4, ny + 4))
+    P = np.zeros((11, nx + 4, ny + 4))
     dU = np.empty_like(U)
     U0 = np.empty_like(U)
     U1 = np.empty_like(U)
@@ -442,7 +445,7 @@ def profile(pr, module, reps=3):
         "ghosts": (lambda: drv[1](W, a.nd, a.g, a.n, a.periodic, a.h, a.rho, a.wall_args, K), 2),
         "cell_coefficients": (lambda: drv[2](W, C, a.nd, a.ncomp, a.rho, a.transport_args, a.h, a.g, a.n, K), 2),
         "rhs": (lambda: drv[3](W, C, dU, a.nd, a.ncomp, a.rot, float(a.n_dof), a.h, a.g, a.n, parts, wl, wr, fl,
-                               fr, fx, K), 2),
+                               fr, fx, K, a.transport.has_density_heat, a.rho), 2),
         "sink": (lambda: drv[4](U, 1e-9, a.nd, a.ncomp, a.rot, a.rho, a.sink, a.g, a.n, K), 2),
         "checks": (lambda: drv[5](U, a.nd, a.ncomp, a.rot, a.rho, a.packing, a.g, a.n, K), 3),
         "copies_updates": (lambda: drv[6](U, U0, dU, a.g, a.n, K), 1),
@@ -495,17 +498,17 @@ def _profile_drivers(mod):
     params = inspect.signature(getattr(rhs_, "py_func", rhs_)).parameters
     if "density_heat" in params:
         @nb.njit
-        def d_rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux, K):
-            for _ in range(K):  # (the benchmark's box is periodic, its transport without mu)
-                rhs_(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, 0, False, 1.0, wl, wr, fl, fr, flux)
+        def d_rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux, K, density_heat, rho):
+            for _ in range(K):  # (the benchmark's box is periodic: no wall faces)
+                rhs_(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, 0, density_heat, rho, wl, wr, fl, fr, flux)
     elif "wall_faces" in params:
         @nb.njit
-        def d_rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux, K):
+        def d_rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux, K, density_heat=False, rho=1.0):
             for _ in range(K):
                 rhs_(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, 0, wl, wr, fl, fr, flux)
     else:  # a baseline before rhs took the wall faces
         @nb.njit
-        def d_rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux, K):
+        def d_rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux, K, density_heat=False, rho=1.0):
             for _ in range(K):
                 rhs_(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, viscous, wl, wr, fl, fr, flux)
 

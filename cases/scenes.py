@@ -19,6 +19,7 @@ from closures import ConstantRestitution, CoulombFriction, Particles, VelocityDe
 from closures.kinetic.exact import CLOSURES
 from closures.models import REGISTRY as MODELS
 from closures.conductivity import REGISTRY as _CONDUCTIVITY
+from closures.transport import THEORIES as _THEORIES
 from closures.radial_distribution import REGISTRY as _RADIAL
 from closures.restitution import REGISTRY as _RESTITUTION
 from closures.scales import haff_time, mean_free_path
@@ -39,8 +40,12 @@ Closure = choice("paper: e0 in theta_c and beta_f (the paper); exact: the per-co
                  "(Model I/II)", CLOSURES)
 Radial = choice("radial distribution g0 at contact (closures.radial_distribution): torquato diverges at random "
                 "close packing, carnahan-starling (3D) / henderson (2D) at phi = 1", tuple(_RADIAL.names()))
-Conductivity = choice("conductivity closure (closures.conductivity): lun (3D), enskog-disks (2D)",
-                      tuple(_CONDUCTIVITY.names()), optional=True, none_means="the model's: lun in 3D, enskog-disks in 2D")
+Conductivity = choice("conductivity closure (closures.conductivity), in place of the transport theory's",
+                      tuple(_CONDUCTIVITY.names()), optional=True,
+                      none_means="the transport theory's")
+Transport = choice("transport theory (closures.theories): garzo-dufty (Garzo & Dufty "
+                   "1999) or lun (Lun et al. 1984 in 3D, Enskog disks in 2D)", tuple(_THEORIES), optional=True,
+                   none_means="garzo-dufty, or lun where its first Sonine fails (e_eff below about 0.4)")
 Level = choice("model level", LEVELS, optional=True,
                none_means="the lowest that represents the scene: homogeneous, else hydrodynamic")
 Cells = whole("cells per axis", lo=4)
@@ -100,7 +105,7 @@ def steel_spheres():
 
 @scene
 def hot_spot(model: Model = "model-i", restitution: Restitution = "constant", closure: Closure = "paper",
-             radial: Radial = "torquato", conductivity: Conductivity = None,
+             radial: Radial = "torquato", conductivity: Conductivity = None, transport: Transport = None,
              cells: Cells = 64, t_end: TEnd = 10.0, length: length("side of the square box") = 0.1,
              theta_bg: temperature("background Theta_T0") = 2.5e-4,
              amplitude: number("excess of the spot: its centre starts at theta_bg (1 + amplitude)", lo=0.0) = 9.0,
@@ -114,7 +119,7 @@ def hot_spot(model: Model = "model-i", restitution: Restitution = "constant", cl
     """
     c = length / 2
     return Scene(
-        conductivity=conductivity,
+        conductivity=conductivity, transport=transport,
         name="hot_spot", description=__doc_line(hot_spot), model=make_model(monolayer(), model, restitution, closure, radial=radial),
         box=[(0.0, length)] * 2, cells=[cells] * 2, walls=PeriodicBoundary(), phi=phi,
         theta_t0=lambda x, y: theta_bg * (1 + amplitude * np.exp(-((x - c) ** 2 + (y - c) ** 2) / (2 * width ** 2))),
@@ -123,7 +128,7 @@ def hot_spot(model: Model = "model-i", restitution: Restitution = "constant", cl
 
 @scene
 def steel_cell(model: Model = "model-ii", restitution: Restitution = "velocity", closure: Closure = "paper",
-             radial: Radial = "torquato", conductivity: Conductivity = None,
+             radial: Radial = "torquato", conductivity: Conductivity = None, transport: Transport = None,
                cells: whole("cells along x (along y: cells/4, at least 4)", lo=4) = 48, t_end: TEnd = 5.0,
                lx: length("width of the cell between the walls") = 0.1, ly: length("height of the cell (periodic)") = 0.025,
                theta_core: temperature("Theta_T0 in the middle of the cell") = 1e-3,
@@ -140,7 +145,7 @@ def steel_cell(model: Model = "model-ii", restitution: Restitution = "velocity",
     """
     ny = max(4, cells // 4)
     return Scene(
-        conductivity=conductivity,
+        conductivity=conductivity, transport=transport,
         name="steel_cell", description=__doc_line(steel_cell), model=make_model(monolayer(), model, restitution, closure, radial=radial),
         box=[(0.0, lx), (0.0, ly)], cells=[cells, ny],
         walls=[JohnsonJacksonWall(e_w, specularity=specularity), PeriodicBoundary()], phi=phi,
@@ -150,7 +155,7 @@ def steel_cell(model: Model = "model-ii", restitution: Restitution = "velocity",
 
 @scene
 def column(model: Model = "model-i", restitution: Restitution = "constant", closure: Closure = "paper",
-             radial: Radial = "torquato", conductivity: Conductivity = None,
+             radial: Radial = "torquato", conductivity: Conductivity = None, transport: Transport = None,
            cells: Cells = 100, t_end: TEnd = 0.8, height: length("height of the column") = 0.05,
            theta_wall: temperature("temperature of the thermal wall at x = 0") = 1e-2,
            theta0: temperature("initial Theta_T0 of the gas", field=True) = 1e-3, phi: Phi3Field = 0.1,
@@ -165,7 +170,7 @@ def column(model: Model = "model-i", restitution: Restitution = "constant", clos
     plug packs within 0.5 s (measured, 100 cells).
     """
     return Scene(
-        conductivity=conductivity,
+        conductivity=conductivity, transport=transport,
         name="column", description=__doc_line(column), model=make_model(steel_spheres(), model, restitution, closure, radial=radial),
         box=[(0.0, height)], cells=[cells], walls=[(ThermalWall(theta_wall), AdiabaticWall())],
         phi=phi, theta_t0=theta0, t_end=t_end, frame_spacing="linear", level=level)
@@ -173,7 +178,7 @@ def column(model: Model = "model-i", restitution: Restitution = "constant", clos
 
 @scene
 def box_3d(model: Model = "model-ii", restitution: Restitution = "constant", closure: Closure = "paper",
-             radial: Radial = "torquato", conductivity: Conductivity = None,
+             radial: Radial = "torquato", conductivity: Conductivity = None, transport: Transport = None,
            cells: Cells = 16, t_end: TEnd = 5.0, length: length("side of the cube") = 0.04,
            phi_bottom: fraction("volume fraction at z = 0", 3) = 0.4,
            phi_top: fraction("volume fraction at z = length", 3) = 0.1,
@@ -184,7 +189,7 @@ def box_3d(model: Model = "model-ii", restitution: Restitution = "constant", clo
     flows down from the dilute top.
     """
     return Scene(
-        conductivity=conductivity,
+        conductivity=conductivity, transport=transport,
         name="box_3d", description=__doc_line(box_3d), model=make_model(steel_spheres(), model, restitution, closure, radial=radial),
         box=[(0.0, length)] * 3, cells=[cells] * 3, walls=AdiabaticWall(),
         phi=lambda x, y, z: phi_bottom + (phi_top - phi_bottom) * z / length, theta_t0=theta0, t_end=t_end,
@@ -193,13 +198,13 @@ def box_3d(model: Model = "model-ii", restitution: Restitution = "constant", clo
 
 @scene
 def uniform_box(model: Model = "model-ii", restitution: Restitution = "velocity", closure: Closure = "paper",
-             radial: Radial = "torquato", conductivity: Conductivity = None,
+             radial: Radial = "torquato", conductivity: Conductivity = None, transport: Transport = None,
                 cells: Cells = 16, t_end: TEnd = 5.0, length: length("side of the square box") = 0.05,
                 theta0: temperature("initial Theta_T0", field=True) = 2.5e-3, phi: Phi2Field = DEFAULT_PHI,
                 level: Level = None):
     """A uniform periodic monolayer: homogeneous, so it runs the homogeneous solver unless forced."""
     return Scene(
-        conductivity=conductivity,
+        conductivity=conductivity, transport=transport,
         name="uniform_box", description=__doc_line(uniform_box), model=make_model(monolayer(), model, restitution, closure, radial=radial),
         box=[(0.0, length)] * 2, cells=[cells] * 2, walls=PeriodicBoundary(), phi=phi, theta_t0=theta0,
         t_end=t_end, level=level)
@@ -207,7 +212,7 @@ def uniform_box(model: Model = "model-ii", restitution: Restitution = "velocity"
 
 @scene
 def hot_slab(model: Model = "classical", restitution: Restitution = "constant", closure: Closure = "paper",
-             radial: Radial = "torquato", conductivity: Conductivity = None,
+             radial: Radial = "torquato", conductivity: Conductivity = None, transport: Transport = None,
              cells: Cells = 128, t_end: duration("end time", optional=True,
                                                  none_means="1.5 Haff times of the cold gas") = None,
              phi: Phi3 = 0.05, theta_cold: temperature("Theta_T0 of the cold gas") = DEFAULT_THETA_T0,
@@ -232,7 +237,7 @@ def hot_slab(model: Model = "classical", restitution: Restitution = "constant", 
                                       "and the default t_end (1.5 Haff times) is infinite; give {t_end=...} [s]")
     lo, hi = 0.5 * length * (1.0 - slab_fraction), 0.5 * length * (1.0 + slab_fraction)
     return Scene(
-        conductivity=conductivity,
+        conductivity=conductivity, transport=transport,
         name="hot_slab", description=__doc_line(hot_slab), model=m, box=[(0.0, length)], cells=[cells],
         walls=PeriodicBoundary(), phi=phi,
         theta_t0=lambda x: theta_cold * np.where((x > lo) & (x < hi), hot_factor, 1.0),
@@ -248,7 +253,7 @@ MESH_SCENE_ACCURACY = 1e-3
 
 @scene
 def round_cell(model: Model = "model-i", restitution: Restitution = "velocity", closure: Closure = "paper",
-               radial: Radial = "torquato", conductivity: Conductivity = None,
+               radial: Radial = "torquato", conductivity: Conductivity = None, transport: Transport = None,
                radius: length("radius of the round cell") = 0.02,
                h: length("mesh size (the triangles' edge, gmsh)") = 0.002,
                t_end: TEnd = 0.2, theta0: temperature("initial Theta_T0 (uniform)", field=True) = DEFAULT_THETA_T0,
@@ -281,7 +286,7 @@ def round_cell(model: Model = "model-i", restitution: Restitution = "velocity", 
     from continuum.backends.fenicsx.meshes import DiskMesh
 
     return Scene(
-        conductivity=conductivity, name="round_cell", description=__doc_line(round_cell),
+        conductivity=conductivity, transport=transport, name="round_cell", description=__doc_line(round_cell),
         model=make_model(monolayer(), model, restitution, closure, radial=radial), box=None, cells=None,
         walls={"rim": JohnsonJacksonWall(e_w, specularity=specularity)}, phi=phi, theta_t0=theta0, t_end=t_end, n_frames=21,
         frame_spacing="linear", level=level, mesh=DiskMesh(radius, h),
@@ -290,7 +295,7 @@ def round_cell(model: Model = "model-i", restitution: Restitution = "velocity", 
 
 @scene
 def cylinder_3d(model: Model = "model-i", restitution: Restitution = "constant", closure: Closure = "paper",
-                radial: Radial = "torquato", conductivity: Conductivity = None,
+                radial: Radial = "torquato", conductivity: Conductivity = None, transport: Transport = None,
                 radius: length("radius of the cylinder") = 0.02, height: length("height of the cylinder") = 0.04,
                 h: length("mesh size (the tetrahedra's edge, gmsh)") = 0.0025,
                 t_end: TEnd = 0.2, theta0: temperature("initial Theta_T0 (uniform)", field=True) = DEFAULT_THETA_T0,
@@ -321,7 +326,7 @@ def cylinder_3d(model: Model = "model-i", restitution: Restitution = "constant",
     from continuum.backends.fenicsx.meshes import CylinderMesh
 
     return Scene(
-        conductivity=conductivity, name="cylinder_3d", description=__doc_line(cylinder_3d),
+        conductivity=conductivity, transport=transport, name="cylinder_3d", description=__doc_line(cylinder_3d),
         model=make_model(steel_spheres(), model, restitution, closure, radial=radial), box=None, cells=None,
         walls={"side": JohnsonJacksonWall(e_w, specularity=specularity), "bottom": ThermalWall(theta_bottom),
                "top": JohnsonJacksonWall(e_w, specularity=specularity)},
@@ -373,7 +378,7 @@ CLUSTER_HAFF_TIMES = 400.0
 
 @scene
 def clustering_2d(model: Model = "model-i", restitution: Restitution = "constant", closure: Closure = "paper",
-             radial: Radial = "torquato", conductivity: Conductivity = None,
+             radial: Radial = "torquato", conductivity: Conductivity = None, transport: Transport = None,
                   cells: Cells = 128,
                   t_end: duration("end time", optional=True, none_means="400 Haff times") = None,
                   phi: Phi2 = DEFAULT_PHI, theta0: temperature("initial Theta_T0") = DEFAULT_THETA_T0,
@@ -394,11 +399,11 @@ def clustering_2d(model: Model = "model-i", restitution: Restitution = "constant
     particles = monolayer()
     m = make_model(particles, model, restitution, closure, radial=radial)
     if length is None:
-        length = 4.0 * _critical_length(m, phi, theta0)
+        length = 4.0 * _critical_length(m, phi, conductivity, transport)
     if t_end is None:
         t_end = CLUSTER_HAFF_TIMES * haff_time(m, phi, theta0)
     return Scene(
-        conductivity=conductivity,
+        conductivity=conductivity, transport=transport,
         name="clustering_2d", description=__doc_line(clustering_2d), model=m, box=[(0.0, length)] * 2,
         cells=[cells] * 2, walls=PeriodicBoundary(), phi=phi, theta_t0=theta0, t_end=t_end,
         velocity0=_random_velocity((0, 1), length, noise * theta0 ** 0.5, seed), level=level)
@@ -406,7 +411,7 @@ def clustering_2d(model: Model = "model-i", restitution: Restitution = "constant
 
 @scene
 def clustering_3d(model: Model = "model-i", restitution: Restitution = "constant", closure: Closure = "paper",
-             radial: Radial = "torquato", conductivity: Conductivity = None,
+             radial: Radial = "torquato", conductivity: Conductivity = None, transport: Transport = None,
                   cells: Cells = 48,
                   t_end: duration("end time", optional=True, none_means="400 Haff times") = None,
                   phi: Phi3 = 0.1, theta0: temperature("initial Theta_T0") = DEFAULT_THETA_T0,
@@ -422,11 +427,11 @@ def clustering_3d(model: Model = "model-i", restitution: Restitution = "constant
     particles = steel_spheres()
     m = make_model(particles, model, restitution, closure, radial=radial)
     if length is None:
-        length = 4.0 * _critical_length(m, phi, theta0)
+        length = 4.0 * _critical_length(m, phi, conductivity, transport)
     if t_end is None:
         t_end = CLUSTER_HAFF_TIMES * haff_time(m, phi, theta0)
     return Scene(
-        conductivity=conductivity,
+        conductivity=conductivity, transport=transport,
         name="clustering_3d", description=__doc_line(clustering_3d), model=m, box=[(0.0, length)] * 3,
         cells=[cells] * 3, walls=PeriodicBoundary(), phi=phi, theta_t0=theta0, t_end=t_end,
         velocity0=_random_velocity((0, 1, 2), length, noise * theta0 ** 0.5, seed), level=level)
@@ -435,14 +440,15 @@ def clustering_3d(model: Model = "model-i", restitution: Restitution = "constant
 clustering_2d.box_parameters = clustering_3d.box_parameters = ("length",)
 
 
-def _critical_length(model, phi, theta0):
-    """The larger of the critical lengths of the shear and heat modes (closures.stability) [m]."""
+def _critical_length(model, phi, conductivity, theory):
+    """The larger of the critical lengths of the shear and heat modes (closures.stability) [m] with
+    the scene's transport (a theory name or None: closures.transport's default)."""
     try:
         from closures.stability import critical_lengths
         from closures.transport import transport_for_model
     except ImportError:  # pragma: no cover
         return 200.0 * model.particles.diameter
-    return max(critical_lengths(model, transport_for_model(model), phi))
+    return max(critical_lengths(model, transport_for_model(model, conductivity, theory=theory), phi))
 
 
 def __doc_line(f):

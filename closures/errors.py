@@ -9,3 +9,9 @@ class ComputationError(RuntimeError):
 
 class RootNotFound(ComputationError):
     """A root finder found no root (e.g. Model I's Gamma_R(lam) = 0)."""
+
+
+class TheoryRangeError(ValueError):
+    """A closure's theory does not hold at the given parameters (e.g. Garzo-Dufty's first-Sonine
+    transport coefficients turn <= 0 below packing at a strong inelasticity): valid input outside
+    the theory's range, which a default may answer with another theory (closures.transport)."""

@@ -9,9 +9,13 @@ families: :func:`transport_density_heat`).
 :func:`transport_for_model` returns the four closures of a model as a :class:`Transport`;
 ``transport.kernel_args()`` is the compiled record :class:`TransportArgs` and
 :func:`transport_hats` evaluates all five Theta-free factors at one phi in compiled code (one
-call per cell per stage of a solver). Defaults by dimension: Lun et al. (1984) in 3D (as in
-MFIX's Lun option without gas), Enskog disks in 2D (closures.pressure, closures.viscosity,
-closures.conductivity).
+call per cell per stage of a solver). The sets selectable by one name are the theories of
+:mod:`closures.theories` (re-exported here: ``THEORIES``, ``DEFAULT_THEORY``, ``FALLBACK_THEORY``):
+by default Garzo & Dufty (1999) in both dimensions (closures.garzo_dufty), chosen by the
+package's Enskog DSMC of shear waves in a cooling gas (docs/transport_families.md: chi^2 26
+against 699 in 3D and 668 in 2D for Lun et al. (1984) / Enskog disks over 12 points;
+docs/design.md section 4.2), and where its first-Sonine coefficients fail (e_eff below about 0.4)
+Lun et al. (1984) in 3D (as in MFIX's Lun option without gas) and Enskog disks in 2D, with a warning.
 
 Restitution: every coefficient is evaluated at the model's high-temperature e_eff: e for the
 classical theory, a fit's e_eff, Model I's e_eff for rough/frictional grains (rotation absorbed
@@ -33,6 +37,7 @@ from . import conductivity as _conductivity
 from . import pressure as _pressure
 from . import viscosity as _viscosity
 from ._compile import kernel
+from .theories import DEFAULT_THEORY, FALLBACK_THEORY, THEORIES, of_theory  # noqa: F401  (re-exported)
 from .conductivity import NoDensityHeatArgs, conductivity_hat, density_heat_hat, density_heat_present
 from .pressure import pressure_hat, sound_factor
 from .radial_distribution import check_phi
@@ -120,24 +125,24 @@ class Transport(NamedTuple):
         return tuple(float(r[0]) if arr.ndim == 0 else r.reshape(arr.shape) for r in out)
 
 
-_FAMILIES = {  # argument -> (registry, default names by dim)
-    "pressure": (_pressure.REGISTRY, _pressure.DEFAULT),
-    "shear": (_viscosity.SHEAR_REGISTRY, _viscosity.DEFAULT),
-    "bulk": (_viscosity.BULK_REGISTRY, _viscosity.DEFAULT),
+_FAMILIES = {  # argument -> registry
+    "pressure": _pressure.REGISTRY,
+    "shear": _viscosity.SHEAR_REGISTRY,
+    "bulk": _viscosity.BULK_REGISTRY,
 }
 
 
 def _closure(argument, choice, model, theta_t=None):
-    """A closure from None (the default of the dimension), a registry name or a closure object."""
+    """A closure from a registry name or a closure object."""
     dim = model.particles.dim
     if argument == "conductivity":
         registry = _conductivity.REGISTRY
-        if choice is None or isinstance(choice, str):
+        if isinstance(choice, str):
             return _conductivity.conductivity_for_model(model, choice, theta_t=theta_t)
     else:
-        registry, default = _FAMILIES[argument]
-        if choice is None or isinstance(choice, str):
-            cls = registry.get(default[dim] if choice is None else choice)
+        registry = _FAMILIES[argument]
+        if isinstance(choice, str):
+            cls = registry.get(choice)
             if cls.dim != dim:
                 raise ValueError(f"{registry.family} closure {choice!r} is for dim={cls.dim}, the "
                                  f"model's particles have dim={dim}")
@@ -151,33 +156,30 @@ def _closure(argument, choice, model, theta_t=None):
     return choice
 
 
-#: Transport sets selectable by one name: theory -> the four families' names by dimension.
-THEORIES = {
-    "lun": {3: "lun", 2: "enskog-disks"},  # the default: Lun et al. (1984), its D = 2 form for disks
-    "garzo-dufty": {3: "garzo-dufty", 2: "garzo-dufty-disks"},  # Garzo & Dufty (1999), closures.garzo_dufty
-}
-
-
 def transport_for_model(model, conductivity=None, pressure=None, shear=None, bulk=None, *,
                         theta_t=None, theory=None) -> Transport:
     """The transport closures of ``model`` (a closures.models model) as a :class:`Transport`.
 
-    Each argument is None (the default of the dimension: ``lun`` in 3D, ``enskog-disks`` in 2D),
-    a registry name of its family (pressure: closures.pressure.REGISTRY; shear/bulk:
-    closures.viscosity.SHEAR_REGISTRY/BULK_REGISTRY; conductivity: closures.conductivity.REGISTRY),
-    or a closure object of the model's dimension. Named closures take the model's high-temperature
-    e_eff and radial distribution (Model I's e_eff for rough/frictional grains and for Model II:
-    module docstring). An unknown name is a ValueError listing the valid names. ``theta_t``
-    [m^2/s^2]: take the named closures' e_eff at that temperature instead (required for a
-    restitution law without a high-speed plateau, such as e(v) -> 0 at high speed).
-    ``theory`` (a key of :data:`THEORIES`, e.g. "garzo-dufty"): the defaults of the four
-    arguments left None are that theory's closures of the model's dimension instead.
+    Each argument is None (the closure of ``theory``), a registry name of its family (pressure:
+    closures.pressure.REGISTRY; shear/bulk: closures.viscosity.SHEAR_REGISTRY/BULK_REGISTRY;
+    conductivity: closures.conductivity.REGISTRY), or a closure object of the model's dimension.
+    Named closures take the model's high-temperature e_eff and radial distribution (Model I's e_eff
+    for rough/frictional grains and for Model II: module docstring). An unknown name is a
+    ValueError listing the valid names. ``theta_t`` [m^2/s^2]: take the named closures' e_eff at
+    that temperature instead (required for a restitution law without a high-speed plateau, such
+    as e(v) -> 0 at high speed). ``theory``: a key of closures.theories.THEORIES ("garzo-dufty"
+    or "lun"), whose closures of the model's dimension fill the arguments left None; None is
+    the default theory, Garzo-Dufty, and where it refuses the model's e_eff (its first-Sonine
+    coefficients, below e_eff of about 0.4) Lun's with a UserWarning (closures.theories.of_theory).
+    A named theory that refuses is a ValueError (closures.errors.TheoryRangeError).
     """
-    if theory is not None:
-        if theory not in THEORIES:
-            raise ValueError(f"theory must be one of {', '.join(sorted(THEORIES))}, got {theory!r}")
-        name = THEORIES[theory][model.particles.dim]
-        conductivity, pressure, shear, bulk = (name if c is None else c
-                                               for c in (conductivity, pressure, shear, bulk))
+    chosen = (conductivity, pressure, shear, bulk)
+    return of_theory(lambda name: _transport_of_theory(model, chosen, theta_t, name), theory)
+
+
+def _transport_of_theory(model, chosen, theta_t, theory):
+    """The Transport of ``theory``'s closures in the places of ``chosen`` left None."""
+    name = THEORIES[theory][model.particles.dim]
+    conductivity, pressure, shear, bulk = (name if c is None else c for c in chosen)
     return Transport(_closure("pressure", pressure, model, theta_t), _closure("shear", shear, model, theta_t),
                      _closure("bulk", bulk, model, theta_t), _closure("conductivity", conductivity, model, theta_t))

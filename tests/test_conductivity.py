@@ -117,8 +117,14 @@ def test_lun_equals_the_literal_mfix_form(e):
 
 
 def test_factory_and_model_i():
-    assert isinstance(conductivity_for(P3, 0.9), LunConductivity)
-    assert isinstance(conductivity_for(P2, 0.9), EnskogDiskConductivity)
+    """The factory gives the default theory's conductivity (Garzo-Dufty; closures.theories), and
+    Lun's / the disks' below Garzo-Dufty's range (e = 0.3) with a warning."""
+    assert type(conductivity_for(P3, 0.9)).__name__ == "GarzoDuftySpheresConductivity"
+    assert type(conductivity_for(P2, 0.9)).__name__ == "GarzoDuftyDisksConductivity"
+    with pytest.warns(UserWarning, match="using lun"):
+        assert isinstance(conductivity_for(P3, 0.3), LunConductivity)
+    with pytest.warns(UserWarning, match="using lun"):
+        assert isinstance(conductivity_for(P2, 0.3), EnskogDiskConductivity)
     with pytest.raises(ValueError, match="dim=3"):
         LunConductivity(P2, 0.9)
     model = ModelI(P2, ConstantRestitution(0.9), CoulombFriction(0.3, 0.1))

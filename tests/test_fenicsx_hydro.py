@@ -243,9 +243,12 @@ def test_agrees_with_the_py_pde_level_and_converges_to_it():
 def test_super_time_stepped_diffusion_takes_acoustic_steps_at_the_explicit_answer():
     """RKL2 super-time-stepping of the diffusive fluxes (diffusion="sts") on a box of triangles with
     a thermal wall: the steps grow at most 2x per halving of the cells (the acoustic CFL; explicit
-    diffusion: 4x), and the answer stays within 2e-4 (L1 of Theta_T) of the explicit stepper's, far
-    below the mesh's own error (2e-3 at 16^2, test_agrees_with_the_py_pde_level_and_converges_to_it);
-    "auto" below its switch is the explicit stepper bit for bit."""
+    diffusion: 4x), and the answer stays within 4e-4 (L1 of Theta_T) of the explicit stepper's, a
+    fifth of the mesh's own error (2e-3 at 16^2, test_agrees_with_the_py_pde_level_and_converges_to_it);
+    "auto" below its switch is the explicit stepper bit for bit. The difference is the split's:
+    measured 1.5e-4, 3.4e-4, 1.4e-4 at 16^2, 32^2, 64^2 with Garzo-Dufty transport (the default; its
+    mu flux, in the frozen-phi diffusive part, depends on the phi the hyperbolic part moves) and
+    1.6e-4, 1.6e-4, 6.8e-5 with Lun's."""
     model = ModelII(MONO, VelocityDependentRestitution(), FRIC)
     length = 0.04
     walls = [(AdiabaticWall(), ThermalWall(2.0 * THETA0)), (AdiabaticWall(), AdiabaticWall())]
@@ -263,7 +266,7 @@ def test_super_time_stepped_diffusion_takes_acoustic_steps_at_the_explicit_answe
             assert s.rejected == 0
         w = s.geo.vol / s.geo.vol.sum()
         diff = float(np.sum(w * np.abs(runs["sts"] - runs["explicit"])) / np.sum(w * runs["explicit"]))
-        assert diff < 2e-4, (n, diff)
+        assert diff < 4e-4, (n, diff)
     # (measured 37 -> 55 with sts, where the accuracy also limits the coarse steps; 67 -> 276 explicit)
     assert steps[32, "sts"] / steps[16, "sts"] < 2.2 and steps[32, "sts"] < 0.3 * steps[32, "explicit"], steps
     assert steps[32, "explicit"] / steps[16, "explicit"] > 3.5, steps
@@ -411,7 +414,7 @@ def test_density_gradient_heat_flux_on_triangles():
     cond = transport_for_model(model, theory="garzo-dufty").conductivity
     errs = []
     for n in (16, 32):
-        for theory in ("garzo-dufty", None):
+        for theory in ("garzo-dufty", "lun"):
             domain = fx.box_domain([(0.0, length), (0.0, length / 8)], [n, max(2, n // 8)], AdiabaticWall())
             s = _hydro(model, domain, lambda x, y: phi0 * (1 + 0.2 * np.cos(k * x)), THETA0,
                        transport=transport_for_model(model, theory=theory))
@@ -422,7 +425,7 @@ def test_density_gradient_heat_flux_on_triangles():
             exact = THETA0 ** 1.5 * (dmu * (0.2 * phi0 * k * np.sin(k * x)) ** 2
                                      - cond.mu_hat(phi) * 0.2 * phi0 * k * k * np.cos(k * x))
             rate = s.dU[1 + s.nd]
-            if theory is None:
+            if theory == "lun":
                 assert np.max(np.abs(rate)) < 1e-12 * np.max(np.abs(exact))
             else:
                 errs.append(np.mean(np.abs(rate - exact)) / np.mean(np.abs(exact)))

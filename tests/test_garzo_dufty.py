@@ -16,6 +16,8 @@ import pytest
 
 from closures import ClassicalKT, ConstantRestitution, Particles
 from closures.conductivity import REGISTRY as CONDUCTIVITY
+from closures.conductivity import conductivity_for_model
+from closures.errors import TheoryRangeError
 from closures.pressure import REGISTRY as PRESSURE
 from closures.stability import critical_lengths, dissipation_coefficient
 from closures.transport import transport_for_model
@@ -122,10 +124,28 @@ def test_dilute_limit_is_bdks(dim, particles, e):
     assert mu > 0
 
 
-def test_selection_by_name_and_default_unchanged():
+def test_selection_by_name_the_default_and_its_fallback():
+    """Garzo-Dufty is the default theory (the DSMC's verdict, docs/transport_families.md); below its
+    first Sonine's range (3D e_eff < 0.387, 2D < 0.368: a coefficient <= 0 below packing) the default
+    falls back to Lun / Enskog disks with a warning, and the theory named explicitly refuses."""
     model = ClassicalKT(SPHERES, ConstantRestitution(0.9))
     assert [type(c).__name__ for c in transport_for_model(model)] == [
+        "GarzoDuftySpheresPressure", "GarzoDuftySpheresShearViscosity", "GarzoDuftySpheresBulkViscosity",
+        "GarzoDuftySpheresConductivity"]
+    assert [type(c).__name__ for c in transport_for_model(model, theory="lun")] == [
         "LunPressure", "LunShearViscosity", "LunBulkViscosity", "LunConductivity"]
+    assert type(conductivity_for_model(model)).__name__ == "GarzoDuftySpheresConductivity"
+    for particles, e_ok, e_bad, fallback in ((SPHERES, 0.39, 0.38, "lun"), (DISKS, 0.37, 0.36, "enskog-disks")):
+        assert transport_for_model(ClassicalKT(particles, ConstantRestitution(e_ok))).conductivity.registry_name \
+            != fallback
+        bad = ClassicalKT(particles, ConstantRestitution(e_bad))
+        with pytest.warns(UserWarning, match="garzo-dufty refuses this model .* using lun"):
+            tr = transport_for_model(bad)
+        assert all(c.registry_name == fallback for c in tr)
+        with pytest.warns(UserWarning, match="conductivity: garzo-dufty refuses"):
+            assert conductivity_for_model(bad).registry_name == fallback
+        with pytest.raises(TheoryRangeError, match="first-Sonine Garzo-Dufty coefficients fail"):
+            transport_for_model(bad, theory="garzo-dufty")
     gd = transport_for_model(model, theory="garzo-dufty")
     assert all(c.registry_name == "garzo-dufty" for c in gd)
     disks = transport_for_model(ClassicalKT(DISKS, ConstantRestitution(0.9)), theory="garzo-dufty")
@@ -154,7 +174,7 @@ def test_shear_critical_size_garzo_dufty_vs_lun():
         got = critical_lengths(model, transport_for_model(model, theory=name), phi)[0]
         assert got == pytest.approx(want, rel=1e-12)
     l_gd = critical_lengths(model, transport_for_model(model, theory="garzo-dufty"), phi)[0]
-    l_lun = critical_lengths(model, transport_for_model(model), phi)[0]
+    l_lun = critical_lengths(model, transport_for_model(model, theory="lun"), phi)[0]
     assert l_gd / l_lun == pytest.approx(math.sqrt(gd / lun), rel=1e-12)
     assert l_gd > l_lun  # the cooling term raises the kinetic viscosity
 
@@ -199,7 +219,7 @@ def test_density_gradient_heat_flux_in_the_hydrodynamic_rate(dim):
         x = grid.cell_coords[..., 0]
         phi = phi0 * (1 + 0.2 * np.cos(k * x))
         rates = []
-        for tr in (transport_for_model(model, theory=theory), transport_for_model(model)):
+        for tr in (transport_for_model(model, theory=theory), transport_for_model(model, theory="lun")):
             pr = build_hydro_problem(model, grid, "periodic", phi, theta, transport=tr)
             U = pr.padded(pr.initial_state().data)
             nw, nv = pr.nd + 3, U.shape[0]

@@ -4,8 +4,8 @@ Perturbations of the HCS ~ exp(i k x) in the scaled time ds = sqrt(Theta_h) dt (
 module docstring): a transverse velocity mode changes relative to sqrt(Theta_h) at
 zeta_hat/2 - nu_hat k^2 (1/m), growing for k below k_shear and decaying above; the longitudinal
 modes follow the eigenvalues of the 3x3 system, built here in the test from the closures' numbers
-(pressure, its phi-derivative, the transport coefficients, the sink) independently of
-closures.stability. The measured rate is the slope of the log of the mode's Fourier amplitude
+(pressure, its phi-derivative, the transport coefficients with the default theory's (Garzo-Dufty's)
+density-gradient heat flux, the sink) independently of closures.stability. The measured rate is the slope of the log of the mode's Fourier amplitude
 against s (trapezoid over the frames), fitted after a short transient.
 """
 
@@ -84,10 +84,14 @@ def _matrix(k):
     c_g = PHI * drate / rate
     nu_l = (2 * (n - 1) / n * eta + zb) / m0
     chi = 2 * kap / (n * m0)
+    # the density-gradient heat flux (Garzo-Dufty's, the default): div(mu_hat Theta^{3/2} grad phi)
+    # at Theta = 1 is -mu_hat phi0 k^2 rho' in (N/2) m0 dTheta'/ds
+    mu_hat = TRANSPORT.conductivity.mu_hat(PHI) if TRANSPORT.has_density_heat else 0.0
+    chi_mu = 2 * mu_hat * PHI / (n * m0)
     ik = 1j * k
     return np.array([[0.0, -ik, 0.0],
                      [-ik * a1, 0.5 * zeta_hat - nu_l * k * k, -ik * z],
-                     [-zeta_hat * c_g, -(2.0 / n) * z * ik, -0.5 * zeta_hat - chi * k * k]])
+                     [-zeta_hat * c_g - chi_mu * k * k, -(2.0 / n) * z * ik, -0.5 * zeta_hat - chi * k * k]])
 
 
 @pytest.mark.parametrize("mode,ratio", [("heat", 0.6), ("sound", 3.0)])

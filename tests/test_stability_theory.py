@@ -285,7 +285,7 @@ def test_critical_sizes_of_the_full_theory_and_why_they_differ(particles, expect
     n = particles.dim
     phi = 0.05
     model = ClassicalKT(particles, ConstantRestitution(0.9))
-    tr = transport_for_model(model)
+    tr = transport_for_model(model, theory="lun")
     ls, lh = (x / D for x in critical_lengths(model, tr, phi))
     assert (ls, lh) == pytest.approx(expected, abs=0.01)
     # the decomposition, from the closures' numpy methods
@@ -352,9 +352,10 @@ def _check_sign_changes(model, tr, phi):
 
 def test_steel_monolayer_critical_sizes():
     """cases/_common.py: 2 mm steel beads as a monolayer (rho = 2 rho_s d/3), e = 0.9, mu = 0.6,
-    beta0 = 0.1, phi = 0.2, Model I e_eff = 0.766: L_shear = 19.1 d = 3.8 cm, L_heat = 32.9 d = 6.6 cm."""
+    beta0 = 0.1, phi = 0.2, Model I e_eff = 0.766, Enskog-disk transport: L_shear = 19.1 d = 3.8 cm,
+    L_heat = 32.9 d = 6.6 cm (Garzo-Dufty's, the default: 20.0 d and 37.1 d)."""
     model = ModelI(P2, **STEEL)
-    tr = transport_for_model(model)
+    tr = transport_for_model(model, theory="lun")
     assert tr.pressure.e == pytest.approx(float(model.effective_restitution(1.0)), rel=1e-12)
     ls, lh = critical_lengths(model, tr, 0.2)
     assert (ls / D, lh / D) == pytest.approx((19.12, 32.93), abs=0.01)

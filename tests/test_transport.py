@@ -291,13 +291,13 @@ def test_from_model_uses_model_i_e_eff():
 def test_transport_defaults_names_and_objects():
     m3 = ClassicalKT(P3, ConstantRestitution(0.9))
     m2 = ClassicalKT(P2, ConstantRestitution(0.9))
-    t3, t2 = transport_for_model(m3), transport_for_model(m2)
+    t3, t2 = transport_for_model(m3, theory="lun"), transport_for_model(m2, theory="lun")
     assert isinstance(t3, Transport) and t3.dim == 3 and t3.particles is P3
     assert [type(c) for c in t3] == [P.LunPressure, V.LunShearViscosity, V.LunBulkViscosity, LunConductivity]
     assert [type(c) for c in t2] == [P.EnskogDiskPressure, V.EnskogDiskShearViscosity,
                                      V.EnskogDiskBulkViscosity, EnskogDiskConductivity]
     custom = V.LunShearViscosity(P3, 0.5, alpha=1.3)
-    t = transport_for_model(m3, shear=custom, pressure="lun", bulk="lun", conductivity="lun")
+    t = transport_for_model(m3, shear=custom, pressure="lun", bulk="lun", conductivity="lun", theory="garzo-dufty")
     assert t.shear_viscosity is custom and t.pressure == t3.pressure
     assert type(transport_for_model(m3, shear="lun-mfix").shear_viscosity) is V.LunMfixShearViscosity
     with pytest.raises(ValueError, match="valid names: enskog-disks, garzo-dufty, garzo-dufty-disks, lun, lun-mfix"):

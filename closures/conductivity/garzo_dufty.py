@@ -20,6 +20,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .._compile import kernel
+from ..errors import TheoryRangeError
 from ..garzo_dufty import conductivity_coefficients, mu_coefficients
 from ..radial_distribution import radial_dg0, radial_g0
 from .base import REGISTRY, register_density_heat
@@ -62,10 +63,10 @@ def _mu_on_array(phi, args, out):
         out[i] = garzo_dufty_mu_hat(phi[i], args)
 
 
-def _positive_on_packing(values, what, closure):
+def positive_on_packing(values, what, closure):
     """Refuse a restitution at which a first-Sonine coefficient turns <= 0 below packing."""
     if np.any(~(values > 0.0)):
-        raise ValueError(f"{type(closure).__name__}: {what} <= 0 below packing at e = {closure.e:g} "
+        raise TheoryRangeError(f"{type(closure).__name__}: {what} <= 0 below packing at e = {closure.e:g} "
                          "(the first-Sonine Garzo-Dufty coefficients fail for this inelasticity)")
 
 
@@ -87,9 +88,9 @@ class GarzoDuftyConductivity(EnskogConductivity):
         self._mu_args = GarzoDuftyMuArgs(self.k0, *mu_coefficients(self.dim, self.e),
                                          self.radial.kernel_args())
         grid = packing_grid(self.radial)
-        _positive_on_packing(self.kappa_hat_unchecked(grid), "kappa", self)
+        positive_on_packing(self.kappa_hat_unchecked(grid), "kappa", self)
         if self.e < 1.0:
-            _positive_on_packing(self._mu_unchecked(grid), "mu", self)
+            positive_on_packing(self._mu_unchecked(grid), "mu", self)
 
     def mu_kernel_args(self) -> GarzoDuftyMuArgs:
         """The record of :func:`garzo_dufty_mu_hat`."""

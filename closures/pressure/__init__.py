@@ -1,7 +1,8 @@
 """Pressure p = p_hat(phi) Theta of the level-3 (hydrodynamic) equations (docs/design.md section 4).
 
 Laws (selected by name in :data:`REGISTRY`): ``lun`` (3D, Lun et al. 1984 as in MFIX's Lun
-option without gas) and ``enskog-disks`` (2D), both
+option without gas), ``enskog-disks`` (2D) and Garzo & Dufty's ``garzo-dufty`` (3D) and
+``garzo-dufty-disks`` (2D; the default of closures.transport), all
     p = rho phi Theta (1 + 2^{D-2} (1+e) phi g0(phi))
 in Pa (3D; rho the material density, kg/m^3) or N/m (2D; rho the mass per particle area, kg/m^2),
 Theta [m^2/s^2] the translational temperature. The family also gives the isentropic sound
@@ -24,10 +25,7 @@ from .enskog_disks import EnskogDiskPressure
 from .lun import LunPressure
 from .garzo_dufty import GarzoDuftyDisksPressure, GarzoDuftySpheresPressure
 
-#: Default pressure law per dimension.
-DEFAULT = {3: "lun", 2: "enskog-disks"}
-
-__all__ = ["REGISTRY", "DEFAULT", "Pressure", "EnskogPressure", "LunPressure", "EnskogDiskPressure",
+__all__ = ["REGISTRY", "Pressure", "EnskogPressure", "LunPressure", "EnskogDiskPressure",
            "EnskogPressureArgs", "pressure_hat", "sound_factor", "enskog_pressure_hat",
            "enskog_sound_factor", "pressure_coefficient", "model_restitution", "HIGH_THETA",
            "ParticleClosure", "RestitutionClosure", "GarzoDuftySpheresPressure",

@@ -12,7 +12,7 @@ bulk viscosity lambda + (2/3) mu is gamma* eta0). eta* has the package's Enskog 
 
 from __future__ import annotations
 
-from ..conductivity.garzo_dufty import packing_grid
+from ..conductivity.garzo_dufty import packing_grid, positive_on_packing
 from ..garzo_dufty import viscosity_coefficients
 from .base import BULK_REGISTRY, SHEAR_REGISTRY
 from .enskog import (DILUTE_VISCOSITY, EnskogBulkViscosity, EnskogBulkViscosityArgs,
@@ -28,10 +28,7 @@ class GarzoDuftyShearViscosity(EnskogShearViscosity):
         self._coef = viscosity_coefficients(self.dim, self.e)
         a, b1, b2, c, _ = self._coef
         self._args = EnskogShearViscosityArgs(self.eta0, a, b1, b2, c, self.radial.kernel_args())
-        values = self.shear_viscosity_hat(packing_grid(self.radial))
-        if not (values > 0.0).all():
-            raise ValueError(f"{type(self).__name__}: eta <= 0 below packing at e = {self.e:g} "
-                             "(the first-Sonine Garzo-Dufty coefficients fail for this inelasticity)")
+        positive_on_packing(self.shear_viscosity_hat(packing_grid(self.radial)), "eta", self)
 
 
 class GarzoDuftyBulkViscosity(EnskogBulkViscosity):

@@ -67,15 +67,16 @@ class Scene:
     ``phi``, ``theta_t0`` and ``theta_r0``: numbers or functions of the cell-centre
     coordinates (one array per axis) returning arrays; ``theta_r0`` may be "equilibrium"
     (Gamma_R = 0, i.e. q lam_I Theta_T0). ``min_feature``: the smallest length [m] the
-    initial fields vary on, checked against the cell size. ``conductivity``: None (the
-    model's default: Lun in 3D, Enskog disks in 2D), a name of closures.conductivity.REGISTRY or
-    a conductivity closure. ``level``: None (the lowest level that represents the scene:
+    initial fields vary on, checked against the cell size. ``conductivity``: None (that of
+    ``transport``), a name of closures.conductivity.REGISTRY or a conductivity closure. ``level``: None (the lowest level that represents the scene:
     homogeneous, else hydrodynamic), "homogeneous", "conduction" or "hydrodynamic" (LEVELS).
     ``velocity0`` [m/s]: the initial mean velocity at the hydrodynamic level, a number, a vector
     (one component per grid axis) or a function of the cell coordinates returning an array
     (components first). ``solver``: None (the level's default: "rkl2" for conduction, "hydro"
-    for the hydrodynamic level) or a py-pde solver name. ``transport``: None (the model's
-    closures.transport set) or such a set.
+    for the hydrodynamic level) or a py-pde solver name. ``transport``: the hydrodynamic level's
+    transport closures: None (closures.transport's default theory, Garzo-Dufty), a theory name of
+    closures.transport.THEORIES ("garzo-dufty", "lun") or a closures.transport.Transport;
+    ``conductivity``, when given, replaces the theory's conductivity.
 
     ``backend``: None (py-pde, or fenicsx where ``mesh`` is given), "py-pde" or "fenicsx"
     (BACKENDS; the FEniCSx backend runs the conduction level only, on no periodic axis).
@@ -135,9 +136,13 @@ class Scene:
                 raise SceneParameterError("conductivity", f"conductivity must be one of {', '.join(fits)} for "
                                           f"{dim}D particles, got {self.conductivity!r}")
         _one_of("backend", self.backend, BACKENDS, "py-pde, or fenicsx with a mesh")
-        if self.transport is not None and not hasattr(self.transport, "kernel_args"):
-            raise SceneParameterError("transport", f"transport must be None (the model's transport closures) or a "
-                                      f"closures.transport.Transport (e.g. transport_for_model(model)), got "
+        if isinstance(self.transport, str):
+            from closures.transport import THEORIES
+
+            _one_of("transport", self.transport, tuple(THEORIES), "the default theory")
+        elif self.transport is not None and not hasattr(self.transport, "kernel_args"):
+            raise SceneParameterError("transport", f"transport must be None (the default theory), a theory name "
+                                      f"or a closures.transport.Transport (e.g. transport_for_model(model)), got "
                                       f"{self.transport!r}")
         if self.mesh is not None:
             self._validate_mesh()
@@ -333,7 +338,7 @@ class Scene:
         phi, th, _ = self.fields()
         with self._closure_errors(f"the {self.field_level()} level"):
             lines = scale_report(self.model, float(np.mean(phi)), float(np.mean(th)),
-                                 [hi - lo for lo, hi in self.box], transport=self.transport)
+                                 [hi - lo for lo, hi in self.box], transport=self.transport_closures(th))
             lines += self.backend_impl().scale_lines(self, float(np.mean(phi)), float(np.mean(th)))
         return lines
 
@@ -396,15 +401,19 @@ class Scene:
         return build_problem(self.model, grid, self.walls, phi, th, tr, conductivity=self.conductivity_closure(th))
 
     def conductivity_closure(self, theta_t0=None):
-        """The conductivity closure of the conduction level: ``conductivity`` as given, or by name
-        / the model's default at the transport temperature of ``theta_t0`` (default: the scene's)."""
+        """The conductivity closure of the conduction level: ``conductivity`` as given, or by name,
+        or that of ``transport`` (a Transport's own, a theory's, or the default theory's) at the
+        transport temperature of ``theta_t0`` (default: the scene's initial Theta_T)."""
         cond = self.conductivity
+        if cond is None and self.transport is not None and not isinstance(self.transport, str):
+            return self.transport.conductivity
         if cond is None or isinstance(cond, str):
             from closures.conductivity import conductivity_for_model
 
             th = self.fields()[1] if theta_t0 is None else theta_t0
             with self._closure_errors("the conduction level"):
-                cond = conductivity_for_model(self.model, cond, theta_t=self._transport_temperature(th))
+                cond = conductivity_for_model(self.model, cond, theta_t=self._transport_temperature(th),
+                                              theory=self.transport)
         return cond
 
     @contextlib.contextmanager
@@ -431,14 +440,21 @@ class Scene:
 
         grid = self.grid()
         phi, th, tr = self.fields(grid)
-        transport = self.transport
-        if transport is None:
-            from closures.transport import transport_for_model
-            with self._closure_errors("the hydrodynamic level"):
-                transport = transport_for_model(self.model, conductivity=self.conductivity,
-                                                theta_t=self._transport_temperature(th))
         return build_hydro_problem(self.model, grid, self.walls, phi, th, tr, self.velocity(grid),
-                                   transport=transport)
+                                   transport=self.transport_closures(th))
+
+    def transport_closures(self, theta_t0=None):
+        """The hydrodynamic level's closures.transport.Transport: ``transport`` as given, or that
+        theory's (None: the default) with ``conductivity`` in place of its conductivity, at the
+        transport temperature of ``theta_t0`` (default: the scene's initial Theta_T)."""
+        if self.transport is not None and not isinstance(self.transport, str):
+            return self.transport
+        from closures.transport import transport_for_model
+
+        th = self.fields()[1] if theta_t0 is None else theta_t0
+        with self._closure_errors("the hydrodynamic level"):
+            return transport_for_model(self.model, conductivity=self.conductivity,
+                                       theta_t=self._transport_temperature(th), theory=self.transport)
 
     def field_pde(self):
         """(py-pde PDE, initial state) of the scene at its field level (:meth:`field_level`)."""

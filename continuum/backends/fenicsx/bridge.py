@@ -64,13 +64,11 @@ def acoustic_report(scene, phi, theta_t0):
     Theta_hom the homogeneous solution (continuum.homogeneous.cool), against L = half the body's
     largest extent: the frozen-phi conduction level holds while s/L is well below 1 (docs/design.md
     section 2)."""
-    from closures.transport import transport_for_model
-
     from continuum.homogeneous import cool
 
     length = 0.5 * max(hi - lo for lo, hi in scene.box)
     times = np.linspace(0.0, scene.t_end, 401)
-    transport = scene.transport if scene.transport is not None else transport_for_model(scene.model)
+    transport = scene.transport_closures()
     theta = cool(scene.model, phi, theta_t0, scene.t_end, t_eval=times).theta_t
     c = np.asarray(transport.pressure.sound_speed(phi, theta), float)
     travelled = float(np.sum(0.5 * (c[1:] + c[:-1]) * np.diff(times)))

@@ -272,7 +272,7 @@ def build_solver(scene):
     if isinstance(theta_r0, str):
         theta_r0 = None
     return FenicsxHydro(scene.model, domain, scene.phi, scene.theta_t0, theta_r0=theta_r0,
-                        velocity0=scene.velocity0, conductivity=scene.conductivity_closure(th), **kw)
+                        velocity0=scene.velocity0, transport=scene.transport_closures(th), **kw)
 
 
 def build_hydro(scene):
