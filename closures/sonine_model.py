@@ -205,14 +205,15 @@ class ModelIISonine(ModelII):
             return np.sqrt(1.0 - x)
 
     # -- the homogeneous cooling state ---------------------------------------------------
-    def hcs(self, theta_t=1.0, *, linear=False) -> HCS:
+    def hcs(self, theta_t=1.0, *, linear=False, orientation=True) -> HCS:
         """The homogeneous cooling state: lam and (a20, a02, a11, a_cw) with d lam/dt = 0 and
         d a/dt = 0 (constant e: any Theta_T; e(v): at ``theta_t`` [m^2/s^2], frozen).
 
         ``linear``: the first-Sonine solution of the literature (products of cumulants with the
         corrections dropped, as van Noije & Ernst and Santos et al. solve it); otherwise the
-        fixed point of the evolved equations. Smooth grains: lam = 0 and only a20 (the rest nan);
-        2D: a_cw = 0.
+        fixed point of the evolved equations. ``orientation`` False: a_cw held at 0 (the
+        literature's three cumulants a20, a02, a11; closures.kinetic.rough_sonine). Smooth
+        grains: lam = 0 and only a20 (the rest nan); 2D: a_cw = 0.
         """
         from scipy.optimize import root
 
@@ -223,7 +224,7 @@ class ModelIISonine(ModelII):
                 return [self._residual(th, 1.0, np.array([v[0], 0.0, 0.0, 0.0]), linear)[1]]
             sol = root(f1, [0.0], method="hybr", tol=1e-13)
             return HCS(0.0, 0.0, float(sol.x[0]), math.nan, math.nan, math.nan)
-        n = 5 if self.particles.dim == 3 else 4
+        n = 5 if (self.particles.dim == 3 and orientation) else 4
 
         def f(v):
             a = np.zeros(4)
