@@ -50,7 +50,7 @@ CASES = {
 }
 
 
-def _case(name):
+def case_models(name):
     dim, (kind, e0), mu, beta0, r0, cpp = CASES[name]
     p = Particles(dim, 1e-3, 1000.0, 0.4 if dim == 3 else 0.5)
     # e(v): Va^2 = TH0/4, so e(v) moves from e0 towards e0 (1 - A) over the first decades
@@ -59,17 +59,22 @@ def _case(name):
     return p, rest, fric, r0, cpp
 
 
-def run_case(name, n_particles, seeds):
-    p, rest, fric, r0, cpp = _case(name)
+def dsmc_mean(name, n_particles, seeds):
+    """(times [s], the DSMC means over ``seeds`` runs of case ``name`` up to its collisions per particle)."""
+    p, rest, fric, r0, cpp = case_models(name)
     om = enskog_collision_frequency(p, PHI, TH0)
     t = np.concatenate(([0.0], np.geomspace(0.05 / om, 1e6 / om, 160)))
     runs = [simulate(p, rest, fric, phi=PHI, theta_t0=TH0, theta_r0=r0 * TH0, t_eval=t,
                      n_particles=n_particles, seed=s, max_collisions=int(cpp * n_particles / 2))
             for s in range(1, seeds + 1)]
     k = min(int(np.isfinite(r.theta_t).sum()) for r in runs)
-    t = t[:k]
-    mean = {f: np.mean([getattr(r, f)[:k] for r in runs], axis=0)
-            for f in ("theta_t", "theta_r", "a2", "a2_r", "a11", "a_cw", "collisions_per_particle")}
+    return t[:k], {f: np.mean([getattr(r, f)[:k] for r in runs], axis=0)
+                   for f in ("theta_t", "theta_r", "a2", "a2_r", "a11", "a_cw", "collisions_per_particle")}
+
+
+def run_case(name, n_particles, seeds):
+    p, rest, fric, r0, cpp = case_models(name)
+    t, mean = dsmc_mean(name, n_particles, seeds)
     kw = dict(theta_r0=r0 * TH0, t_eval=t, rtol=1e-8, atol=1e-10)
     mii = cool(ModelII(p, rest, fric), PHI, TH0, t[-1], **kw)
     son_model = ModelIISonine(p, rest, fric, lam_max=2000.0, n_lam=24,

@@ -80,7 +80,7 @@ def make_model(particles, model="model-i", restitution="constant", closure="pape
     else:
         r = _RESTITUTION.create(restitution)
     friction = CoulombFriction(STEEL_MU, STEEL_BETA0)
-    if model in ("model-i", "model-ii"):
+    if model in ("model-i", "model-ii", "model-ii-sonine-qs"):
         return MODELS[model](particles, r, friction, closure=closure, radial=radial)
     if closure != "paper":
         raise SceneParameterError("closure", f"closure='exact' needs model 'model-i' or 'model-ii', got {model!r}")

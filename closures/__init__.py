@@ -10,6 +10,7 @@ is cached in a folder keyed by the package's sources (:mod:`closures._compile`).
 
 from . import conductivity, walls
 from . import pressure, viscosity  # transport closures of the level-3 equations (closures.transport)
+from . import sonine_qs  # registers "model-ii-sonine-qs" in closures.models.REGISTRY
 from .dissipation import PREFACTORS, brackets
 from .friction import CoulombFriction
 from .models import (ChialvoSundaresan, ClassicalKT, JenkinsZhang, ModelI, ModelII,

@@ -20,7 +20,9 @@ Monte Carlo coefficients of the package's collision map (the Coulomb rule and e(
 Selected by name from :data:`REGISTRY` ("model-ii-sonine"), a family of its own: the field
 levels and the fit enumerate the Maxwellian models of closures.models.REGISTRY, whose state is
 (Theta_T, Theta_R); this model carries three more variables and samples its table once per
-collision model, so it runs at the homogeneous level (continuum.homogeneous.cool) only.
+collision model, so it runs at the homogeneous level (continuum.homogeneous.cool) only; its
+quasi-stationary variant closures.sonine_qs ("model-ii-sonine-qs", a Maxwellian-state model of
+closures.models.REGISTRY) runs at every level.
 """
 
 from __future__ import annotations
@@ -107,8 +109,9 @@ class ModelIISonine(ModelII):
         return _TABLES[key]
 
     def kernel_args(self):
-        raise ValueError("model-ii-sonine runs at the homogeneous level only (its cumulants are "
-                         "extra state the field levels do not carry); use model-ii there")
+        raise ValueError("model-ii-sonine runs at the homogeneous level only (its cumulants are extra state "
+                         "the field levels do not carry); use model-ii-sonine-qs there (the cumulants "
+                         "slaved to lam, docs/sonine.md) or model-ii")
 
     def _theta_r_or_default(self, th_t, theta_r):
         th = super()._theta_r_or_default(th_t, theta_r)

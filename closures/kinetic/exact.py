@@ -88,7 +88,7 @@ from ..particles import Particles
 from ..restitution import RestitutionLaw, restitution_e
 
 __all__ = ["gamma_exact", "brackets_exact", "ExactClosure", "ExactTable", "CLOSURES",
-           "check_closure", "exact_point", "exact_brackets", "exact_model_i"]
+           "check_closure", "exact_point", "exact_brackets", "exact_model_i", "table_on_arrays"]
 
 #: The two closures of the friction brackets with a velocity-dependent e (Sec. II): the paper's
 #: (e_ref, i.e. e0, in theta_c and beta_f) and the exact one (the per-collision e(v) there too).
@@ -334,6 +334,18 @@ def _model_i_on_arrays(theta_t, tab, which, out):
         out[i] = exact_model_i(theta_t[i], tab, which)
 
 
+def table_on_arrays(theta_t, lam, tab):
+    """(B_T, B_R) of a Model II :class:`ExactTable` at Theta_T [m^2/s^2] > 0 and lam >= 0
+    (broadcast arrays, or floats for scalars): :func:`exact_brackets` elementwise."""
+    th, lam = np.broadcast_arrays(np.asarray(theta_t, dtype=float), np.asarray(lam, dtype=float))
+    b_t, b_r = np.empty(th.shape), np.empty(th.shape)
+    _brackets_on_arrays(np.ascontiguousarray(th).ravel(), np.ascontiguousarray(lam).ravel(),
+                        tab, b_t.reshape(-1), b_r.reshape(-1))
+    if b_t.ndim == 0:
+        return float(b_t), float(b_r)
+    return b_t, b_r
+
+
 def _chebvals(xm, n):
     """T_0..T_{n-1} at points xm in [-1, 1] (rows: points)."""
     return np.cos(np.arange(n) * np.arccos(np.clip(np.asarray(xm, dtype=float), -1.0, 1.0))[..., None])
@@ -463,13 +475,7 @@ class ExactClosure:
         lam = np.asarray(lam, dtype=float)
         if self.trivial:
             return self._closed(self.restitution.e_ref, lam)
-        th, lam = np.broadcast_arrays(np.asarray(theta_t, dtype=float), lam)
-        b_t, b_r = np.empty(th.shape), np.empty(th.shape)
-        _brackets_on_arrays(np.ascontiguousarray(th).ravel(), np.ascontiguousarray(lam).ravel(),
-                            self.kernel_table(True), b_t.reshape(-1), b_r.reshape(-1))
-        if b_t.ndim == 0:
-            return float(b_t), float(b_r)
-        return b_t, b_r
+        return table_on_arrays(theta_t, lam, self.kernel_table(True))
 
     # -- Model I: 1D table -------------------------------------------------------------
     def _root_direct(self, theta_t):

@@ -60,6 +60,8 @@ def candidate_setups(particles, radial=None):
     """(applicable setups, {label: reason} of the pairs the closures refuse)."""
     ok, refused = [], {}
     for model in MODELS.names():
+        if getattr(MODELS.get(model), "samples_a_table", False):
+            continue  # a Monte Carlo table per collision model, i.e. per trial of the fit
         for law in RESTITUTIONS.names():
             if not RESTITUTIONS.get(law).DOMAINS:
                 continue

@@ -101,16 +101,19 @@ SONINE_FIT_TABLE = (("n_samples", 200_000), ("n_lam", 8), ("seed", 0))
 
 def model_names() -> list:
     """The models a fit accepts by name: closures.models.REGISTRY's and the cumulant models'."""
-    return MODELS.names() + CUMULANT_MODELS.names()
+    # a model that samples a table per collision model without the fit's table handling
+    # (continuum.fit.problem, model-ii-sonine only) would sample one per trial
+    return [n for n in MODELS.names() if not getattr(MODELS.get(n), "samples_a_table", False)] + \
+        CUMULANT_MODELS.names()
 
 
 def model_class(name: str):
     """The class of model ``name`` (either registry); ValueError naming the valid names."""
     if name in CUMULANT_MODELS.names():
         return CUMULANT_MODELS.get(name)
-    if name in MODELS.names():
+    if name in model_names():
         return MODELS.get(name)
-    raise ValueError(f"unknown model {name!r}; valid names: {', '.join(model_names())}")
+    raise ValueError(f"unknown model {name!r} for a fit; valid names: {', '.join(model_names())}")
 
 
 class EvaluationLimit(ComputationError):
