@@ -58,7 +58,7 @@ DIAMETER = 1e-3  # m
 DENSITY = 2500.0  # kg/m^3
 U0 = 0.2  # initial amplitude over sqrt(Theta_0), at most
 W_MAX = 0.3  # the largest relative amplitude the linear theory lets the wave reach (above the shear critical size it grows)
-FAMILIES = tuple(THEORIES)  # ("lun", "garzo-dufty")
+FAMILIES = tuple(THEORIES)  # ("lun", "garzo-dufty", "garzo-dufty-msa")
 
 
 def particles(dim):

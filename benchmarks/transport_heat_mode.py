@@ -17,7 +17,8 @@ heat mode; the other two are the damped sound pair). Per family, the DSMC's x(s)
 that family's left eigenvector of lambda_h and the projection fitted to A exp(lambda s) after the
 start-up, over the s in which the elastic gas's heat mode would fall by 1.5 e-folds. If the
 family's equations hold, the projection carries no sound and lambda = lambda_h. A third variant is
-Garzo-Dufty without mu (closures.stability with mu=False: the equations the solvers integrate).
+Garzo-Dufty without mu (closures.stability with mu=False), a fourth its modified Sonine
+approximation ("garzo-dufty-msa", with mu).
 The two families share the pressure (Enskog) and the sink; their conductivities differ by a
 factor 1.1 (e = 0.95) to 2.3 (e = 0.6) and Garzo-Dufty adds mu.
 """
@@ -46,8 +47,10 @@ from continuum.dsmc.spatial import initial_state  # noqa: E402
 from transport_families import THETA0, hcs_run, particles  # noqa: E402
 
 EPS = 0.1
-#: (name, theory, with mu): the two families, and Garzo-Dufty without its mu term (the solvers' equations)
-VARIANTS = (("lun", "lun", True), ("garzo_dufty", "garzo-dufty", True), ("garzo_dufty_no_mu", "garzo-dufty", False))
+#: (name, theory, with mu): the two families, Garzo-Dufty without its mu term, and Garzo-Dufty in the
+#: modified Sonine approximation (Garzo, Santos & Montanero 2007) with its mu
+VARIANTS = (("lun", "lun", True), ("garzo_dufty", "garzo-dufty", True), ("garzo_dufty_no_mu", "garzo-dufty", False),
+            ("garzo_dufty_msa", "garzo-dufty-msa", True))
 
 
 def heat_theory(dim, e, phi, box_mfp):

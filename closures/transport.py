@@ -155,6 +155,7 @@ def _closure(argument, choice, model, theta_t=None):
 THEORIES = {
     "lun": {3: "lun", 2: "enskog-disks"},  # the default: Lun et al. (1984), its D = 2 form for disks
     "garzo-dufty": {3: "garzo-dufty", 2: "garzo-dufty-disks"},  # Garzo & Dufty (1999), closures.garzo_dufty
+    "garzo-dufty-msa": {3: "garzo-dufty-msa", 2: "garzo-dufty-msa-disks"},  # its modified Sonine approximation (Garzo, Santos & Montanero 2007)
 }
 
 

@@ -87,39 +87,49 @@ def test_mfix_literal_density_derivative_differs():
 
 @pytest.mark.parametrize("dim, particles, old", [(3, SPHERES, "lun"), (2, DISKS, "enskog-disks")])
 def test_elastic_limit_is_enskog(dim, particles, old):
-    gd = "garzo-dufty" if dim == 3 else "garzo-dufty-disks"
+    """Both Sonine approximations (the "-msa" names: tests/test_garzo_dufty_msa.py) at e = 1."""
     phi = np.array([1e-4, 0.1, 0.3, 0.5])
-    for reg, method in ((SHEAR_REGISTRY, "shear_viscosity_hat"), (BULK_REGISTRY, "bulk_viscosity_hat"),
-                        (CONDUCTIVITY, "kappa_hat"), (PRESSURE, "pressure_hat")):
-        np.testing.assert_allclose(getattr(reg.create(gd, particles, 1.0), method)(phi),
-                                   getattr(reg.create(old, particles, 1.0), method)(phi), rtol=1e-13)
-    assert np.all(CONDUCTIVITY.create(gd, particles, 1.0).mu_hat(phi) == 0.0)
+    for gd in ("garzo-dufty", "garzo-dufty-msa"):
+        gd = gd if dim == 3 else gd + "-disks"
+        for reg, method in ((SHEAR_REGISTRY, "shear_viscosity_hat"), (BULK_REGISTRY, "bulk_viscosity_hat"),
+                            (CONDUCTIVITY, "kappa_hat"), (PRESSURE, "pressure_hat")):
+            np.testing.assert_allclose(getattr(reg.create(gd, particles, 1.0), method)(phi),
+                                       getattr(reg.create(old, particles, 1.0), method)(phi), rtol=1e-13)
+        assert np.all(CONDUCTIVITY.create(gd, particles, 1.0).mu_hat(phi) == 0.0)
 
 
-def bdks(d, a):
-    """Dilute (chi = 1) eta*, kappa*, mu* of Brey, Dufty, Kim & Santos (1998) with a2 = c*/2."""
+def bdks(d, a, nu_eta_a2=-1 / 32, nu_kappa_a2=None):
+    """Dilute (chi = 1) eta*, kappa*, mu* of Brey, Dufty, Kim & Santos (1998) with a2 = c*/2; the
+    a2 terms of nu_eta* (a factor 1 + nu_eta_a2 a2) and nu_kappa* (its bracket's nu_kappa_a2(d, a) a2)
+    are the first Sonine ones unless given (the modified Sonine ones: tests/test_garzo_dufty_msa.py)."""
     a2 = 16 * (1 - a) * (1 - 2 * a * a) / (9 + 24 * d - a * (41 - 8 * d) + 30 * (1 - a) * a * a)
     zeta = (d + 2) / (4 * d) * (1 - a * a) * (1 + 3 * a2 / 16)
-    nu_eta = 3 / (4 * d) * (1 - a + 2 * d / 3) * (1 + a) * (1 - a2 / 32)
-    nu_kappa = (1 + a) / d * ((d - 1) / 2 + 3 * (d + 8) * (1 - a) / 16 + (4 + 5 * d - 3 * (4 - d) * a) * a2 / 512)
+    nu_eta = 3 / (4 * d) * (1 - a + 2 * d / 3) * (1 + a) * (1 + nu_eta_a2 * a2)
+    k_a2 = (4 + 5 * d - 3 * (4 - d) * a) / 512 if nu_kappa_a2 is None else nu_kappa_a2(d, a)
+    nu_kappa = (1 + a) / d * ((d - 1) / 2 + 3 * (d + 8) * (1 - a) / 16 + k_a2 * a2)
     kappa = (d - 1) / d * (1 + 2 * a2) / (nu_kappa - 2 * zeta)
     mu = 2 * zeta * (kappa + (d - 1) * a2 / (d * zeta)) / (2 * nu_kappa - 3 * zeta)
     return 1 / (nu_eta - zeta / 2), kappa, mu
+
+
+def dilute_values(name, particles, e, phi=1e-9):
+    """(eta*, kappa*, mu*) of the registered closures ``name`` at a dilute ``phi`` (reduced by
+    eta0, kappa0 and Theta kappa0/n)."""
+    dim = particles.dim
+    eta0 = {3: 5 * math.sqrt(math.pi) / 96, 2: math.sqrt(math.pi) / 8}[dim] * particles.density * particles.diameter
+    k0 = dim * (dim + 2) / (2 * (dim - 1)) * eta0
+    cond = CONDUCTIVITY.create(name, particles, e)
+    return (SHEAR_REGISTRY.create(name, particles, e).shear_viscosity_hat(phi) / eta0,
+            cond.kappa_hat(phi) / k0, cond.mu_hat(phi) * phi / k0)
 
 
 @pytest.mark.parametrize("dim, particles", [(3, SPHERES), (2, DISKS)])
 @pytest.mark.parametrize("e", [0.9, 0.7])
 def test_dilute_limit_is_bdks(dim, particles, e):
     gd = "garzo-dufty" if dim == 3 else "garzo-dufty-disks"
-    eta0 = {3: 5 * math.sqrt(math.pi) / 96, 2: math.sqrt(math.pi) / 8}[dim] * particles.density * particles.diameter
-    k0 = dim * (dim + 2) / (2 * (dim - 1)) * eta0
-    phi = 1e-9
-    eta, kappa, mu = bdks(dim, e)
-    assert SHEAR_REGISTRY.create(gd, particles, e).shear_viscosity_hat(phi) / eta0 == pytest.approx(eta, rel=1e-7)
-    cond = CONDUCTIVITY.create(gd, particles, e)
-    assert cond.kappa_hat(phi) / k0 == pytest.approx(kappa, rel=1e-7)
-    assert cond.mu_hat(phi) * phi / k0 == pytest.approx(mu, rel=1e-7)
-    assert mu > 0
+    want = bdks(dim, e)
+    assert dilute_values(gd, particles, e) == pytest.approx(want, rel=1e-7)
+    assert want[2] > 0
 
 
 def test_selection_by_name_and_default_unchanged():

@@ -300,13 +300,13 @@ def test_transport_defaults_names_and_objects():
     t = transport_for_model(m3, shear=custom, pressure="lun", bulk="lun", conductivity="lun")
     assert t.shear_viscosity is custom and t.pressure == t3.pressure
     assert type(transport_for_model(m3, shear="lun-mfix").shear_viscosity) is V.LunMfixShearViscosity
-    with pytest.raises(ValueError, match="valid names: enskog-disks, garzo-dufty, garzo-dufty-disks, lun, lun-mfix"):
+    with pytest.raises(ValueError, match="valid names: enskog-disks, garzo-dufty, garzo-dufty-disks, garzo-dufty-msa, garzo-dufty-msa-disks, lun, lun-mfix"):
         transport_for_model(m3, shear="enskog")
-    with pytest.raises(ValueError, match="valid names: enskog-disks, garzo-dufty, garzo-dufty-disks, lun"):
+    with pytest.raises(ValueError, match="valid names: enskog-disks, garzo-dufty, garzo-dufty-disks, garzo-dufty-msa, garzo-dufty-msa-disks, lun"):
         transport_for_model(m3, pressure="carnahan")
-    with pytest.raises(ValueError, match="valid names: enskog-disks, garzo-dufty, garzo-dufty-disks, lun"):
+    with pytest.raises(ValueError, match="valid names: enskog-disks, garzo-dufty, garzo-dufty-disks, garzo-dufty-msa, garzo-dufty-msa-disks, lun"):
         transport_for_model(m3, bulk="x")
-    with pytest.raises(ValueError, match="valid names: enskog-disks, garzo-dufty, garzo-dufty-disks, lun"):
+    with pytest.raises(ValueError, match="valid names: enskog-disks, garzo-dufty, garzo-dufty-disks, garzo-dufty-msa, garzo-dufty-msa-disks, lun"):
         transport_for_model(m3, conductivity="x")
     with pytest.raises(ValueError, match="dim=2"):
         transport_for_model(m3, pressure="enskog-disks")

@@ -10,7 +10,9 @@ the cooling terms 2 zeta* and 3 zeta* and the HCS Sonine coefficient c* (closure
 which states the equations). kappa_hat has the family's Enskog product form, so it runs the
 family's compiled kernel with Garzo-Dufty's numbers; mu_hat has its own record and kernel
 (:func:`garzo_dufty_mu_hat`). mu vanishes at e = 1 and is positive for e < 1: a density
-gradient drives heat down the gradient even at uniform Theta.
+gradient drives heat down the gradient even at uniform Theta. The "-msa" names are the same laws
+in Garzo, Santos & Montanero's modified Sonine approximation (class attribute
+``sonine = "modified"``: nu_kappa* with the HCS-weight c* term, closures.garzo_dufty).
 """
 
 from __future__ import annotations
@@ -62,11 +64,16 @@ def _mu_on_array(phi, args, out):
         out[i] = garzo_dufty_mu_hat(phi[i], args)
 
 
+_SONINE_LABEL = {"standard": "first-Sonine", "modified": "modified-Sonine"}
+
+
 def _positive_on_packing(values, what, closure):
-    """Refuse a restitution at which a first-Sonine coefficient turns <= 0 below packing."""
+    """Refuse a restitution at which a (first- or modified-Sonine, ``closure.sonine``) coefficient
+    turns <= 0 below packing."""
     if np.any(~(values > 0.0)):
         raise ValueError(f"{type(closure).__name__}: {what} <= 0 below packing at e = {closure.e:g} "
-                         "(the first-Sonine Garzo-Dufty coefficients fail for this inelasticity)")
+                         f"(the {_SONINE_LABEL[closure.sonine]} Garzo-Dufty coefficients fail for "
+                         "this inelasticity)")
 
 
 def packing_grid(radial):
@@ -77,14 +84,17 @@ def packing_grid(radial):
 
 class GarzoDuftyConductivity(EnskogConductivity):
     """kappa = kappa_hat(phi) sqrt(Theta) and mu_phi = mu_hat(phi) Theta^{3/2} of Garzo & Dufty
-    (1999) at restitution ``e`` (module docstring). A restitution at which kappa or mu is not
-    positive somewhere below packing (very inelastic grains) is refused."""
+    (1999) at restitution ``e`` in the Sonine approximation ``sonine`` (closures.garzo_dufty.SONINE;
+    module docstring). A restitution at which kappa or mu is not positive somewhere below packing
+    (very inelastic grains) is refused."""
+
+    sonine = "standard"
 
     def __init__(self, particles, e: float, radial=None):
         super().__init__(particles, e, radial)  # validates e; k0, the radial distribution
-        self._coef = conductivity_coefficients(self.dim, self.e)
+        self._coef = conductivity_coefficients(self.dim, self.e, self.sonine)
         self._args = EnskogConductivityArgs(self.k0, *self._coef, self.radial.kernel_args())
-        self._mu_args = GarzoDuftyMuArgs(self.k0, *mu_coefficients(self.dim, self.e),
+        self._mu_args = GarzoDuftyMuArgs(self.k0, *mu_coefficients(self.dim, self.e, self.sonine),
                                          self.radial.kernel_args())
         grid = packing_grid(self.radial)
         _positive_on_packing(self.kappa_hat_unchecked(grid), "kappa", self)
@@ -141,3 +151,20 @@ class GarzoDuftyDisksConductivity(GarzoDuftyConductivity):
 
     dim = 2
     name = "Garzo & Dufty (1999), disks"
+
+
+@REGISTRY.register("garzo-dufty-msa")
+class GarzoDuftyMsaSpheresConductivity(GarzoDuftySpheresConductivity):
+    """Garzo & Dufty's kappa and mu of inelastic hard spheres (3D) in Garzo, Santos & Montanero's
+    (2007) modified Sonine approximation."""
+
+    sonine = "modified"
+    name = "Garzo & Dufty, modified Sonine (Garzo, Santos & Montanero 2007)"
+
+
+@REGISTRY.register("garzo-dufty-msa-disks")
+class GarzoDuftyMsaDisksConductivity(GarzoDuftyDisksConductivity):
+    """Garzo & Dufty's kappa and mu of inelastic hard disks (2D), modified Sonine approximation."""
+
+    sonine = "modified"
+    name = "Garzo & Dufty, modified Sonine (Garzo, Santos & Montanero 2007), disks"
