@@ -19,6 +19,8 @@ from .errors import TheoryRangeError
 THEORIES = {
     "lun": {3: "lun", 2: "enskog-disks"},  # Lun et al. (1984), its D = 2 form for disks
     "garzo-dufty": {3: "garzo-dufty", 2: "garzo-dufty-disks"},  # Garzo & Dufty (1999), closures.garzo_dufty
+    # its modified Sonine approximation (Garzo, Santos & Montanero 2007; docs/transport_families.md)
+    "garzo-dufty-msa": {3: "garzo-dufty-msa", 2: "garzo-dufty-msa-disks"},
 }
 
 #: The theory used when none is named.
