@@ -48,7 +48,7 @@ out["example_steps"] = int(r["result"].info["solver_info"]["steps"])
 # the uniform gas: Heun on Haff's law, compared with the driver's own numpy Heun
 scene = uniform_box(model="model-i", restitution="constant", cells=8, t_end=1.0, level="conduction")
 scene.n_frames, scene.frame_spacing = 2, "linear"
-scene.solver, scene.solver_options = "heun", {"dt": 0.02}
+scene.solver, scene.solver_options = "heun", {"dt": 0.0125}
 res, eq = scene.run_field()
 out["uniform"] = {"theta0": float(scene.fields()[1].flat[0]), "theta_end": res.stats["theta_t_mean_m2_s2"][-1].item(),
                   "b": float(eq.problem.b_const * eq.problem.coef.flat[0])}
@@ -138,9 +138,9 @@ def test_the_copy_runs_and_registers_the_stepper(result, copy):
 def test_uniform_gas_is_heun_on_haff(result):
     """Where conduction vanishes the rate is -b Theta^{3/2}: Heun's method written out here."""
     u = result["uniform"]
-    b, y, dt = u["b"], u["theta0"], 0.02
+    b, y, dt = u["b"], u["theta0"], 0.0125  # (80 steps below the diffusive limit, 0.0147 s at 8 cells)
     f = lambda th: -b * th ** 1.5  # noqa: E731
-    for _ in range(50):
+    for _ in range(80):
         ys = y + dt * f(y)
         y = 0.5 * (y + ys + dt * f(ys))
     assert u["theta_end"] == pytest.approx(y, rel=1e-12)

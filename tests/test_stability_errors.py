@@ -130,7 +130,8 @@ def test_fixed_steps_record_the_time_the_state_is_at():
     T = 1.0 / (b * math.sqrt(th0))
     dt = 0.1 * T
     frames = np.array([0.0, 0.37, 0.81, 1.3]) * T
-    eq, st = build(model, [4, 4], 0.02, "periodic", phi, th0)
+    # (a uniform gas: the box only sets the diffusive limit, 4 cells of 1 cm keep it above dt)
+    eq, st = build(model, [4, 4], 0.04, "periodic", phi, th0)
     res = FieldRun(eq, st, frames, solver="euler", solver_options={"dt": dt}).run()
     steps = np.array([0, 4, 8, 13])
     np.testing.assert_allclose(res.stats["t_s"], steps * dt, rtol=1e-12)
@@ -140,6 +141,6 @@ def test_fixed_steps_record_the_time_the_state_is_at():
         if n in steps:
             ref.append(th)
     np.testing.assert_allclose(res.stats["theta_t_mean_m2_s2"], ref, rtol=1e-12)
-    eq, st = build(model, [4, 4], 0.02, "periodic", phi, th0)
+    eq, st = build(model, [4, 4], 0.04, "periodic", phi, th0)
     with pytest.raises(ValueError, match="frame interval"):
         FieldRun(eq, st, frames, solver="euler", solver_options={"dt": 0.5 * T}).run()
