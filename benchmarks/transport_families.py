@@ -86,21 +86,23 @@ def amplitude(pred, s_total):
 
 
 def hcs_run(dim, e, phi, state, length, s_total, observe, *, seed=0, cells_per_mfp=4.0, box_mfp=20.0,
-            dt_mft=0.2, n_rec=60):
-    """Run ``state`` (rows of continuum.dsmc.spatial.initial_state at Theta_0) over a scaled time
-    ``s_total`` [m] in about ``n_rec`` segments, rescaling the velocities to Theta_0 after each
-    (module docstring). Returns (s [m], Theta_T/Theta_0, collisions per particle, observations,
-    collisions): per segment end, ``observe(result, theta)`` (its last record, Theta_T the
-    count-weighted cell mean) before the rescaling."""
+            dt_mft=0.2, n_rec=60, restitution=None, theta0=THETA0):
+    """Run ``state`` (rows of continuum.dsmc.spatial.initial_state at Theta_0 = ``theta0``) over a
+    scaled time ``s_total`` [m] in about ``n_rec`` segments, rescaling the velocities to Theta_0
+    after each (module docstring). Returns (s [m], Theta_T/Theta_0, collisions per particle,
+    observations, collisions): per segment end, ``observe(result, theta)`` (its last record, Theta_T
+    the count-weighted cell mean) before the rescaling. ``restitution``: the law (default constant
+    e); with a velocity-dependent e the rescaling is a thermostat that keeps the gas near Theta_0,
+    i.e. near e_eff(Theta_0) (benchmarks/transport_ev_shear.py)."""
     p = particles(dim)
     om_hat = enskog_collision_frequency(p, phi, 1.0)  # collisions per particle per unit s [1/m]
-    dt = dt_mft / (om_hat * math.sqrt(THETA0))
-    nsteps = int(math.ceil(s_total / (dt * math.sqrt(THETA0))))
+    dt = dt_mft / (om_hat * math.sqrt(theta0))
+    nsteps = int(math.ceil(s_total / (dt * math.sqrt(theta0))))
     per_seg = max(3, int(round(nsteps / n_rec)))
     n_seg = max(2, int(round(nsteps / per_seg)))
     dt_seg = per_seg * dt
     cells = max(1, int(round(box_mfp * cells_per_mfp)))
-    rest = ConstantRestitution(e)
+    rest = ConstantRestitution(e) if restitution is None else restitution
     n = len(state)
     s, th, coll, obs = [0.0], [1.0], [0.0], []
     log_theta, collisions = 0.0, 0
@@ -110,9 +112,9 @@ def hcs_run(dim, e, phi, state, length, s_total, observe, *, seed=0, cells_per_m
         cnt = r.samples[-1]
         theta = float(np.sum(cnt * r.theta_t[-1]) / cnt.sum())
         obs.append(observe(r, theta))
-        ratio = math.sqrt(THETA0 / theta)
-        ds = math.sqrt(THETA0) * dt_seg * (math.log(ratio) / (ratio - 1.0) if abs(ratio - 1.0) > 1e-9 else 1.0)
-        log_theta += math.log(theta / THETA0)
+        ratio = math.sqrt(theta0 / theta)
+        ds = math.sqrt(theta0) * dt_seg * (math.log(ratio) / (ratio - 1.0) if abs(ratio - 1.0) > 1e-9 else 1.0)
+        log_theta += math.log(theta / theta0)
         collisions += r.info["collisions"]
         s.append(s[-1] + ds)
         th.append(math.exp(log_theta))
@@ -123,9 +125,10 @@ def hcs_run(dim, e, phi, state, length, s_total, observe, *, seed=0, cells_per_m
 
 
 def run_shear(dim, e, phi, *, box_mfp=20.0, n_particles=100_000, seed=0, cells_per_mfp=4.0,
-              dt_mft=0.2, skip_collisions=8.0, efolds=1.5, n_rec=60):
+              dt_mft=0.2, skip_collisions=8.0, efolds=1.5, n_rec=60, restitution=None, theta0=THETA0):
     """One run: (s [m], w, Theta_T/Theta_0, collisions per particle, collisions) per record
-    (module docstring)."""
+    (module docstring); ``restitution``, ``theta0``: as :func:`hcs_run` (the span and the amplitude
+    from the theory at constant ``e``)."""
     p = particles(dim)
     pred, k, lam = theory(dim, e, phi, box_mfp)
     length = box_mfp * lam
@@ -134,18 +137,18 @@ def run_shear(dim, e, phi, *, box_mfp=20.0, n_particles=100_000, seed=0, cells_p
 
     def velocity(x):
         u = np.zeros((len(x), 3))
-        u[:, 1] = u0 * math.sqrt(THETA0) * np.sin(k * x[:, 0])
+        u[:, 1] = u0 * math.sqrt(theta0) * np.sin(k * x[:, 0])
         return u
 
     def observe(r, theta):
         cnt = r.samples[-1]
         return 2.0 * float(np.sum(cnt * r.u[-1, :, 1] * np.sin(k * r.centres[0])) / cnt.sum()) / math.sqrt(theta)
 
-    state = initial_state(p, [length], n_particles, THETA0, seed=seed, velocity=velocity)
+    state = initial_state(p, [length], n_particles, theta0, seed=seed, velocity=velocity)
     state[:, 3:6] -= state[:, 3:6].mean(axis=0)
     s, th, coll, w, collisions = hcs_run(dim, e, phi, state, length, s_total, observe, seed=seed,
                                          cells_per_mfp=cells_per_mfp, box_mfp=box_mfp, dt_mft=dt_mft,
-                                         n_rec=n_rec)
+                                         n_rec=n_rec, restitution=restitution, theta0=theta0)
     return s, np.array([u0] + w), th, coll, collisions
 
 
@@ -218,20 +221,31 @@ def _key(r):
     return tuple(float(r.get(k) or DEFAULTS[k]) for k in KEY)
 
 
-def merge_csv(path, row):
+def merge_rows(path, row, key, defaults=None):
+    """Merge ``row`` (a dict) into the CSV at ``path``: a row with the same ``key`` fields (compared
+    as floats; a missing or empty field takes its value from ``defaults``) is replaced, the rows are
+    sorted by the key and written with ``row``'s columns."""
+    defaults = defaults or {}
+
+    def key_of(r):
+        return tuple(float(r.get(k) or defaults[k]) for k in key)
+
     rows = []
     if path.exists():
         with path.open() as fh:
             rows = list(csv.DictReader(fh))
-    rows = [r for r in rows if _key(r) != _key(row)] + [{k: str(v) for k, v in row.items()}]
+    rows = [r for r in rows if key_of(r) != key_of(row)] + [{k: str(v) for k, v in row.items()}]
     for r in rows:
-        r.update({k: r.get(k) or str(v) for k, v in DEFAULTS.items()})
-    rows.sort(key=_key)
-    fields = list(row)
+        r.update({k: r.get(k) or str(v) for k, v in defaults.items()})
+    rows.sort(key=key_of)
     with path.open("w", newline="") as fh:
-        wr = csv.DictWriter(fh, fieldnames=fields, extrasaction="ignore")
+        wr = csv.DictWriter(fh, fieldnames=list(row), extrasaction="ignore")
         wr.writeheader()
         wr.writerows(rows)
+
+
+def merge_csv(path, row):
+    merge_rows(path, row, KEY, DEFAULTS)
 
 
 def plot(csv_path, png_path):

@@ -43,7 +43,7 @@ from closures.scales import mean_free_path  # noqa: E402
 from closures.stability import hcs_coefficients, longitudinal_real_matrix  # noqa: E402
 from closures.transport import transport_for_model  # noqa: E402
 from continuum.dsmc.spatial import initial_state  # noqa: E402
-from transport_families import THETA0, hcs_run, particles  # noqa: E402
+from transport_families import THETA0, hcs_run, merge_rows, particles  # noqa: E402
 
 EPS = 0.1
 #: (name, theory, with mu): the two families, and Garzo-Dufty without its mu term (the solvers' equations)
@@ -68,17 +68,29 @@ def heat_theory(dim, e, phi, box_mfp):
 
 
 def run_heat(dim, e, phi, *, box_mfp=20.0, n_particles=100_000, seed=0, skip_collisions=8.0,
-             efolds=1.5, **kw):
-    """One run: (s [m], x (records, 3), collisions per particle, collisions) (module docstring)."""
+             efolds=1.5, sound=None, s_span=None, **kw):
+    """One run: (s [m], x (records, 3), collisions per particle, collisions) (module docstring).
+    ``sound``: instead of the temperature wave, u_x = sound sqrt(Theta_0) sin(k x) at uniform phi and
+    Theta (benchmarks/transport_sound_mode.py); ``s_span`` [m]: the fitted span instead of
+    ``efolds`` of the elastic heat mode."""
     p = particles(dim)
     pred, k, lam, z_a1 = heat_theory(dim, e, phi, box_mfp)
     length = box_mfp * lam
-    elastic = heat_theory(dim, 1.0, phi, box_mfp)[0]["lun"][0]
-    s_total = skip_collisions / enskog_collision_frequency(p, phi, 1.0) + efolds / abs(elastic)
-    a = z_a1 * EPS
-    state = initial_state(p, [length], n_particles, THETA0, seed=seed,
-                          density=lambda x: (1.0 - a * np.cos(k * x[:, 0])) / (1.0 + a),
-                          temperature=lambda x: THETA0 * (1.0 + EPS * np.cos(k * x[:, 0])))
+    if s_span is None:
+        s_span = efolds / abs(heat_theory(dim, 1.0, phi, box_mfp)[0]["lun"][0])
+    s_total = skip_collisions / enskog_collision_frequency(p, phi, 1.0) + s_span
+    if sound is None:
+        a = z_a1 * EPS
+        state = initial_state(p, [length], n_particles, THETA0, seed=seed,
+                              density=lambda x: (1.0 - a * np.cos(k * x[:, 0])) / (1.0 + a),
+                              temperature=lambda x: THETA0 * (1.0 + EPS * np.cos(k * x[:, 0])))
+    else:
+        def velocity(x):
+            u = np.zeros((len(x), 3))
+            u[:, 0] = sound * math.sqrt(THETA0) * np.sin(k * x[:, 0])
+            return u
+
+        state = initial_state(p, [length], n_particles, THETA0, seed=seed, velocity=velocity)
     state[:, 3:6] -= state[:, 3:6].mean(axis=0)
 
     def observe(r, theta):
@@ -174,22 +186,8 @@ def main(argv=None):
                 f"{f}: DSMC {row[f'lambda_dsmc_proj_{f}']:.4g} +- {row[f'lambda_dsmc_proj_{f}_se']:.2g}, "
                 f"theory {row[f'lambda_h_{f}']:.4g} 1/m" for f, _, _ in VARIANTS)
                 + f"; {row['collisions_per_particle']:.0f} coll/particle, {time.perf_counter() - t0:.0f} s", flush=True)
-            rows = []
-            if path.exists():
-                with path.open() as fh:
-                    rows = [r for r in csv.DictReader(fh)
-                            if (int(r["dim"]), float(r["phi"]), float(r["e"]), float(r["box_mfp"]),
-                                int(r["n_particles"]), float(r.get("skip") or 8.0), float(r.get("efolds") or 1.5))
-                            != (a.dim, phi, e, a.box, a.n_particles, a.skip, a.efolds)]
-            rows.append({k: str(v) for k, v in row.items()})
-            for r in rows:  # rows written before the skip/efolds columns had the defaults
-                r.update({k: r.get(k) or v for k, v in (("skip", "8.0"), ("efolds", "1.5"))})
-            rows.sort(key=lambda r: (int(r["dim"]), float(r["phi"]), float(r["e"]), float(r["box_mfp"]),
-                                     float(r["skip"]), float(r["efolds"])))
-            with path.open("w", newline="") as fh:
-                wr = csv.DictWriter(fh, fieldnames=list(row))
-                wr.writeheader()
-                wr.writerows(rows)
+            merge_rows(path, row, ("dim", "phi", "e", "box_mfp", "n_particles", "skip", "efolds"),
+                       {"skip": 8.0, "efolds": 1.5})  # rows written before the skip/efolds columns had these
 
 
 if __name__ == "__main__":

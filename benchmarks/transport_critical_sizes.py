@@ -1,0 +1,129 @@
+"""Benchmark: the shear and heat critical sizes of the homogeneous cooling state from the spatial DSMC.
+
+Run from the repository root (the DSMC rows first, one process at a time, then the analysis):
+    for L in 16 18 20 22; do python benchmarks/transport_families.py --dim 3 --phi 0.1 --e 0.7 --box $L --seeds 16; done
+    for L in 24 28 32 36; do python benchmarks/transport_heat_mode.py --dim 3 --phi 0.1 --e 0.7 --box $L --seeds 16; done
+    python benchmarks/transport_critical_sizes.py [--dim 3 --phi 0.1 --e 0.7]
+        [--csv docs/transport_families_critical.csv]
+
+The shear rows (docs/transport_families.csv) give the HCS relative rate lambda of a transverse
+wave, the heat rows (docs/transport_families_heat.csv) the rate of each family's heat-mode
+projection, at several box lengths L (k = 2 pi/L). The critical size is where lambda = 0. Both
+rates are close to linear in k^2 near it (shear exactly: lambda = zeta_hat/2 - nu_hat k^2), so a
+least-squares line lambda = a + b k^2 through the rows, weighted by their standard errors, gives
+k_c^2 = -a/b and L_c = 2 pi/k_c; its standard error by propagating the fit's covariance, and the
+line's chi^2 (len(boxes) - 2 degrees of freedom). The same
+line through each family's own lambda at the same boxes gives an interpolated L_c next to the
+exact closures.stability.critical_lengths: their difference is the interpolation's bias.
+Lengths are in mean free paths l (closures.scales.mean_free_path).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+from closures import ClassicalKT, ConstantRestitution  # noqa: E402
+from closures.scales import mean_free_path  # noqa: E402
+from closures.stability import critical_lengths  # noqa: E402
+from closures.transport import transport_for_model  # noqa: E402
+from transport_families import DEFAULTS, particles  # noqa: E402
+from transport_heat_mode import VARIANTS  # noqa: E402
+
+
+def crossing(box, lam, se):
+    """(L_c, its standard error [same unit as box], chi^2 of the line) of the weighted line
+    lambda = a + b k^2, k = 2 pi/box."""
+    k2 = (2.0 * math.pi / np.asarray(box, float)) ** 2
+    w = 1.0 / np.asarray(se, float) ** 2
+    a_mat = np.stack([np.ones_like(k2), k2], axis=1)
+    cov = np.linalg.inv(a_mat.T @ (a_mat * w[:, None]))
+    a, b = cov @ (a_mat.T @ (w * np.asarray(lam, float)))
+    kc2 = -a / b
+    grad = np.array([-1.0 / b, a / b ** 2])  # d kc2 / d (a, b)
+    kc2_se = math.sqrt(grad @ cov @ grad)
+    lc = 2.0 * math.pi / math.sqrt(kc2)
+    chi2 = float(np.sum(w * (np.asarray(lam, float) - a - b * k2) ** 2))
+    return lc, 0.5 * lc * kc2_se / kc2, chi2
+
+
+def _rows(path, dim, phi, e, extra=lambda r: True):
+    with Path(path).open() as fh:
+        return sorted((r for r in csv.DictReader(fh) if int(r["dim"]) == dim and float(r["phi"]) == phi
+                       and float(r["e"]) == e and extra(r)), key=lambda r: float(r["box_mfp"]))
+
+
+def analyse(dim, phi, e, shear_csv, heat_csv):
+    model = ClassicalKT(particles(dim), ConstantRestitution(e))
+    lmfp = mean_free_path(model, phi)
+    exact = {fam: [v / lmfp for v in critical_lengths(model, transport_for_model(model, theory=fam), phi)]
+             for fam in ("lun", "garzo-dufty")}
+    exact["garzo-dufty-no-mu"] = [v / lmfp for v in critical_lengths(
+        model, transport_for_model(model, theory="garzo-dufty"), phi, mu=False)]
+    out = []
+    sh = _rows(shear_csv, dim, phi, e, lambda r: all(float(r.get(k) or v) == v for k, v in DEFAULTS.items())
+               and int(r["n_particles"]) == 100_000)
+    if len(sh) >= 2:
+        box = [float(r["box_mfp"]) for r in sh]
+        se = [float(r["lambda_dsmc_se"]) for r in sh]
+        lc, lc_se, chi2 = crossing(box, [float(r["lambda_dsmc"]) for r in sh], se)
+        row = {"mode": "shear", "dim": dim, "phi": phi, "e": e, "boxes": " ".join(f"{b:g}" for b in box),
+               "projection": "", "lc_dsmc": lc, "lc_dsmc_se": lc_se, "chi2": chi2}
+        for fam in ("lun", "garzo-dufty"):
+            key = fam.replace("-", "_")
+            row[f"lc_{key}"] = exact[fam][0]
+            row[f"lc_{key}_interp"] = crossing(box, [float(r[f"lambda_{key}"]) for r in sh], se)[0]
+        out.append(row)
+    he = _rows(heat_csv, dim, phi, e, lambda r: float(r.get("skip") or 8) == 8.0 and float(r.get("efolds") or 1.5) == 1.5)
+    if len(he) >= 2:
+        box = [float(r["box_mfp"]) for r in he]
+        for name, fam, mu in VARIANTS:
+            se = [float(r[f"lambda_dsmc_proj_{name}_se"]) for r in he]
+            lc, lc_se, chi2 = crossing(box, [float(r[f"lambda_dsmc_proj_{name}"]) for r in he], se)
+            lc_int = crossing(box, [float(r[f"lambda_h_{name}"]) for r in he], se)[0]
+            ex = exact[fam if mu else "garzo-dufty-no-mu"][1]
+            row = {"mode": "heat", "dim": dim, "phi": phi, "e": e, "boxes": " ".join(f"{b:g}" for b in box),
+                   "projection": name, "lc_dsmc": lc, "lc_dsmc_se": lc_se, "chi2": chi2}
+            for f2 in ("lun", "garzo-dufty"):
+                key = f2.replace("-", "_")
+                row[f"lc_{key}"] = exact[f2][1]
+                row[f"lc_{key}_interp"] = lc_int if (f2 == fam and mu) else float("nan")
+            row["lc_own"] = ex
+            row["lc_own_interp"] = lc_int
+            out.append(row)
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--dim", type=int, default=3)
+    ap.add_argument("--phi", type=float, default=0.1)
+    ap.add_argument("--e", type=float, default=0.7)
+    ap.add_argument("--shear-csv", default="docs/transport_families.csv")
+    ap.add_argument("--heat-csv", default="docs/transport_families_heat.csv")
+    ap.add_argument("--csv", default="docs/transport_families_critical.csv")
+    a = ap.parse_args(argv)
+    rows = analyse(a.dim, a.phi, a.e, a.shear_csv, a.heat_csv)
+    for r in rows:
+        print(f"{r['mode']} {r['projection']}: L_c DSMC {r['lc_dsmc']:.3f} +- {r['lc_dsmc_se']:.3f} l (boxes {r['boxes']}, "
+              f"chi^2 {r['chi2']:.2f}); "
+              f"Lun {r['lc_lun']:.3f} (line {r['lc_lun_interp']:.3f}), GD {r['lc_garzo_dufty']:.3f} "
+              f"(line {r['lc_garzo_dufty_interp']:.3f})" + (f"; own {r['lc_own']:.3f}" if "lc_own" in r else ""))
+    fields = sorted({k for r in rows for k in r}, key=lambda k: min(list(r).index(k) if k in r else 99 for r in rows))
+    with Path(a.csv).open("w", newline="") as fh:
+        wr = csv.DictWriter(fh, fieldnames=fields)
+        wr.writeheader()
+        wr.writerows(rows)
+
+
+if __name__ == "__main__":
+    main()
