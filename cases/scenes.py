@@ -156,7 +156,7 @@ def steel_cell(model: Model = "model-ii", restitution: Restitution = "velocity",
 @scene
 def column(model: Model = "model-i", restitution: Restitution = "constant", closure: Closure = "paper",
              radial: Radial = "torquato", conductivity: Conductivity = None, transport: Transport = None,
-           cells: Cells = 100, t_end: TEnd = 0.8, height: length("height of the column") = 0.05,
+           cells: Cells = 200, t_end: TEnd = 0.8, height: length("height of the column") = 0.05,
            theta_wall: temperature("temperature of the thermal wall at x = 0") = 1e-2,
            theta0: temperature("initial Theta_T0 of the gas", field=True) = 1e-3, phi: Phi3Field = 0.1,
            level: Level = None):
@@ -165,9 +165,11 @@ def column(model: Model = "model-i", restitution: Restitution = "constant", clos
     The wall at theta_wall heats the gas next to it. At the hydrodynamic level the heated layer
     expands and pushes the rest of the gas against the adiabatic wall, where it cools faster and
     compacts (the frozen-phi conduction level misses all of this). With the defaults the densest
-    cell reaches phi = 0.36 at t_end = 0.8 s and random close packing (0.64) at about 1.4 s, where
-    kinetic theory no longer holds and the step falls with the diverging g0; from phi = 0.3 the
-    plug packs within 0.5 s (measured, 100 cells).
+    cell reaches phi = 0.38 at t_end = 0.8 s (0.36 with --transport lun); with Lun's transport it
+    reached random close packing (0.64) at about 1.4 s, where kinetic theory no longer holds and
+    the step falls with the diverging g0 (from phi = 0.3 the plug packed within 0.5 s; measured at
+    100 cells). The default 200 cells: Garzo-Dufty's density-gradient heat flux needs them where the
+    plug steepens (mean Theta_T at 100 cells 6.6e-3 from 400, at 200 cells 1.4e-3).
     """
     return Scene(
         conductivity=conductivity, transport=transport,
