@@ -124,9 +124,10 @@ class ModelIISonine(ModelII):
     def _nu(self, phi, theta_t):
         return self.c_n * float(self.collision_coefficient(phi)) * math.sqrt(theta_t)
 
-    def _scaled(self, theta_t, theta_r, a, linear=False):
+    def scaled_rates(self, theta_t, theta_r, a, linear=False):
         """(dln Theta_T/dt, dln Theta_R/dt, da20/dt, da02/dt, da11/dt, da_cw/dt, dTheta_R/dt/Theta_T),
-        all divided by nu, at one state; ``a`` checked. The Maxwellian parts from Model II.
+        all divided by nu, at Theta_T, Theta_R [m^2/s^2] > 0 and the cumulants ``a`` = (a20, a02,
+        a11, a_cw) (not checked: the caller's). The Maxwellian parts from Model II.
         ``linear``: the cumulant equations with the products of cumulants and corrections
         dropped (the literature's first-Sonine solution; only its fixed point is used)."""
         q = self.particles.q
@@ -175,7 +176,7 @@ class ModelIISonine(ModelII):
 
     def _cumulant_rates_unchecked(self, phi, th_t, th_r, a):
         nu = self._nu(phi, th_t)
-        lt, _, da20, da02, da11, dacw, r_rot = self._scaled(th_t, th_r, a)
+        lt, _, da20, da02, da11, dacw, r_rot = self.scaled_rates(th_t, th_r, a)
         return nu * lt * th_t, nu * r_rot * th_t, nu * da20, nu * da02, nu * da11, nu * dacw
 
     def rates(self, phi, theta_t, theta_r=None, cumulants=(0.0, 0.0, 0.0, 0.0)):
@@ -224,7 +225,7 @@ class ModelIISonine(ModelII):
         q = self.particles.q
         if self.friction.is_smooth:
             def f1(v):
-                return [self._residual(th, 1.0, np.array([v[0], 0.0, 0.0, 0.0]), linear)[1]]
+                return [self.hcs_residual(th, 1.0, np.array([v[0], 0.0, 0.0, 0.0]), linear)[1]]
             sol = root(f1, [0.0], method="hybr", tol=1e-13)
             return HCS(0.0, 0.0, float(sol.x[0]), math.nan, math.nan, math.nan)
         n = 5 if (self.particles.dim == 3 and orientation) else 4
@@ -232,15 +233,17 @@ class ModelIISonine(ModelII):
         def f(v):
             a = np.zeros(4)
             a[:n - 1] = v[1:]
-            return self._residual(th, v[0], a, linear)[:n]
+            return self.hcs_residual(th, v[0], a, linear)[:n]
         sol = root(f, [self.asymptotic_lam()] + [0.0] * (n - 1), method="hybr", tol=1e-13)
         if not sol.success:
             raise ComputationError(f"the Sonine HCS was not found: {sol.message}")
         v = list(map(float, sol.x)) + [0.0] * (5 - n)
         return HCS(q * v[0], *v)
 
-    def _residual(self, th, lam, a, linear):
-        """(d lam/dt, da/dt) / nu at Theta_T = th (the HCS conditions)."""
+    def hcs_residual(self, th, lam, a, linear):
+        """(d lam/dt, da/dt) / nu at Theta_T = th [m^2/s^2], lam and the cumulants ``a`` (not checked):
+        the HCS conditions, zero at the homogeneous cooling state (closures.sonine_qs slaves the
+        cumulants to lam by the da/dt part)."""
         q = self.particles.q
-        lt, lr, da20, da02, da11, dacw, _ = self._scaled(th, q * max(float(lam), 1e-12) * th, a, linear)
+        lt, lr, da20, da02, da11, dacw, _ = self.scaled_rates(th, q * max(float(lam), 1e-12) * th, a, linear)
         return [lr - lt, da20, da02, da11, dacw]

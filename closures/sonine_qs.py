@@ -115,7 +115,7 @@ class QuasiStationaryTable:
         """da/dt / nu of ModelIISonine at fixed (Theta_T, lam) for the unknowns v."""
         a = np.zeros(4)
         a[:v.size] = v
-        r = self.model._residual(theta_t, lam, a, False)
+        r = self.model.hcs_residual(theta_t, lam, a, False)
         return np.asarray(r[1:1 + v.size])
 
     def _solve(self, theta_t, lam, guess=None):
@@ -199,8 +199,8 @@ class QuasiStationaryTable:
         """(dB_T, dB_R) = B^qs - B at (Theta_T, lam) with cumulants ``a``."""
         m = self.model
         tr = m.particles.q * max(lam, 1e-12) * theta_t  # the rates are continuous at lam = 0
-        s1 = m._scaled(theta_t, tr, a)
-        s0 = m._scaled(theta_t, tr, np.zeros(4))
+        s1 = m.scaled_rates(theta_t, tr, a)
+        s0 = m.scaled_rates(theta_t, tr, np.zeros(4))
         k = m.c_n / m.c_t
         return (-k * 0.5 * m.particles.dim * (s1[0] - s0[0]),
                 -k * 0.5 * m.particles.n_rot * (s1[6] - s0[6]))
