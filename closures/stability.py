@@ -4,14 +4,16 @@ Equations (m = rho phi the mass density, rho the material density 3D or mass per
 N = 2 or 3, Theta = Theta_T [m^2/s^2]):
     dm/dt + div(m u) = 0
     m (du/dt + u.grad u) = -grad p + div tau,   tau = eta (grad u + grad u^T - (2/N) div u I) + zeta_b div u I
-    (N/2) m (dTheta/dt + u.grad Theta) = -p div u + tau:grad u - div q + Gamma_T,
+    (N/2) m (dTheta/dt + u.grad Theta) = -p div u + tau:grad u - div q + Gamma_T - (N/2) m Theta zeta_U div u,
     q = -kappa grad Theta - mu_phi grad phi
 with p = p_hat(phi) Theta, eta = eta_hat sqrt(Theta), zeta_b = zeta_hat sqrt(Theta),
 kappa = kappa_hat sqrt(Theta) (closures.transport), mu_phi = mu_hat Theta^{3/2} the density-gradient
 heat flux coefficient of a conductivity closure that has one (``mu_hat``: Garzo-Dufty,
 closures.conductivity.garzo_dufty; 0 for the others) and the model's sink
     Gamma_T = -c_n X rho phi^2 g0(phi) Theta^{3/2} / (d sqrt(pi))     (closures.models, Eq. 21)
-with a state-independent X = 1 - e_eff^2 (below).
+with a state-independent X = 1 - e_eff^2 (below). zeta_U(phi) is Garzo-Dufty's first-order cooling
+rate (closures.garzo_dufty_cooling: zeta = zeta^(0) + zeta_U div u); the level-3 solvers do not
+carry it, so it is 0 unless ``zeta_u=True`` (:func:`hcs_coefficients`; Garzo-Dufty transport only).
 
 HCS: uniform m0 = rho phi0, u = 0, Theta_h(t) with dTheta_h/dt = -zeta Theta_h,
     zeta = zeta_hat sqrt(Theta_h),   zeta_hat = (2/N) c_n X phi0 g0(phi0) / (d sqrt(pi))   [1/m].
@@ -25,13 +27,15 @@ tau:grad u is quadratic):
     longitudinal (w = w.k/|k|), d/ds (rho', w, theta') = M (rho', w, theta') with
         M = [[ 0,                 -i k,                       0                      ],
              [ -i k A1,           zeta_hat/2 - nu_l k^2,      -i k Z                 ],
-             [ -zeta_hat c_g - chi_mu k^2, -(2/N) Z i k,      -zeta_hat/2 - chi k^2  ]]
+             [ -zeta_hat c_g - chi_mu k^2, -((2/N) Z + zeta_U) i k, -zeta_hat/2 - chi k^2 ]]
     Z = p_hat/(m0) (= p/(m Theta)), A1 = (dp/dm)_Theta / Theta = Z + phi Z'(phi),
     nu_l = (2 (N-1)/N eta_hat + zeta_hat_b)/m0,  chi = 2 kappa_hat/(N m0),
     chi_mu = 2 mu_hat phi0/(N m0)   [m]   (div(mu_phi grad phi) = -mu_hat Theta_h^{3/2} phi0 k^2 rho'),
     c_g = d ln Gamma_T/d ln m - 1 = 1 + phi g0'(phi)/g0(phi)   (Gamma_T ~ phi^2 g0 at fixed Theta).
 The derivatives of p and Gamma_T with respect to m and Theta enter; those of eta, zeta_b, kappa
-and mu_phi do not (they multiply gradients of the uniform state). The level-3 solvers of
+and mu_phi do not (they multiply gradients of the uniform state); zeta_U div u is first order
+(theta' row, w column; it leaves det M and so the heat critical size unchanged: the marginal heat
+mode has w = 0). The level-3 solvers of
 continuum/ carry the mu_phi term of a conductivity that has one (docs/design.md section 4.2), so
 this is their linear theory; ``mu=False`` (:func:`hcs_coefficients`) drops it (chi_mu = 0).
 
@@ -87,6 +91,7 @@ class HCSCoefficients(NamedTuple):
     a1: float
     c_g: float
     chi_mu_hat: float = 0.0
+    zeta_u: float = 0.0
 
 
 def dissipation_coefficient(model) -> float:
@@ -99,10 +104,12 @@ def dissipation_coefficient(model) -> float:
     return float(model.dissipation_coefficient(HIGH_THETA))
 
 
-def hcs_coefficients(model, transport, phi, mu=True) -> HCSCoefficients:
+def hcs_coefficients(model, transport, phi, mu=True, zeta_u=False) -> HCSCoefficients:
     """The :class:`HCSCoefficients` of ``model`` (sink) and ``transport`` (closures.transport.Transport)
     at solid (area) fraction ``phi`` (a scalar in (0, packing)); chi_mu from the conductivity's
-    ``mu_hat`` if it has one and ``mu`` is true, else 0 (the equations of the continuum solvers)."""
+    ``mu_hat`` if it has one and ``mu`` is true, else 0 (the equations of the continuum solvers);
+    zeta_U from the conductivity's ``zeta_u`` (Garzo-Dufty, first Sonine) if ``zeta_u`` is true,
+    else 0 (the continuum solvers do not carry it); ValueError if asked of a transport without it."""
     if transport.dim != model.particles.dim:
         raise ValueError(f"transport is for dim={transport.dim}, the model's particles have "
                          f"dim={model.particles.dim}")
@@ -117,9 +124,16 @@ def hcs_coefficients(model, transport, phi, mu=True) -> HCSCoefficients:
     c_g = 1.0 + phi * model.radial.dg0_unchecked(phi) / g0
     mu_hat = getattr(transport.conductivity, "mu_hat", None) if mu else None
     chi_mu = 0.0 if mu_hat is None else 2.0 * float(mu_hat(phi)) * phi / (n * m0)
+    zu = 0.0
+    if zeta_u:
+        zu_of = getattr(transport.conductivity, "zeta_u", None)
+        if zu_of is None:
+            raise ValueError(f"zeta_u=True needs Garzo-Dufty transport (its conductivity has zeta_u); "
+                             f"{type(transport.conductivity).__name__} has none")
+        zu = float(zu_of(phi))
     return HCSCoefficients(n, phi, zeta_hat, eta_hat / m0,
                            (2.0 * (n - 1.0) / n * eta_hat + zb_hat) / m0,
-                           2.0 * kappa_hat / (n * m0), z, a1, c_g, chi_mu)
+                           2.0 * kappa_hat / (n * m0), z, a1, c_g, chi_mu, zu)
 
 
 def _wavenumber(k) -> np.ndarray:
@@ -139,10 +153,10 @@ def shear_mode_rate(model, transport, phi, k):
     return float(out) if out.ndim == 0 else out
 
 
-def longitudinal_matrix(model, transport, phi, k, mu=True) -> np.ndarray:
+def longitudinal_matrix(model, transport, phi, k, mu=True, zeta_u=False) -> np.ndarray:
     """M of the module docstring [1/m], shape k.shape + (3, 3), acting on (rho', w, theta');
-    ``mu``: as :func:`hcs_coefficients`."""
-    c = hcs_coefficients(model, transport, phi, mu)
+    ``mu``, ``zeta_u``: as :func:`hcs_coefficients`."""
+    c = hcs_coefficients(model, transport, phi, mu, zeta_u)
     k = _wavenumber(k)
     ik = 1j * k
     m = np.zeros(k.shape + (3, 3), dtype=complex)
@@ -151,16 +165,16 @@ def longitudinal_matrix(model, transport, phi, k, mu=True) -> np.ndarray:
     m[..., 1, 1] = 0.5 * c.zeta_hat - c.nu_long_hat * k * k
     m[..., 1, 2] = -ik * c.z
     m[..., 2, 0] = -c.zeta_hat * c.c_g - c.chi_mu_hat * k * k
-    m[..., 2, 1] = -(2.0 / c.dim) * c.z * ik
+    m[..., 2, 1] = -((2.0 / c.dim) * c.z + c.zeta_u) * ik
     m[..., 2, 2] = -0.5 * c.zeta_hat - c.chi_hat * k * k
     return m
 
 
-def longitudinal_real_matrix(model, transport, phi, k, mu=True) -> np.ndarray:
+def longitudinal_real_matrix(model, transport, phi, k, mu=True, zeta_u=False) -> np.ndarray:
     """S^-1 M S [1/m], S = diag(1, -i, 1), shape k.shape + (3, 3): the real system of the amplitudes
     (rho'_c, w_s, theta'_c) of rho' = rho'_c cos(k x), w = w_s sin(k x), theta' = theta'_c cos(k x)
-    (w = -i w_hat); the same eigenvalues as M. ``mu``: as :func:`hcs_coefficients`."""
-    m = longitudinal_matrix(model, transport, phi, k, mu)
+    (w = -i w_hat); the same eigenvalues as M. ``mu``, ``zeta_u``: as :func:`hcs_coefficients`."""
+    m = longitudinal_matrix(model, transport, phi, k, mu, zeta_u)
     real = m.real.copy()
     real[..., 0, 1] = (m[..., 0, 1] * -1j).real
     real[..., 2, 1] = (m[..., 2, 1] * -1j).real
@@ -169,14 +183,15 @@ def longitudinal_real_matrix(model, transport, phi, k, mu=True) -> np.ndarray:
     return real
 
 
-def longitudinal_modes(model, transport, phi, k, mu=True) -> np.ndarray:
+def longitudinal_modes(model, transport, phi, k, mu=True, zeta_u=False) -> np.ndarray:
     """The three eigenvalues [1/m, per unit sqrt(Theta_h)] of the longitudinal system at k [1/m],
     shape k.shape + (3,), complex, sorted by decreasing real part (then decreasing imaginary part).
 
     Computed from the real matrix S^-1 M S (:func:`longitudinal_real_matrix`), which has the same
     eigenvalues: real modes come out exactly real and oscillating ones as exact conjugate pairs.
+    ``mu``, ``zeta_u``: as :func:`hcs_coefficients`.
     """
-    real = longitudinal_real_matrix(model, transport, phi, k, mu)
+    real = longitudinal_real_matrix(model, transport, phi, k, mu, zeta_u)
     lam = np.linalg.eigvals(real).astype(complex)
     order = np.lexsort((-lam.imag, -lam.real), axis=-1)
     return np.take_along_axis(lam, order, axis=-1)

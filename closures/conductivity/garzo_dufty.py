@@ -129,6 +129,18 @@ class GarzoDuftyConductivity(EnskogConductivity):
         out = np.asarray(self.mu_hat(phi)) * np.asarray(temperature("theta", theta)) ** 1.5
         return float(out) if np.ndim(out) == 0 else out
 
+    def zeta_u(self, phi):
+        """Garzo-Dufty's first-order cooling rate coefficient zeta_U (dimensionless; the cooling rate
+        is zeta^(0) + zeta_U div u) at ``phi`` (checked, vectorised), with this closure's e, dimension
+        and g0 (closures.garzo_dufty_cooling). First Sonine only: the modified Sonine variant refuses."""
+        from ..garzo_dufty_cooling import zeta_u
+        from ..radial_distribution import check_phi
+        if self.sonine != "standard":
+            raise ValueError(f"{type(self).__name__}: zeta_U is implemented for the first Sonine "
+                             f"approximation only (sonine='standard'), not sonine={self.sonine!r}")
+        phi = check_phi(phi, self.dim, self.radial.packing)
+        return zeta_u(self.dim, self.e, phi, self.radial.g0_unchecked(phi))
+
     def mu_number_density(self, phi, theta):
         """Garzo-Dufty's mu of q = -kappa grad Theta - mu grad n [kg m^2/s^3 3D, kg m/s^3 2D]:
         mu_phi times the particle volume (area) v_p, since n = phi/v_p."""
