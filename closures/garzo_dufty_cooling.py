@@ -38,8 +38,9 @@ Sources and checks (tests/test_garzo_dufty_cooling.py):
   zeta_10 are both proportional to phi chi); it is at most 1.0 % at D = 3 for e >= 0.387 (the
   first Sonine's range, closures.theories) and 1.7 % at D = 2 (tested), so zeta_U is zeta_10 to
   that accuracy in either dimension. At c* = 0
-  (e = 1/sqrt 2) MFIX's GHD one-species zeta11 is 10 % below this zeta_11 (a different collision
-  frequency of the scalar mode); the difference is 0.1 % of zeta_U.
+  (e = 1/sqrt 2) MFIX's GHD one-species zeta11 is 10 % below this zeta_11: the two sources'
+  c_D numerators agree ((4/15) lambda phi chi), their scalar-mode collision frequencies with the
+  cooling term do not; the difference is 0.1 % of zeta_U.
 """
 
 from __future__ import annotations
