@@ -1,9 +1,10 @@
 """docs/adding_a_closure.md, run as written, and the physics of its two new laws.
 
 Every Python block of the page is labelled on its first line (``# file: PATH``, ``# add to: PATH``,
-``# example: NAME``). The test copies closures/ and continuum/ to a temporary folder, writes the
-``file`` blocks there, appends the ``add to`` lines and runs the examples in a subprocess with that
-copy first on PYTHONPATH (and a temporary numba cache, so the user's cache is left alone). The law
+``# example: NAME``). The test copies closures/ and continuum/ to a folder named by their hash
+(kept between runs with its own numba cache, so the user's cache is left alone: tests/kept_tree.py),
+writes the ``file`` blocks there, appends the ``add to`` lines and runs the examples in a subprocess
+with that copy first on PYTHONPATH, from a fresh temporary folder. The law
 kept in a user's own module runs against the unmodified package. The results are held to values
 computed here, independently of the package:
 
@@ -27,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from kept_tree import kept_tree
 from scipy.integrate import quad, solve_ivp
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -117,9 +119,9 @@ def doc_blocks():
     return out
 
 
-def _run(script, args, cwd, pythonpath):
+def _run(script, args, cwd, pythonpath, cache):
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(str(p) for p in pythonpath),
-               GRANULAR_COOLING_CACHE=str(cwd / "numba-cache"), OMP_WAIT_POLICY="passive")
+               GRANULAR_COOLING_CACHE=str(cache), OMP_WAIT_POLICY="passive")
     proc = subprocess.run([sys.executable, "-c", script, json.dumps(args)], cwd=cwd, env=env,
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-6000:]
@@ -127,14 +129,11 @@ def _run(script, args, cwd, pythonpath):
     return json.loads(line[2:])
 
 
-@pytest.fixture(scope="module")
-def package_run(tmp_path_factory):
-    """The doc's files and registrations in a copy of the package; both examples run there."""
-    tmp = tmp_path_factory.mktemp("doc_package")
+def _build_package(tmp):
+    """closures/ and continuum/ with the doc's files written and its registrations appended."""
     for pkg in ("closures", "continuum"):
         shutil.copytree(ROOT / pkg, tmp / pkg, ignore=shutil.ignore_patterns("__pycache__"))
-    blocks = doc_blocks()
-    for label, code in blocks.items():
+    for label, code in doc_blocks().items():
         if label.startswith("file: "):
             path = tmp / label[len("file: "):]
             assert not path.exists(), f"{path} exists already: the doc must add a new file"
@@ -142,23 +141,35 @@ def package_run(tmp_path_factory):
         elif label.startswith("add to: "):
             with open(tmp / label[len("add to: "):], "a") as fh:
                 fh.write("\n" + code.split("\n", 1)[1])
-    (tmp / "example_restitution.py").write_text(blocks["example: restitution"])
-    (tmp / "example_conductivity.py").write_text(blocks["example: conductivity"])
-    out = _run(DRIVER, [V_GRID, THETA_SMOOTH + THETA_KINK, E_LIST, PHI], tmp, [tmp])
-    assert Path(out["closures_file"]).is_relative_to(tmp)
+
+
+@pytest.fixture(scope="module")
+def package_run(tmp_path_factory):
+    """The doc's files and registrations in a copy of the package (kept between runs for its
+    numba cache, tests/kept_tree.py); both examples run from a fresh folder beside it."""
+    tree = kept_tree("doc_package", [ROOT / "closures", ROOT / "continuum", DOC, Path(__file__)], _build_package)
+    cwd = tmp_path_factory.mktemp("doc_package")
+    blocks = doc_blocks()
+    (cwd / "example_restitution.py").write_text(blocks["example: restitution"])
+    (cwd / "example_conductivity.py").write_text(blocks["example: conductivity"])
+    out = _run(DRIVER, [V_GRID, THETA_SMOOTH + THETA_KINK, E_LIST, PHI], cwd, [tree], tree / "numba-cache")
+    assert Path(out["closures_file"]).is_relative_to(tree)
     return out
+
+
+def _build_user(tmp):
+    (tmp / "thornton_ning.py").write_text(doc_blocks()["file: closures/restitution/thornton_ning.py"].split("\n", 1)[1])
 
 
 @pytest.fixture(scope="module")
 def user_run(tmp_path_factory):
     """The law's file as a module of the user's own project, with the unmodified package."""
-    tmp = tmp_path_factory.mktemp("doc_user")
-    blocks = doc_blocks()
-    (tmp / "thornton_ning.py").write_text(blocks["file: closures/restitution/thornton_ning.py"].split("\n", 1)[1])
-    (tmp / "example_user.py").write_text(blocks["example: user module"])
-    out = _run(USER_DRIVER, [V_GRID, THETA_SMOOTH + THETA_KINK], tmp, [tmp, ROOT])
+    tree = kept_tree("doc_user", [ROOT / "closures", ROOT / "continuum", DOC, Path(__file__)], _build_user)
+    cwd = tmp_path_factory.mktemp("doc_user")
+    (cwd / "example_user.py").write_text(doc_blocks()["example: user module"])
+    out = _run(USER_DRIVER, [V_GRID, THETA_SMOOTH + THETA_KINK], cwd, [tree, ROOT], tree / "numba-cache")
     assert Path(out["closures_file"]).is_relative_to(ROOT)
-    out["module"] = str(tmp / "thornton_ning.py")
+    out["module"] = str(tree / "thornton_ning.py")
     return out
 
 

@@ -1,9 +1,10 @@
 """docs/adding_a_solver.md, run as written: a new stepper in one file plus its registration.
 
 The page's Python blocks are labelled on their first line (``# file: PATH``, ``# edit: PATH``,
-``# example: NAME``). The test copies closures/, continuum/ and cases/ to a temporary folder,
-writes the ``file`` block, replaces the registry line of the ``edit`` block, and runs a driver in
-a subprocess with that copy first on PYTHONPATH (and a temporary numba cache). It asserts what
+``# example: NAME``). The test copies closures/, continuum/ and cases/ to a folder named by their
+hash (kept between runs with its own numba cache, tests/kept_tree.py), writes the ``file`` block,
+replaces the registry line of the ``edit`` block, and runs a driver in a subprocess with that copy
+first on PYTHONPATH, from a fresh temporary folder. It asserts what
 could be false:
 
 * the registry lists the new stepper with its traits, and the command line offers it;
@@ -25,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from kept_tree import kept_tree
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "adding_a_solver.md"
@@ -86,10 +88,8 @@ def _blocks(text):
     return out
 
 
-@pytest.fixture(scope="module")
-def copy(tmp_path_factory):
-    """A copy of the package with the page applied."""
-    tmp = tmp_path_factory.mktemp("adding_a_solver")
+def _build(tmp):
+    """A copy of the package with the page applied (its examples are written beside the run)."""
     for pkg in ("closures", "continuum", "cases"):
         shutil.copytree(ROOT / pkg, tmp / pkg, ignore=shutil.ignore_patterns("__pycache__"))
     shutil.copy(ROOT / "pyproject.toml", tmp / "pyproject.toml")
@@ -104,9 +104,23 @@ def copy(tmp_path_factory):
             src, n = re.subn(rf"^{re.escape(key)} = .*$", new, path.read_text(), count=1, flags=re.M)
             assert n == 1, f"{target} has no line '{key} = ...' to edit"
             path.write_text(src)
-        else:
-            (tmp / f"example_{target}.py").write_text(code)
-    return tmp
+
+
+@pytest.fixture(scope="module")
+def copy():
+    """The package with the page applied, kept between runs for its numba cache (tests/kept_tree.py)."""
+    return kept_tree("adding_a_solver", [ROOT / p for p in ("closures", "continuum", "cases", "pyproject.toml")]
+                     + [DOC, Path(__file__)], _build)
+
+
+@pytest.fixture(scope="module")
+def work(tmp_path_factory):
+    """The folder the page's examples and the driver run in (the copy is not written to)."""
+    cwd = tmp_path_factory.mktemp("adding_a_solver")
+    for kind, target, code in _blocks(DOC.read_text()):
+        if kind == "example":
+            (cwd / f"example_{target}.py").write_text(code)
+    return cwd
 
 
 def _env(copy):
@@ -118,9 +132,9 @@ def _env(copy):
 
 
 @pytest.fixture(scope="module")
-def result(copy):
-    (copy / "driver.py").write_text(DRIVER)
-    proc = subprocess.run([sys.executable, "driver.py"], cwd=copy, env=_env(copy), capture_output=True, text=True,
+def result(copy, work):
+    (work / "driver.py").write_text(DRIVER)
+    proc = subprocess.run([sys.executable, "driver.py"], cwd=work, env=_env(copy), capture_output=True, text=True,
                           timeout=900)
     assert proc.returncode == 0, proc.stderr[-3000:]
     line = [x for x in proc.stdout.splitlines() if x.startswith("RESULT")][-1]
@@ -160,9 +174,9 @@ def test_refused_on_the_hydrodynamic_level(result):
     assert "solver='heun'" in message and "hydrodynamic" in message and "level='conduction'" in message
 
 
-def test_cli_offers_it_and_refuses_what_does_not_fit(copy):
+def test_cli_offers_it_and_refuses_what_does_not_fit(copy, work):
     def cli(*args):
-        return subprocess.run([sys.executable, "-m", "cases.cli", "run", *args], cwd=copy, env=_env(copy),
+        return subprocess.run([sys.executable, "-m", "cases.cli", "run", *args], cwd=work, env=_env(copy),
                               capture_output=True, text=True, timeout=600)
 
     help_text = cli("hot_spot", "--help").stdout
@@ -170,9 +184,9 @@ def test_cli_offers_it_and_refuses_what_does_not_fit(copy):
     for args, needle in ((["hot_spot", "--solver", "heun", "--dt", "1e-4"], "--level conduction"),
                          (["hot_spot", "--level", "conduction", "--solver", "heun"], "--dt"),
                          (["hot_spot", "--level", "conduction", "--solver", "heun", "--dt", "1"], "cannot be stable")):
-        proc = cli(*args, "--output", str(copy / "out_refused"), "--no-progress")
+        proc = cli(*args, "--output", str(work / "out_refused"), "--no-progress")
         lines = proc.stderr.strip().splitlines()
         assert proc.returncode == 2 and len(lines) == 1 and "--solver" in lines[0] or "--dt" in lines[0], proc.stderr
         assert needle in lines[0], lines
         assert "solver=" not in lines[0] and "Traceback" not in proc.stderr
-        assert not (copy / "out_refused").exists()
+        assert not (work / "out_refused").exists()
