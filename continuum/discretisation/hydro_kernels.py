@@ -874,31 +874,30 @@ def advance(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_steps, nd
 @kernel(inline="always", error_model=ERROR_MODEL)
 def step_length(t, t_end, amax, dmax, rmax, shrink, dt_fixed, cfl, cfl_diff, accuracy, viscous, ns, sts_max,
                 sts_switch):
-    """(dt [s], sts) of the next step of a hydrodynamic step loop at time t [s]: the acoustic CFL
-    cfl/amax and the accuracy/rmax limit (or the fixed dt_fixed > 0), whether the diffusion is split
-    off and super-time-stepped (``ns`` > 0 allows it; it is where that step exceeds ``sts_switch``
-    explicit diffusive limits cfl_diff/dmax, 1 for a fixed step), then the diffusive limit (RKL2's
-    sts_max stages per half step, or the explicit one, cfl_diff/(dmax + amax): SSP-RK2 is stable on
-    the negative real axis to -2, and at the grid scale the upwind part of the HLL flux adds
-    -2 dt amax to the diffusion's -2 dt dmax) and the rejection's ``shrink``, landing on t_end. The one rule of advance_from, the MPI loop (continuum.discretisation.hydro_ranks) and the
-    mesh solver (continuum.backends.fenicsx.hydro)."""
-    dt_h = cfl / amax if amax > 0.0 else math.inf
+    """(dt [s], sts) of the next step of a hydrodynamic step loop at time t [s], and whether its
+    diffusion is split off and super-time-stepped (``ns`` > 0 allows it). Adaptive: the acoustic
+    CFL cfl/amax and the accuracy/rmax limit; split where that step exceeds ``sts_switch``
+    explicit diffusive limits cfl_diff/dmax; then the diffusive limit (RKL2's sts_max stages per
+    half step, or the explicit one, cfl_diff/(dmax + amax): at the grid scale the upwind part of
+    the HLL flux adds to the centred diffusion's damping, and SSP-RK2 amplifies the grid modes once
+    dt (amax + dmax) exceeds about 1, docs/design.md 4.7) and the rejection's ``shrink``. Fixed
+    (dt_fixed > 0): that step, split where it exceeds the explicit limit. Landing on t_end. The one
+    rule of advance_from, the MPI loop (continuum.discretisation.hydro_ranks) and the mesh solver
+    (continuum.backends.fenicsx.hydro)."""
+    if dt_fixed > 0.0:  # split off where the fixed step exceeds the explicit limit ("sts": always)
+        sts = ns > 0 and viscous and dt_fixed * (dmax + amax) > min(sts_switch, 1.0) * cfl_diff
+        return min(dt_fixed, t_end - t), sts
+    dt = cfl / amax if amax > 0.0 else math.inf
     if rmax > 0.0:
-        dt_h = min(dt_h, accuracy / rmax)
-    if dt_fixed > 0.0:
-        dt_h = dt_fixed
-    q = dt_h * dmax / cfl_diff if viscous else 0.0  # explicit diffusion steps per hyperbolic step
-    sts = ns > 0 and q > (min(sts_switch, 1.0) if dt_fixed > 0.0 else sts_switch)
-    if dt_fixed > 0.0:
-        dt = dt_fixed
-    else:
-        dt = dt_h
-        if viscous and dmax > 0.0:
-            if sts:  # at most sts_max stages in each half step
-                dt = min(dt, cfl_diff * 0.5 * (sts_max * sts_max + sts_max - 2.0) / dmax)
-            else:  # the HLL flux's upwind dissipation adds to the diffusion's (docs/design.md 4.7)
-                dt = min(dt, cfl_diff / (dmax + amax))
-        dt *= shrink
+        dt = min(dt, accuracy / rmax)
+    # split off where the acoustic and accuracy step holds more than sts_switch explicit steps
+    sts = ns > 0 and viscous and dt * dmax > sts_switch * cfl_diff
+    if viscous and dmax > 0.0:
+        if sts:  # at most sts_max stages in each half step
+            dt = min(dt, cfl_diff * 0.5 * (sts_max * sts_max + sts_max - 2.0) / dmax)
+        else:  # the HLL flux's upwind dissipation adds to the diffusion's (docs/design.md 4.7)
+            dt = min(dt, cfl_diff / (dmax + amax))
+    dt *= shrink
     return min(dt, t_end - t), sts
 
 

@@ -243,10 +243,13 @@ class HydroPDE(pde.PDEBase):
         return min(x for x in scales if x > 0) if any(x > 0 for x in scales) else scales[0]
 
     def explicit_step_limit(self, state):
-        """The largest fixed step [s] accepted for ``state``: FIXED_STEP_FACTOR times the smaller of
-        the acoustic (1/max((|u|+c)/dx)) and diffusive limits of continuum.discretisation.hydro_kernels."""
+        """The largest fixed step [s] accepted for ``state`` with explicit diffusion:
+        FIXED_STEP_FACTOR / (amax + dmax), the acoustic and diffusive rates of :meth:`step_rates`
+        added, as in the adaptive step's explicit limit (continuum.discretisation.hydro_kernels.
+        step_length; docs/design.md 4.7: a step with dt (amax + dmax) above about 1 amplifies the
+        grid-scale modes)."""
         amax, dmax, _ = self.step_rates(state)
-        rate = max(amax, dmax)
+        rate = amax + dmax
         return self.FIXED_STEP_FACTOR / rate if rate > 0 else float("inf")
 
     # -- frames ---------------------------------------------------------------------

@@ -172,7 +172,7 @@ class FenicsxHydroDriver(Driver):
             # the diffusion of a fixed step is split off and super-time-stepped where it would
             # limit it (FenicsxHydro.advance), so only the acoustic rate bounds it then
             explicit = s.viscous and not s.splits_diffusion
-            rate = max(amax, dmax if explicit else 0.0)
+            rate = amax + (dmax if explicit else 0.0)  # the loop's explicit limit (hydro_kernels.step_length)
             if rate > 0 and s.dt_fixed > FIXED_STEP_FACTOR / rate:
                 which = "acoustic and diffusive" if explicit else "acoustic"
                 raise ParameterError("dt", f"dt = {s.dt_fixed:g} s cannot be stable: the {which} limit of the initial "
