@@ -224,24 +224,38 @@ def _key(r):
 def merge_rows(path, row, key, defaults=None):
     """Merge ``row`` (a dict) into the CSV at ``path``: a row with the same ``key`` fields (compared
     as floats; a missing or empty field takes its value from ``defaults``) is replaced, the rows are
-    sorted by the key and written with ``row``'s columns."""
+    sorted by the key and written with the file's columns and line ending (a new file: ``row``'s
+    columns), so that the kept rows stay byte for byte (a column the file lacks is dropped)."""
     defaults = defaults or {}
 
     def key_of(r):
         return tuple(float(r.get(k) or defaults[k]) for k in key)
 
-    rows = []
+    rows, fields = [], list(row)
     if path.exists():
         with path.open() as fh:
-            rows = list(csv.DictReader(fh))
+            rd = csv.DictReader(fh)
+            rows, fields = list(rd), list(rd.fieldnames or fields)
     rows = [r for r in rows if key_of(r) != key_of(row)] + [{k: str(v) for k, v in row.items()}]
     for r in rows:
         r.update({k: r.get(k) or str(v) for k, v in defaults.items()})
     rows.sort(key=key_of)
+    eol = line_end(path)
     with path.open("w", newline="") as fh:
-        wr = csv.DictWriter(fh, fieldnames=list(row), extrasaction="ignore")
+        wr = csv.DictWriter(fh, fieldnames=fields, extrasaction="ignore", lineterminator=eol)
         wr.writeheader()
         wr.writerows(rows)
+
+
+def line_end(path):
+    """The line ending of the CSV at ``path`` ("\\r\\n", the csv module's, if it has none yet), so that
+    a merge leaves the kept rows byte for byte."""
+    if path.exists():
+        with path.open("rb") as fh:
+            first = fh.readline()
+        if first.endswith(b"\n") and not first.endswith(b"\r\n"):
+            return "\n"
+    return "\r\n"
 
 
 def merge_csv(path, row):

@@ -155,12 +155,13 @@ def table(path):
         f"{n}: DSMC | theory | sigma" for n in names) + " |")
     print("|---|---|---|---|---|---|---|" + "---|---|---|" * len(names))
     for r in rows:
-        f = {k: float(v) for k, v in r.items()}
+        f = {k: float(v) for k, v in r.items() if v != ""}  # "": a variant added after the row was measured
         print(f"| {int(f['dim'])} | {f['phi']:g} | {f['e']:g} | {f['box_mfp']:g} | {f.get('skip', 8):g}, "
               f"{f.get('efolds', 1.5):g} | {int(f['seeds'])} | "
               f"{f['collisions_per_particle']:.0f} | " + " | ".join(
                   f"{f[f'lambda_dsmc_proj_{n}']:.4g} +- {f[f'lambda_dsmc_proj_{n}_se']:.2g} | "
-                  f"{f[f'lambda_h_{n}']:.4g} | {f[f'sigma_{n}']:+.1f}" for n in names) + " |")
+                  f"{f[f'lambda_h_{n}']:.4g} | {f[f'sigma_{n}']:+.1f}" if f"lambda_dsmc_proj_{n}" in f else "- | - | -"
+                  for n in names) + " |")
 
 
 def main(argv=None):

@@ -49,7 +49,7 @@ from transport_families import _mean_se, merge_rows, particles  # noqa: E402
 from transport_heat_mode import heat_theory, run_heat  # noqa: E402
 
 U_SOUND = 0.2  # initial u_x amplitude over sqrt(Theta_0) (Mach about 0.1)
-FAMILIES = tuple(THEORIES)  # ("lun", "garzo-dufty")
+FAMILIES = tuple(THEORIES)  # ("lun", "garzo-dufty", "garzo-dufty-msa")
 
 
 def sound_theory(dim, e, phi, box_mfp):
@@ -148,7 +148,7 @@ def table(path):
           "omega GD | omega DSMC (Lun proj., GD proj.) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        f = {k: float(v) for k, v in r.items() if not k.endswith("per_seed")}
+        f = {k: float(v) for k, v in r.items() if not k.endswith("per_seed") and v != ""}
         print(f"| {int(f['dim'])} | {f['phi']:g} | {f['e']:g} | {f['box_mfp']:g} | {f['skip']:g}, {f['efolds']:g} | "
               f"{int(f['seeds'])} | {f['collisions_per_particle']:.0f} | "
               f"{f['gamma_free']:.4g} +- {f['gamma_free_se']:.2g} | {f['gamma_free_half_a']:.4g}, {f['gamma_free_half_b']:.4g} | "
@@ -174,7 +174,8 @@ def control_table(path):
     divided by the elastic row's DSMC/theory ratio of the same fit at the same (D, phi, L, N, skip,
     e-folds), against Lun, GD and GD without mu: the markdown table of docs/transport_families.md."""
     with Path(path).open() as fh:
-        rows = [{k: float(v) for k, v in r.items() if not k.endswith("per_seed")} for r in csv.DictReader(fh)]
+        rows = [{k: float(v) for k, v in r.items() if not k.endswith("per_seed") and v != ""}  # "": a family added later
+                for r in csv.DictReader(fh)]
     same = ("dim", "phi", "box_mfp", "n_particles", "skip", "efolds")
 
     def over(r, c, name, se, theory):
