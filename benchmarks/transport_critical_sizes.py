@@ -6,6 +6,9 @@ Run from the repository root (the DSMC rows first, one process at a time, then t
     python benchmarks/transport_critical_sizes.py [--dim 3 --phi 0.1 --e 0.7]
         [--csv docs/transport_families_critical.csv]
 
+The rows of one (dim, phi, e) replace that point's rows in the CSV; the other points' rows are kept
+as they are.
+
 The shear rows (docs/transport_families.csv) give the HCS relative rate lambda of a transverse
 wave, the heat rows (docs/transport_families_heat.csv) the rate of each family's heat-mode
 projection, at several box lengths L (k = 2 pi/L). The critical size is where lambda = 0. Both
@@ -36,7 +39,7 @@ from closures import ClassicalKT, ConstantRestitution  # noqa: E402
 from closures.scales import mean_free_path  # noqa: E402
 from closures.stability import critical_lengths  # noqa: E402
 from closures.transport import transport_for_model  # noqa: E402
-from transport_families import DEFAULTS, particles  # noqa: E402
+from transport_families import DEFAULTS, line_end, particles  # noqa: E402
 from transport_heat_mode import VARIANTS  # noqa: E402
 
 
@@ -62,16 +65,18 @@ def _rows(path, dim, phi, e, extra=lambda r: True):
                        and float(r["e"]) == e and extra(r)), key=lambda r: float(r["box_mfp"]))
 
 
-def analyse(dim, phi, e, shear_csv, heat_csv):
+def analyse(dim, phi, e, shear_csv, heat_csv, shear_boxes=None, heat_boxes=None):
+    """The rows of (dim, phi, e): the line through the rows at every measured box, or only at
+    ``shear_boxes`` / ``heat_boxes`` [l] where given."""
     model = ClassicalKT(particles(dim), ConstantRestitution(e))
     lmfp = mean_free_path(model, phi)
     exact = {fam: [v / lmfp for v in critical_lengths(model, transport_for_model(model, theory=fam), phi)]
-             for fam in ("lun", "garzo-dufty")}
+             for fam in ("lun", "garzo-dufty", "garzo-dufty-msa")}
     exact["garzo-dufty-no-mu"] = [v / lmfp for v in critical_lengths(
         model, transport_for_model(model, theory="garzo-dufty"), phi, mu=False)]
     out = []
     sh = _rows(shear_csv, dim, phi, e, lambda r: all(float(r.get(k) or v) == v for k, v in DEFAULTS.items())
-               and int(r["n_particles"]) == 100_000)
+               and int(r["n_particles"]) == 100_000 and (shear_boxes is None or float(r["box_mfp"]) in shear_boxes))
     if len(sh) >= 2:
         box = [float(r["box_mfp"]) for r in sh]
         se = [float(r["lambda_dsmc_se"]) for r in sh]
@@ -83,10 +88,13 @@ def analyse(dim, phi, e, shear_csv, heat_csv):
             row[f"lc_{key}"] = exact[fam][0]
             row[f"lc_{key}_interp"] = crossing(box, [float(r[f"lambda_{key}"]) for r in sh], se)[0]
         out.append(row)
-    he = _rows(heat_csv, dim, phi, e, lambda r: float(r.get("skip") or 8) == 8.0 and float(r.get("efolds") or 1.5) == 1.5)
+    he = _rows(heat_csv, dim, phi, e, lambda r: float(r.get("skip") or 8) == 8.0 and float(r.get("efolds") or 1.5) == 1.5
+               and int(r["n_particles"]) == 100_000 and (heat_boxes is None or float(r["box_mfp"]) in heat_boxes))
     if len(he) >= 2:
         box = [float(r["box_mfp"]) for r in he]
         for name, fam, mu in VARIANTS:
+            if any(not r.get(f"lambda_dsmc_proj_{name}") for r in he):
+                continue  # rows measured before this variant was added
             se = [float(r[f"lambda_dsmc_proj_{name}_se"]) for r in he]
             lc, lc_se, chi2 = crossing(box, [float(r[f"lambda_dsmc_proj_{name}"]) for r in he], se)
             lc_int = crossing(box, [float(r[f"lambda_h_{name}"]) for r in he], se)[0]
@@ -111,18 +119,39 @@ def main(argv=None):
     ap.add_argument("--shear-csv", default="docs/transport_families.csv")
     ap.add_argument("--heat-csv", default="docs/transport_families_heat.csv")
     ap.add_argument("--csv", default="docs/transport_families_critical.csv")
+    ap.add_argument("--shear-boxes", type=float, nargs="+", help="only these boxes [l] (default: every measured one)")
+    ap.add_argument("--heat-boxes", type=float, nargs="+", help="only these boxes [l] (default: every measured one)")
     a = ap.parse_args(argv)
-    rows = analyse(a.dim, a.phi, a.e, a.shear_csv, a.heat_csv)
+    rows = analyse(a.dim, a.phi, a.e, a.shear_csv, a.heat_csv, a.shear_boxes, a.heat_boxes)
     for r in rows:
         print(f"{r['mode']} {r['projection']}: L_c DSMC {r['lc_dsmc']:.3f} +- {r['lc_dsmc_se']:.3f} l (boxes {r['boxes']}, "
               f"chi^2 {r['chi2']:.2f}); "
               f"Lun {r['lc_lun']:.3f} (line {r['lc_lun_interp']:.3f}), GD {r['lc_garzo_dufty']:.3f} "
               f"(line {r['lc_garzo_dufty_interp']:.3f})" + (f"; own {r['lc_own']:.3f}" if "lc_own" in r else ""))
-    fields = sorted({k for r in rows for k in r}, key=lambda k: min(list(r).index(k) if k in r else 99 for r in rows))
-    with Path(a.csv).open("w", newline="") as fh:
-        wr = csv.DictWriter(fh, fieldnames=fields)
+    merge_points(Path(a.csv), rows, (a.dim, a.phi, a.e))
+
+
+def merge_points(path, rows, point):
+    """Write ``rows`` (the analysis of ``point`` = (dim, phi, e)) into the CSV at ``path``: its rows of
+    that point are replaced, the others kept as read; sorted by (dim, phi, e), shear before heat."""
+    old, fields = [], []
+    if path.exists():
+        with path.open() as fh:
+            rd = csv.DictReader(fh)
+            old, fields = list(rd), list(rd.fieldnames or [])
+    for r in rows:
+        fields += [k for k in r if k not in fields]
+
+    def at(r):
+        return (int(r["dim"]), float(r["phi"]), float(r["e"]))
+
+    kept = [r for r in old if at(r) != (int(point[0]), float(point[1]), float(point[2]))]
+    merged = sorted(kept + rows, key=lambda r: at(r) + (r["mode"] != "shear",))  # stable: projections keep their order
+    eol = line_end(path)
+    with path.open("w", newline="") as fh:
+        wr = csv.DictWriter(fh, fieldnames=fields, lineterminator=eol)
         wr.writeheader()
-        wr.writerows(rows)
+        wr.writerows(merged)
 
 
 if __name__ == "__main__":
