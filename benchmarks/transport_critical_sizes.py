@@ -4,7 +4,8 @@ Run from the repository root (the DSMC rows first, one process at a time, then t
     for L in 16 18 20 22; do python benchmarks/transport_families.py --dim 3 --phi 0.1 --e 0.7 --box $L --seeds 16; done
     for L in 24 28 32 36; do python benchmarks/transport_heat_mode.py --dim 3 --phi 0.1 --e 0.7 --box $L --seeds 16; done
     python benchmarks/transport_critical_sizes.py [--dim 3 --phi 0.1 --e 0.7]
-        [--csv docs/transport_families_critical.csv]
+        [--shear-boxes 16 18 20 22] [--heat-boxes ...] [--csv docs/transport_families_critical.csv]
+    python benchmarks/transport_critical_sizes.py --table      # the CSV as a markdown table
 
 The rows of one (dim, phi, e) replace that point's rows in the CSV; the other points' rows are kept
 as they are.
@@ -111,6 +112,30 @@ def analyse(dim, phi, e, shear_csv, heat_csv, shear_boxes=None, heat_boxes=None)
     return out
 
 
+def table(path):
+    """The CSV as the markdown table of docs/transport_families.md: per point and mode the DSMC
+    crossing (heat: on Garzo-Dufty's projection; the other projections cross within 0.1 l) against
+    each family's exact L_c (closures.stability.critical_lengths; the MSA's and GD-without-mu's
+    from closures where the CSV has no column for them)."""
+    with Path(path).open() as fh:
+        rows = [r for r in csv.DictReader(fh) if r["mode"] == "shear" or r["projection"] == "garzo_dufty"]
+    print("| mode | D | phi | e | boxes [l] | DSMC L_c [l] | chi^2 (dof) | Lun | GD | MSA | GD without mu | "
+          "DSMC/Lun | DSMC/GD | DSMC/MSA |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        dim, phi, e = int(r["dim"]), float(r["phi"]), float(r["e"])
+        model = ClassicalKT(particles(dim), ConstantRestitution(e))
+        lmfp = mean_free_path(model, phi)
+        i = 0 if r["mode"] == "shear" else 1
+        msa = critical_lengths(model, transport_for_model(model, theory="garzo-dufty-msa"), phi)[i] / lmfp
+        nomu = critical_lengths(model, transport_for_model(model, theory="garzo-dufty"), phi, mu=False)[i] / lmfp
+        lc, lun, gd = float(r["lc_dsmc"]), float(r["lc_lun"]), float(r["lc_garzo_dufty"])
+        nomu_cell = f"{nomu:.2f}" if i else "-"  # mu acts on the heat mode only
+        print(f"| {r['mode']} | {dim} | {phi:g} | {e:g} | {r['boxes']} | {lc:.2f} +- {float(r['lc_dsmc_se']):.2f} | "
+              f"{float(r['chi2']):.1f} ({len(r['boxes'].split()) - 2}) | {lun:.2f} | {gd:.2f} | {msa:.2f} | "
+              f"{nomu_cell} | {lc / lun:.3f} | {lc / gd:.3f} | {lc / msa:.3f} |")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dim", type=int, default=3)
@@ -121,7 +146,10 @@ def main(argv=None):
     ap.add_argument("--csv", default="docs/transport_families_critical.csv")
     ap.add_argument("--shear-boxes", type=float, nargs="+", help="only these boxes [l] (default: every measured one)")
     ap.add_argument("--heat-boxes", type=float, nargs="+", help="only these boxes [l] (default: every measured one)")
+    ap.add_argument("--table", action="store_true", help="print the CSV as a markdown table and stop")
     a = ap.parse_args(argv)
+    if a.table:
+        return table(Path(a.csv))
     rows = analyse(a.dim, a.phi, a.e, a.shear_csv, a.heat_csv, a.shear_boxes, a.heat_boxes)
     for r in rows:
         print(f"{r['mode']} {r['projection']}: L_c DSMC {r['lc_dsmc']:.3f} +- {r['lc_dsmc_se']:.3f} l (boxes {r['boxes']}, "
