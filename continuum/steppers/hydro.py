@@ -103,6 +103,8 @@ class HydroSolver(Stepper):
         diffusive = self.cfl_diff / dmax if self.viscous and dmax > 0 else np.inf
         if sts_max > 0 and min(acoustic, accuracy) > switch * diffusive:  # (the loop's choice)
             diffusive *= 0.5 * (sts_max * sts_max + sts_max - 2.0)
+        elif self.viscous and dmax > 0:  # the explicit limit carries amax (hydro_kernels.step_length)
+            diffusive = self.cfl_diff / (dmax + amax)
         limits = {"cells": min(acoustic, diffusive), "accuracy": accuracy}
         name = min(limits, key=limits.get)
         return float(limits[name]), name, rate
