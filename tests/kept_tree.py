@@ -3,7 +3,7 @@
 The how-to tests (test_adding_a_closure, test_adding_a_solver) run a copy of the package with a
 page's new files in it. Numba's on-disk cache is keyed on each source file's path and
 modification time, so a copy in a new temporary folder compiles every kernel it runs from
-scratch on every run (measured: 132 s and 70 s of the warm suite's 11:32). A copy at a path named
+scratch on every run. A copy at a path named
 by a hash of everything it is made from, left in place after the run, keeps its paths and times:
 the next run with the same sources reuses its compiled code, and any edit of those sources (or
 of the test) gives a new folder and a clean compile, exactly as ``closures._compile`` does for

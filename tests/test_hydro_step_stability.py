@@ -4,15 +4,16 @@ The amplification of one fixed step about the uniform cooling gas (the spectral 
 finite-difference Jacobian, benchmarks/hydro_amplification.py) against the physical
 amplification (the same radius at dt/8, to the eighth power):
 
-* at the corner of the former adaptive rule, dt amax = 0.4 and dt dmax = 0.8 (dt (amax + dmax) =
-  1.2), a grid mode grows by more than 20 % per step: that rule let a run go wrong unrejected;
+* a diffusive limit without amax, min(cfl/amax, cfl_diff/dmax) at cfl 0.4 and cfl_diff 0.8, is
+  not enough: at its corner, dt amax = 0.4 and dt dmax = 0.8 (dt (amax + dmax) = 1.2), a grid
+  mode grows by more than 20 % per step;
 * on the package's limits (the adaptive step's corner, dt amax = 0.4 and dt (amax + dmax) = 0.8;
   the fixed step's refusal, dt (amax + dmax) = 0.9) no mode grows beyond the physical ones;
 * the super-time-stepped split is stable at dt dmax = 2 (the diffusion's own limit far exceeded).
 
-And the fixed step: the explicit one is refused above 0.9/(amax + dmax), a step the former
-refusal, 0.9/max(amax, dmax), accepted; with diffusion "auto" that step is split off (it equals
-the "sts" run bit for bit).
+And the fixed step: the explicit one is refused above 0.9/(amax + dmax), including a step below
+0.9/max(amax, dmax); with diffusion "auto" that step is split off (it equals the "sts" run bit
+for bit).
 """
 
 import sys
@@ -39,7 +40,7 @@ def _at(x, y, diffusion="explicit"):
     return radius(eq, state, dt, diffusion), radius(eq, state, dt / REFERENCE, diffusion) ** REFERENCE
 
 
-def test_the_former_rule_s_corner_is_unstable():
+def test_a_limit_without_amax_is_unstable_at_its_corner():
     r, phys = _at(0.4, 0.8)
     assert phys < 1.0 + 1e-6 and r > 1.2, (r, phys)
 
@@ -62,7 +63,7 @@ def test_a_fixed_step_beyond_the_combined_limit_is_refused_explicit_and_split_au
     assert dmax == pytest.approx(amax, rel=1e-9)
     limit = HydroSolver(eq, diffusion="explicit").fixed_step_limit(state)
     assert limit == pytest.approx(0.9 / (amax + dmax), rel=1e-12)
-    dt = 0.5 * (limit + 0.9 / max(amax, dmax))  # accepted by the former refusal
+    dt = 0.5 * (limit + 0.9 / max(amax, dmax))  # below each limit alone, above their sum's
     times = np.array([0.0, 3 * dt])  # (the gas cools too little in 3 steps to drop below the switch)
     with pytest.raises(ParameterError, match="dt = .* cannot be stable"):
         FieldRun(eq, state.copy(), times, solver="hydro",
