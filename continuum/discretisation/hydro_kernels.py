@@ -30,21 +30,25 @@ Passes over memory (the step loop's; the public kernels primitives, fill_ghosts,
 rhs, sink_half, check_state compute the same values one by one): a stage is one pass for the
 primitives with the closures' coefficients, the ghost layers (a periodic axis copies the
 coefficients too), and one sweep per axis whose face fluxes stay in registers and whose first
-sweep assigns dU. The RK updates, the sink and the state checks are separate passes: fused into
-the stages' passes they measured no faster (the arrays of a few 10^4 cells sit in cache, so a
-pass saved is worth little). How it is fast (benchmarks/bench_hydro_step.py,
-docs/performance/README.md):
-* the sweeps and the per-cell kernels (primitives with coefficients, sink, state check) index the
-  arrays flat (_layout: one offset per neighbour and variable): numba's four-index access costs a
-  wraparound check per index and the stride arithmetic;
+sweep assigns dU; each RK update and the second half sink is one pass with the state check of its
+result fused in (continuum.discretisation.hydro_cells). How it is fast
+(benchmarks/bench_hydro_step.py, docs/performance/README.md):
+* the per-cell passes (primitives with coefficients, Haff's sink step, the RK updates, the state
+  check) are compiled per literal dimension (hydro_cells): the innermost loop runs along the last
+  active axis, a cell's values are loaded before anything is stored, and the state check is a
+  branch-free reduction (the loop that finds the offending cell runs only when it fails);
+* the sweeps and the per-cell kernels index the arrays flat (_layout: one offset per neighbour
+  and variable): numba's four-index access costs a wraparound check per index and the stride
+  arithmetic;
 * numba's "numpy" error model (ERROR_MODEL) everywhere: no ZeroDivisionError branch per division
   (a division by zero gives inf or NaN, which the state checks reject);
 * the MC limiter is branch-free in 2D and 3D (_lr): the signs of the differences change from cell
   to cell there, and mispredicted branches cost more than the arithmetic; 1D profiles keep the
   textbook branches, which predict;
-* a sweep is compiled per literal dimension and axis (_sweep_<d>_<a>): LLVM folds the axis'
-  offsets and the dimension's components. The six are compiled once per cache (their signatures
-  do not depend on the closures), which adds to the first compile of the hydrodynamic level.
+* a sweep is compiled per literal dimension and axis (_sweep_<d>_<a>), its loops over missing
+  axes with constant bounds: LLVM folds the axis' offsets and the dimension's components. The six
+  are compiled once per cache (their signatures do not depend on the closures), which adds to the
+  first compile of the hydrodynamic level.
 """
 
 from __future__ import annotations
@@ -60,6 +64,8 @@ from closures.kernels import (collision_coefficient_kernel, haff_step, homogeneo
                               sink_coefficients)
 from closures.transport import transport_density_heat, transport_hats
 from closures.walls import wall_slip_factor, wall_theta_ghost
+from continuum.discretisation.hydro_cells import haff_sink, primitives_coefficients, rk_update, state_ok
+from continuum.discretisation.hydro_cells import layout as _layout
 from continuum.discretisation.rkl2 import rkl2_coefficients, stages_for
 
 #: rows of the per-cell coefficients C (cell_coefficients)
@@ -91,17 +97,6 @@ class _CoefArgs(NamedTuple):
 
     radial: tuple
     diameter: float
-
-
-@kernel(inline="always", error_model=ERROR_MODEL)
-def _layout(X):
-    """(X flattened, the flat size of one variable, the flat strides of axes 0 and 1) of a
-    C-contiguous (var, i, j, k) array: a cell's variable v is X[v * vs + (i s1 + j s2 + k)]. A flat
-    index is one wraparound check per access where four indices have four (numba's negative-index
-    handling) and three multiplications."""
-    s2 = X.shape[3]
-    s1 = X.shape[2] * s2
-    return X.reshape(X.size), X.shape[1] * s1, s1, s2
 
 
 @kernel(error_model=ERROR_MODEL)
@@ -334,10 +329,13 @@ def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, fir
     Wf = W.reshape(W.size)
     Cf = C.reshape(C.size)
     Df = dU.reshape(dU.size)
+    # the loops over missing axes have the constant bounds (0, 1) (nd is literal in _sweep_<d>_<a>),
+    # so that the innermost loop runs along the last active axis (hydro_cells.box)
+    j_lo, j_hi = (g[1], g[1] + n[1] + o1) if nd > 1 else (0, 1)
+    k_lo, k_hi = (g[2], g[2] + n[2] + o2) if nd > 2 else (0, 1)
     for i in range(g[0], g[0] + n[0] + o0):
-        for j in range(g[1], g[1] + n[1] + o1):
-            for k in range(g[2], g[2] + n[2] + o2):
-                iL, jL, kL = i - o0, j - o1, k - o2
+        for j in range(j_lo, j_hi):
+            for k in range(k_lo, k_hi):
                 q = i * s1 + j * s2 + k  # the right cell; q - off the left one
                 qL = q - off
                 # 0: an interior face; 1: a wall below it (q interior), 2: a wall above it (qL interior)
@@ -465,7 +463,7 @@ def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, fir
                 f3 *= inv_h
                 fe *= inv_h
                 fr *= inv_h
-                if (i < g[0] + n[0]) and (j < g[1] + n[1]) and (k < g[2] + n[2]):
+                if face < g[a] + n[a]:  # the right cell is interior (along the other axes all are)
                     if first:
                         Df[q] = f0
                         Df[vs + q] = f1
@@ -486,7 +484,7 @@ def _sweep(W, C, dU, a, nd, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, fir
                         Df[(nd + 1) * vs + q] += fe
                         if has_r:
                             Df[(nd + 2) * vs + q] += fr
-                if (g[0] <= iL) and (g[1] <= jL) and (g[2] <= kL):
+                if face > g[a]:  # the left cell is interior
                     Df[qL] -= f0
                     Df[vs + qL] -= f1
                     if nd > 1:
@@ -574,9 +572,12 @@ def sink_half(U, dt, nd, ncomp, rot, rho, sink, g, n):
     continuum.steppers.fused uses it), local_sink_step reduces to Haff's exact step with b = (b/coef) coef
     (its midpoint coefficient equals the start's): that step is taken here directly, bit for bit
     the same, with b/coef evaluated once instead of two sink_coefficients calls per cell."""
+    light, fast, b_per_coef = sink_setup(rot, sink)
+    if fast:  # (compiled per literal dimension: continuum.discretisation.hydro_cells)
+        removed, rmax, _ = haff_sink(U, dt, nd, ncomp, rho, light, b_per_coef, math.inf, g, n)
+        return removed, rmax
     removed = 0.0
     rmax = 0.0
-    light, fast, b_per_coef = sink_setup(rot, sink)
     Uf, vs, s1, s2 = _layout(U)
     for i in range(g[0], g[0] + n[0]):
         for j in range(g[1], g[1] + n[1]):
@@ -664,45 +665,6 @@ def _coefficients_of(Wf, Cf, q, vs, nd, rho, transport):
 
 
 @kernel(error_model=ERROR_MODEL)
-def primitives_coefficients(U, W, C, nd, ncomp, rot, rho, transport, h, g, n):
-    """primitives and cell_coefficients of the interior cells in one pass (the same values);
-    returns cell_coefficients' two rates."""
-    amax = 0.0
-    dmax = 0.0
-    inv2 = 0.0
-    for a in range(nd):
-        inv2 += 1.0 / (h[a] * h[a])
-    Uf, vs, s1, s2 = _layout(U)
-    Wf = W.reshape(W.size)
-    Cf = C.reshape(C.size)
-    for i in range(g[0], g[0] + n[0]):
-        for j in range(g[1], g[1] + n[1]):
-            for k in range(g[2], g[2] + n[2]):
-                r, d = _cell_primitives(Uf, Wf, Cf, i * s1 + j * s2 + k, vs, nd, ncomp, rot, rho, transport, h, inv2)
-                amax = max(amax, r)
-                dmax = max(dmax, d)
-    return amax, dmax
-
-
-@kernel(inline="always", error_model=ERROR_MODEL)
-def _cell_primitives(Uf, Wf, Cf, q, vs, nd, ncomp, rot, rho, transport, h, inv2):
-    """W and C of the cell at flat index q from U (primitives_coefficients' per-cell part); returns the
-    cell's wave and diffusion rates (_cell_rates)."""
-    m = Uf[q]
-    ke = 0.0
-    for c in range(nd):
-        u = Uf[(1 + c) * vs + q] / m
-        Wf[(1 + c) * vs + q] = u
-        ke += u * Uf[(1 + c) * vs + q]
-    Wf[q] = m
-    th = (Uf[(nd + 1) * vs + q] - 0.5 * ke) / (ncomp * m)
-    Wf[(nd + 1) * vs + q] = th
-    Wf[(nd + 2) * vs + q] = Uf[(nd + 2) * vs + q] / (rot * m) if rot > 0.0 else 0.0
-    eta_h, zeta_h, kap_h, c2, sq = _coefficients_of(Wf, Cf, q, vs, nd, rho, transport)
-    return _cell_rates(Wf, q, vs, nd, ncomp, h, inv2, eta_h, zeta_h, kap_h, c2, sq)
-
-
-@kernel(error_model=ERROR_MODEL)
 def _ghosts_coefficients(W, C, nd, rho, transport, g, n, periodic, h, walls):
     """The ghost layers of W (fill_ghosts) and of C: a periodic axis copies C as it copies W (the
     same values as evaluating the closures on the copies), a wall axis evaluates C on its ghosts."""
@@ -756,6 +718,8 @@ def cell_status(Xf, q, vs, nd, rot, rho, packing):
 def check_state(U, nd, ncomp, rot, rho, packing, g, n):
     """(status, i, j, k): OK, BAD_STATE (m <= 0, Theta_T <= 0, Theta_R < 0 or non-finite) or
     PACKING (phi >= packing) with the first offending interior cell (ghost-free indices)."""
+    if state_ok(U, nd, rot, rho, packing, g, n):  # (the reduction; the loop finds the cell)
+        return OK, -1, -1, -1
     Uf, vs, s1, s2 = _layout(U)
     for i in range(g[0], g[0] + n[0]):
         for j in range(g[1], g[1] + n[1]):
@@ -764,6 +728,26 @@ def check_state(U, nd, ncomp, rot, rho, packing, g, n):
                 if st != OK:
                     return st, i - g[0], j - g[1], k - g[2]
     return OK, -1, -1, -1
+
+
+@kernel(inline="always", error_model=ERROR_MODEL)
+def _status(ok, X, nd, ncomp, rot, rho, packing, g, n):
+    """check_state of X given a pass's fused verdict ``ok`` (continuum.discretisation.hydro_cells):
+    the first offending cell is looked for only when the verdict failed."""
+    if ok:
+        return OK, -1, -1, -1
+    return check_state(X, nd, ncomp, rot, rho, packing, g, n)
+
+
+@kernel(error_model=ERROR_MODEL)
+def sink_checked(U, dt, nd, ncomp, rot, rho, packing, sink, g, n):
+    """sink_half and the verdict of check_state on its result (OK or not: state_ok), the check
+    fused into Haff's step where that applies (hydro_cells.haff_sink)."""
+    light, fast, b_per_coef = sink_setup(rot, sink)
+    if fast:
+        return haff_sink(U, dt, nd, ncomp, rho, light, b_per_coef, packing, g, n)
+    removed, rmax = sink_half(U, dt, nd, ncomp, rot, rho, sink, g, n)
+    return removed, rmax, state_ok(U, nd, rot, rho, packing, g, n)
 
 
 @kernel(error_model=ERROR_MODEL)
@@ -839,26 +823,6 @@ def copy_interior(src, dst, g, n):
             for j in range(g[1], g[1] + n[1]):
                 for k in range(g[2], g[2] + n[2]):
                     dst[v, i, j, k] = src[v, i, j, k]
-
-
-@kernel(inline="always", error_model=ERROR_MODEL)
-def rk_predict(U, dU, dt, U1, g, n):
-    """SSP-RK2's first stage over the interior cells: U1 = U + dt dU."""
-    for v in range(U.shape[0]):
-        for i in range(g[0], g[0] + n[0]):
-            for j in range(g[1], g[1] + n[1]):
-                for k in range(g[2], g[2] + n[2]):
-                    U1[v, i, j, k] = U[v, i, j, k] + dt * dU[v, i, j, k]
-
-
-@kernel(inline="always", error_model=ERROR_MODEL)
-def rk_average(U, U1, dU, dt, g, n):
-    """SSP-RK2's second stage over the interior cells: U = (U + U1 + dt dU) / 2."""
-    for v in range(U.shape[0]):
-        for i in range(g[0], g[0] + n[0]):
-            for j in range(g[1], g[1] + n[1]):
-                for k in range(g[2], g[2] + n[2]):
-                    U[v, i, j, k] = 0.5 * (U[v, i, j, k] + U1[v, i, j, k] + dt * dU[v, i, j, k])
 
 
 @kernel(error_model=ERROR_MODEL)
@@ -981,13 +945,13 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
         r2 = 0.0
         a2, d2 = amax, dmax
         if status == OK and not too_long:
-            rk_predict(U, dU, dt, U1, g, n)
-            status, ci, cj, ck = check_state(U1, nd, ncomp, rot, rho, packing, g, n)
+            ok = rk_update(U, U1, dU, dt, False, nd, rot, rho, packing, g, n)  # U1 = U + dt dU
+            status, ci, cj, ck = _status(ok, U1, nd, ncomp, rot, rho, packing, g, n)
         if status == OK and not too_long:
             a2, d2 = stage(U1, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, part,
                             transport, walls, wl, wr, fl, fr, flux)
-            rk_average(U, U1, dU, dt, g, n)
-            status, ci, cj, ck = check_state(U, nd, ncomp, rot, rho, packing, g, n)
+            ok = rk_update(U, U1, dU, dt, True, nd, rot, rho, packing, g, n)  # U = (U + U1 + dt dU)/2
+            status, ci, cj, ck = _status(ok, U, nd, ncomp, rot, rho, packing, g, n)
             if status == OK and sts:
                 s2, d2 = diffusion_sts(U, 0.5 * dt, cfl_diff, sts_max, Y0, Ya, Yb, L0, Lj, W, C, nd, ncomp, rot,
                                        n_dof, rho, h, g, n, periodic, transport, walls, wl, wr, fl, fr, flux)
@@ -997,8 +961,8 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
                 else:
                     status, ci, cj, ck = check_state(U, nd, ncomp, rot, rho, packing, g, n)
             if status == OK and not too_long:
-                rem2, r2 = sink_half(U, 0.5 * dt, nd, ncomp, rot, rho, sink, g, n)
-                status, ci, cj, ck = check_state(U, nd, ncomp, rot, rho, packing, g, n)
+                rem2, r2, ok = sink_checked(U, 0.5 * dt, nd, ncomp, rot, rho, packing, sink, g, n)
+                status, ci, cj, ck = _status(ok, U, nd, ncomp, rot, rho, packing, g, n)
         if status == PACKING:
             return t, steps, rejected, removed, PACKING, ci, cj, ck, dt_min, dt_max
         if status != OK or too_long:

@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 
+from continuum.discretisation import hydro_cells as hc
 from continuum.discretisation import hydro_kernels as hk
 from continuum.discretisation.hydro_mpi import subgrid_halo, wall_faces
 from continuum.discretisation.rkl2 import stages_for
@@ -129,7 +130,7 @@ class RankLoop:
         (t, steps, rejected, removed over all ranks, status, cell i, j, k, dt_min, dt_max).
         ``between()`` (if given) is called after every step; a true value stops the loop there
         (status MAX_STEPS)."""
-        U, U0, U1, dU = self.U, self.U0, self.U1, self.dU
+        pr, U, U0, U1, dU = self.pr, self.U, self.U0, self.U1, self.dU
         cfl, cfl_diff, accuracy, viscous = self.cfl, self.cfl_diff, self.accuracy, self.viscous
         sts_max, sts_switch, ns = self.sts_max, self.sts_switch, self.ns
         full = hk.BOTH if viscous else hk.HYPERBOLIC
@@ -169,11 +170,11 @@ class RankLoop:
             rem2 = r2 = 0.0
             a2, d2 = amax, dmax
             if status == hk.OK and not too_long:
-                hk.rk_predict(U, dU, dt, U1, self.pr.g, self.n)
+                hc.rk_update(U, U1, dU, dt, False, pr.nd, pr.rot, pr.rho, pr.packing, pr.g, self.n)  # U1 = U + dt dU
                 status, ci, cj, ck = self.check(U1)
             if status == hk.OK and not too_long:
                 a2, d2 = self.stage(U1, dU, part)
-                hk.rk_average(U, U1, dU, dt, self.pr.g, self.n)
+                hc.rk_update(U, U1, dU, dt, True, pr.nd, pr.rot, pr.rho, pr.packing, pr.g, self.n)  # U = (U + U1 + dt dU)/2
                 status, ci, cj, ck = self.check(U)
                 if status == hk.OK and sts:
                     s2, d2 = self.diffusion(U, 0.5 * dt)
