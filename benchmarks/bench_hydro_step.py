@@ -14,9 +14,11 @@ Candidates, each timed in the same run, pinned to one core (``taskset``) by the 
   signs of the differences vary from cell to cell. Scenes: hot_slab (1D), clustering_2d (2D),
   clustering_3d (3D).
 * ``baseline``: the same with continuum/discretisation/hydro_kernels.py of git revision REV
-  (default 09763b5, the kernels before issue 25's item 1 was finished) loaded beside.
-* ``hand``: bench_hydro.hand_steps, a hand-written numba kernel of the same scheme for 2D periodic
-  grids (no Theta_R, constant X); one step equals the package's to round-off.
+  (default 106703a, the kernels before the per-cell passes of continuum.discretisation.hydro_cells) loaded beside.
+* ``hand``: a hand-written numba kernel of the same scheme for periodic grids without Theta_R and
+  with constant X, one per dimension (bench_hydro.hand_steps in 2D, bench_hydro_hand.hand_steps_1d
+  and hand_steps_3d); one step equals the package's to round-off (tests/test_bench_hydro_kernel.py,
+  tests/test_bench_hydro_hand.py).
 * ``athena``: Athena++ (benchmarks/athena.py: Sod, PLM + HLLE + VL2, one MeshBlock) in 2D 256^2 and
   3D 64^3, inviscid and with isotropic viscosity and conduction, when a build is found.
 
@@ -39,14 +41,14 @@ sys.path.insert(0, str(REPO / "tests"))
 import numpy as np  # noqa: E402
 
 from benchmarks.athena import athena_rates, find_athena  # noqa: E402
-from benchmarks.bench_hydro import (_first_dt, hand_arguments, hand_steps, load_baseline, perturbed_state,  # noqa: E402
-                                    time_steps)
+from benchmarks.bench_hydro import _first_dt, load_baseline, perturbed_state, time_steps  # noqa: E402
+from benchmarks.bench_hydro_hand import hand_run  # noqa: E402
 from cases import scenes  # noqa: E402
 from continuum.discretisation import hydro_kernels as hk  # noqa: E402
 from continuum.io.files import write_csv  # noqa: E402
 
 COMMAND = "OMP_WAIT_POLICY=passive taskset -c 1 python benchmarks/bench_hydro_step.py"
-BASELINE = "09763b5"
+BASELINE = "106703a"
 GRIDS = {"full": [("hot_slab", 8192), ("clustering_2d", 64), ("clustering_2d", 128), ("clustering_2d", 256),
                   ("clustering_3d", 32), ("clustering_3d", 64)],
          "quick": [("hot_slab", 512), ("clustering_2d", 32), ("clustering_3d", 12)]}
@@ -79,16 +81,8 @@ def candidates(scene_name, n, baseline, rough):
                               pr.transport_args, pr.sink, pr.wall_args)
             assert res[4] == hk.OK and res[1] == m, res
         out[label] = run
-    if pr.nd == 2 and not pr.rotating:
-        U2 = np.ascontiguousarray(data.copy())
-        U2_start = U2.copy()
-        args = hand_arguments(pr)
-
-        def hand(m):
-            if rough:
-                U2[...] = U2_start
-            assert hand_steps(U2, dt, m, *args) == m
-        out["hand"] = hand
+    if not pr.rotating and pr.sink.constant_x and all(pr.periodic[:pr.nd]):
+        out["hand"] = hand_run(pr, data, dt, rough)
     return out, int(np.prod(pr.n)), pr.nd
 
 

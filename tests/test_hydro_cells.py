@@ -138,3 +138,33 @@ def test_the_fused_check_finds_each_bad_state_and_its_cell(problem, how):
     if pr.sink.constant_x and not pr.rotating:
         light, fast, bpc = hk.sink_setup(pr.rot, pr.sink)
         assert not hc.haff_sink(U, 0.0, pr.nd, pr.ncomp, pr.rho, light, bpc, pr.packing, pr.g, pr.n)[2]
+
+
+def test_the_fused_average_and_sink_equal_the_two_passes(problem):
+    pr = problem
+    if not pr.sink.constant_x or pr.rotating:
+        pytest.skip("Haff's step applies to a constant X without Theta_R")
+    U, U1 = _state(pr, 1), _state(pr, 2)
+    dU = _state(pr, 4) * 0.3
+    a = U.copy()
+    light, _, bpc = hk.sink_setup(pr.rot, pr.sink)
+    got = hc.average_haff_sink(U, U1, dU, 0.1, 1e-3, pr.nd, pr.ncomp, pr.rho, light, bpc, pr.packing, pr.g, pr.n)
+    assert hc.rk_update(a, U1, dU, 0.1, True, pr.nd, pr.rot, pr.rho, pr.packing, pr.g, pr.n)
+    ref = hc.haff_sink(a, 1e-3, pr.nd, pr.ncomp, pr.rho, light, bpc, pr.packing, pr.g, pr.n)
+    assert np.array_equal(U, a) and got == ref and got[2]
+
+
+def test_the_periodic_ghost_copy_equals_fill_ghosts(problem):
+    """hydro_kernels' ghost layers of a stage (periodic axes copied in slabs) are those of
+    fill_ghosts and of cell_coefficients evaluated on them, bit for bit."""
+    pr = problem
+    U = _state(pr)
+    shape = U.shape[1:]
+    W1, C1 = np.zeros((pr.nd + 3,) + shape), np.zeros((hk.NCOEF,) + shape)
+    hc.primitives_coefficients(U, W1, C1, pr.nd, pr.ncomp, pr.rot, pr.rho, pr.transport_args, pr.h, pr.g, pr.n)
+    W2, C2 = W1.copy(), C1.copy()
+    hk._ghosts_coefficients(W1, C1, pr.nd, pr.rho, pr.transport_args, pr.g, pr.n, pr.periodic, pr.h, pr.wall_args)
+    hk.fill_ghosts(W2, pr.nd, pr.g, pr.n, pr.periodic, pr.h, pr.rho, pr.wall_args)
+    hk.cell_coefficients(W2, C2, pr.nd, pr.ncomp, pr.rho, pr.transport_args, pr.h, pr.g, pr.n)
+    assert np.array_equal(W1, W2)  # (the corners of two axes' ghost layers included)
+    assert np.array_equal(C1, C2)

@@ -248,13 +248,22 @@ def state_ok(U, nd, rot, rho, packing, g, n):
 # the SSP-RK2 updates with the state check of their result
 # ------------------------------------------------------------------------------------------
 @kernel(inline="always", error_model=ERROR_MODEL)
+def _heun(Uf, U1f, dUf, p, dt, average):
+    """One value of Heun's stages: U1 = U + dt dU (``average`` False) or U = (U + U1 + dt dU)/2."""
+    if average:
+        Uf[p] = 0.5 * (Uf[p] + U1f[p] + dt * dUf[p])
+    else:
+        U1f[p] = Uf[p] + dt * dUf[p]
+
+
+@kernel(inline="always", error_model=ERROR_MODEL)
 def _rk_body(U, U1, dU, dt, average, nd, rot, rho, packing, g, n):
     """average False: U1 = U + dt dU; True: U = (U + U1 + dt dU)/2; over the interior cells, and
     the state check of the result."""
     Uf, vs, s1, s2 = layout(U)
     U1f = U1.reshape(U1.size)
     dUf = dU.reshape(dU.size)
-    nv = U.shape[0]
+    nv = U.shape[0]  # nd + 2, or nd + 3 with Theta_R
     mmin, mmax, emin, rmin, bad = math.inf, 0.0, math.inf, math.inf, 0.0
     i0, i1, j0, j1, k0, k1 = box(nd, g, n)
     out = U if average else U1
@@ -263,12 +272,10 @@ def _rk_body(U, U1, dU, dt, average, nd, rot, rho, packing, g, n):
         for j in range(j0, j1):
             base = i * s1 + j * s2
             for q in range(base + k0, base + k1):
-                for v in range(nv):
-                    p = v * vs + q
-                    if average:
-                        Uf[p] = 0.5 * (Uf[p] + U1f[p] + dt * dUf[p])
-                    else:
-                        U1f[p] = Uf[p] + dt * dUf[p]
+                for v in range(nd + 2):  # (a literal bound: unrolled)
+                    _heun(Uf, U1f, dUf, v * vs + q, dt, average)
+                if nv > nd + 2:
+                    _heun(Uf, U1f, dUf, (nd + 2) * vs + q, dt, average)
                 mmin, mmax, emin, rmin, bad = _cell_reduce(Of, q, vs, nd, rot, mmin, mmax, emin, rmin, bad)
     return _verdict(mmin, mmax, emin, rmin, bad, rho, packing)
 
@@ -303,8 +310,12 @@ def rk_update(U, U1, dU, dt, average, nd, rot, rho, packing, g, n):
 # Haff's exact sink step (hydro_kernels.sink_half's path for a constant X without Theta_R)
 # ------------------------------------------------------------------------------------------
 @kernel(inline="always", error_model=ERROR_MODEL)
-def _haff_body(U, dt, nd, ncomp, rho, light, b_per_coef, packing, g, n):
+def _haff_body(U, U1, dU, dt_rk, average, dt, nd, ncomp, rho, light, b_per_coef, packing, g, n):
+    """Haff's step of dt in every interior cell, after Heun's second stage U = (U + U1 + dt_rk dU)/2
+    in the same pass when ``average`` (a literal) is true."""
     Uf, vs, s1, s2 = layout(U)
+    U1f = U1.reshape(U1.size)
+    dUf = dU.reshape(dU.size)
     removed = 0.0
     rmax = 0.0
     mmin, mmax, emin, rmin, bad = math.inf, 0.0, math.inf, math.inf, 0.0
@@ -313,6 +324,9 @@ def _haff_body(U, dt, nd, ncomp, rho, light, b_per_coef, packing, g, n):
         for j in range(j0, j1):
             base = i * s1 + j * s2
             for q in range(base + k0, base + k1):
+                if average:
+                    for v in range(nd + 2):
+                        _heun(Uf, U1f, dUf, v * vs + q, dt_rk, True)
                 m = Uf[q]
                 p1, p2, p3 = _momenta(Uf, q, vs, nd)
                 e = Uf[(nd + 1) * vs + q]
@@ -339,18 +353,33 @@ def _haff_body(U, dt, nd, ncomp, rho, light, b_per_coef, packing, g, n):
 
 
 @kernel(error_model=ERROR_MODEL)
-def _haff_1(U, dt, ncomp, rho, light, b_per_coef, packing, g, n):
-    return _haff_body(U, dt, 1, ncomp, rho, light, b_per_coef, packing, g, n)
+def _haff_1(U, U1, dU, dt_rk, dt, ncomp, rho, light, b_per_coef, packing, g, n):
+    return _haff_body(U, U1, dU, dt_rk, False, dt, 1, ncomp, rho, light, b_per_coef, packing, g, n)
 
 
 @kernel(error_model=ERROR_MODEL)
-def _haff_2(U, dt, ncomp, rho, light, b_per_coef, packing, g, n):
-    return _haff_body(U, dt, 2, ncomp, rho, light, b_per_coef, packing, g, n)
+def _haff_2(U, U1, dU, dt_rk, dt, ncomp, rho, light, b_per_coef, packing, g, n):
+    return _haff_body(U, U1, dU, dt_rk, False, dt, 2, ncomp, rho, light, b_per_coef, packing, g, n)
 
 
 @kernel(error_model=ERROR_MODEL)
-def _haff_3(U, dt, ncomp, rho, light, b_per_coef, packing, g, n):
-    return _haff_body(U, dt, 3, ncomp, rho, light, b_per_coef, packing, g, n)
+def _haff_3(U, U1, dU, dt_rk, dt, ncomp, rho, light, b_per_coef, packing, g, n):
+    return _haff_body(U, U1, dU, dt_rk, False, dt, 3, ncomp, rho, light, b_per_coef, packing, g, n)
+
+
+@kernel(error_model=ERROR_MODEL)
+def _average_haff_1(U, U1, dU, dt_rk, dt, ncomp, rho, light, b_per_coef, packing, g, n):
+    return _haff_body(U, U1, dU, dt_rk, True, dt, 1, ncomp, rho, light, b_per_coef, packing, g, n)
+
+
+@kernel(error_model=ERROR_MODEL)
+def _average_haff_2(U, U1, dU, dt_rk, dt, ncomp, rho, light, b_per_coef, packing, g, n):
+    return _haff_body(U, U1, dU, dt_rk, True, dt, 2, ncomp, rho, light, b_per_coef, packing, g, n)
+
+
+@kernel(error_model=ERROR_MODEL)
+def _average_haff_3(U, U1, dU, dt_rk, dt, ncomp, rho, light, b_per_coef, packing, g, n):
+    return _haff_body(U, U1, dU, dt_rk, True, dt, 3, ncomp, rho, light, b_per_coef, packing, g, n)
 
 
 @kernel(error_model=ERROR_MODEL)
@@ -361,7 +390,21 @@ def haff_sink(U, dt, nd, ncomp, rho, light, b_per_coef, packing, g, n):
     cell volume summed over cells [J/m^3 3D], largest local relaxation rate [1/s], state_ok of
     the result)."""
     if nd == 1:
-        return _haff_1(U, dt, ncomp, rho, light, b_per_coef, packing, g, n)
+        return _haff_1(U, U, U, 0.0, dt, ncomp, rho, light, b_per_coef, packing, g, n)
     if nd == 2:
-        return _haff_2(U, dt, ncomp, rho, light, b_per_coef, packing, g, n)
-    return _haff_3(U, dt, ncomp, rho, light, b_per_coef, packing, g, n)
+        return _haff_2(U, U, U, 0.0, dt, ncomp, rho, light, b_per_coef, packing, g, n)
+    return _haff_3(U, U, U, 0.0, dt, ncomp, rho, light, b_per_coef, packing, g, n)
+
+
+@kernel(error_model=ERROR_MODEL)
+def average_haff_sink(U, U1, dU, dt_rk, dt, nd, ncomp, rho, light, b_per_coef, packing, g, n):
+    """Heun's second stage U = (U + U1 + dt_rk dU)/2 and haff_sink's step of dt [s] on its result,
+    in one pass; returns haff_sink's values. The cells whose averaged state fails the state check
+    fail it after the step too (Haff's step keeps a positive temperature positive and m, u
+    unchanged), so that check_state of the result finds the averaged state's first offending cell
+    and its status."""
+    if nd == 1:
+        return _average_haff_1(U, U1, dU, dt_rk, dt, ncomp, rho, light, b_per_coef, packing, g, n)
+    if nd == 2:
+        return _average_haff_2(U, U1, dU, dt_rk, dt, ncomp, rho, light, b_per_coef, packing, g, n)
+    return _average_haff_3(U, U1, dU, dt_rk, dt, ncomp, rho, light, b_per_coef, packing, g, n)

@@ -30,8 +30,10 @@ Passes over memory (the step loop's; the public kernels primitives, fill_ghosts,
 rhs, sink_half, check_state compute the same values one by one): a stage is one pass for the
 primitives with the closures' coefficients, the ghost layers (a periodic axis copies the
 coefficients too), and one sweep per axis whose face fluxes stay in registers and whose first
-sweep assigns dU; each RK update and the second half sink is one pass with the state check of its
-result fused in (continuum.discretisation.hydro_cells). How it is fast
+sweep assigns dU; the first RK update is one pass with the state check of its result, and the
+second update, the second half sink and its check are one pass where the sink is Haff's step and
+the diffusion is not split off (otherwise the update and the sink are a pass each, each with its
+check; continuum.discretisation.hydro_cells). How it is fast
 (benchmarks/bench_hydro_step.py, docs/performance/README.md):
 * the per-cell passes (primitives with coefficients, Haff's sink step, the RK updates, the state
   check) are compiled per literal dimension (hydro_cells): the innermost loop runs along the last
@@ -64,7 +66,8 @@ from closures.kernels import (collision_coefficient_kernel, haff_step, homogeneo
                               sink_coefficients)
 from closures.transport import transport_density_heat, transport_hats
 from closures.walls import wall_slip_factor, wall_theta_ghost
-from continuum.discretisation.hydro_cells import haff_sink, primitives_coefficients, rk_update, state_ok
+from continuum.discretisation.hydro_cells import (average_haff_sink, haff_sink, primitives_coefficients, rk_update,
+                                                  state_ok)
 from continuum.discretisation.hydro_cells import layout as _layout
 from continuum.discretisation.rkl2 import rkl2_coefficients, stages_for
 
@@ -508,7 +511,18 @@ def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wall_faces, density_hea
     hyperbolic = (parts & HYPERBOLIC) != 0
     viscous = (parts & DIFFUSIVE) != 0
     two_n = 2.0 / n_dof
-    if nd == 1:
+    if parts == BOTH and not rot > 0.0 and wall_faces == 0 and density_heat and dU.shape[0] == nd + 2:
+        # the default scenes' case with every flag literal (_sweep_plain_<d>_<a>)
+        if nd == 1:
+            _sweep_plain_1_0(W, C, dU, ncomp, two_n, h, g, n, rho)
+        elif nd == 2:
+            _sweep_plain_2_0(W, C, dU, ncomp, two_n, h, g, n, rho)
+            _sweep_plain_2_1(W, C, dU, ncomp, two_n, h, g, n, rho)
+        else:
+            _sweep_plain_3_0(W, C, dU, ncomp, two_n, h, g, n, rho)
+            _sweep_plain_3_1(W, C, dU, ncomp, two_n, h, g, n, rho)
+            _sweep_plain_3_2(W, C, dU, ncomp, two_n, h, g, n, rho)
+    elif nd == 1:
         _sweep_1_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces, density_heat, rho)
     elif nd == 2:
         _sweep_2_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces, density_heat, rho)
@@ -517,6 +531,39 @@ def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wall_faces, density_hea
         _sweep_3_0(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces, density_heat, rho)
         _sweep_3_1(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces, density_heat, rho)
         _sweep_3_2(W, C, dU, ncomp, rot, two_n, h, g, n, hyperbolic, viscous, wall_faces, density_heat, rho)
+
+
+# _sweep with every flag literal for the case of the default scenes (all fluxes, no Theta_R, no
+# wall faces, the density-gradient heat flux of the default Garzo-Dufty transport): the flags'
+# branches cost about a quarter of a sweep when they are run-time values (docs/performance/README.md)
+@kernel(error_model=ERROR_MODEL)
+def _sweep_plain_1_0(W, C, dU, ncomp, two_n, h, g, n, rho):
+    _sweep(W, C, dU, 0, 1, ncomp, 0.0, two_n, h, g, n, True, True, True, 0, True, rho)
+
+
+@kernel(error_model=ERROR_MODEL)
+def _sweep_plain_2_0(W, C, dU, ncomp, two_n, h, g, n, rho):
+    _sweep(W, C, dU, 0, 2, ncomp, 0.0, two_n, h, g, n, True, True, True, 0, True, rho)
+
+
+@kernel(error_model=ERROR_MODEL)
+def _sweep_plain_2_1(W, C, dU, ncomp, two_n, h, g, n, rho):
+    _sweep(W, C, dU, 1, 2, ncomp, 0.0, two_n, h, g, n, True, True, False, 0, True, rho)
+
+
+@kernel(error_model=ERROR_MODEL)
+def _sweep_plain_3_0(W, C, dU, ncomp, two_n, h, g, n, rho):
+    _sweep(W, C, dU, 0, 3, ncomp, 0.0, two_n, h, g, n, True, True, True, 0, True, rho)
+
+
+@kernel(error_model=ERROR_MODEL)
+def _sweep_plain_3_1(W, C, dU, ncomp, two_n, h, g, n, rho):
+    _sweep(W, C, dU, 1, 3, ncomp, 0.0, two_n, h, g, n, True, True, False, 0, True, rho)
+
+
+@kernel(error_model=ERROR_MODEL)
+def _sweep_plain_3_2(W, C, dU, ncomp, two_n, h, g, n, rho):
+    _sweep(W, C, dU, 2, 3, ncomp, 0.0, two_n, h, g, n, True, True, False, 0, True, rho)
 
 
 # _sweep with its dimension and axis literal (numba inlines the body and LLVM folds the constants;
@@ -670,11 +717,42 @@ def _ghosts_coefficients(W, C, nd, rho, transport, g, n, periodic, h, walls):
     same values as evaluating the closures on the copies), a wall axis evaluates C on its ghosts."""
     for axis in range(3):
         if g[axis] > 0:
-            fill_axis(W, axis, nd, g, n, periodic[axis], h, rho, walls, True, True)
             if periodic[axis]:
-                fill_axis(C, axis, nd, g, n, periodic[axis], h, rho, walls, True, True)
+                periodic_axis(W, axis, g, n)
+                periodic_axis(C, axis, g, n)
             else:
+                fill_axis(W, axis, nd, g, n, periodic[axis], h, rho, walls, True, True)
                 ghost_coefficients(W, C, axis, nd, rho, transport, g, n)
+
+
+@kernel(error_model=ERROR_MODEL)
+def periodic_axis(X, axis, g, n):
+    """The periodic ghost layers of ``axis`` of every variable of X, over the full extent of the
+    other axes (fill_axis' periodic values where fill_axis writes; the ghost layers of the other
+    axes it also writes are overwritten by their own fills after it, which copy from cells interior
+    along them, so that the filled array is fill_ghosts' bit for bit). A ghost layer of axis 0 or 1
+    is a run of contiguous memory per variable (per row of axis 0 for axis 1), copied as one."""
+    Xf, vs, s1, s2 = _layout(X)
+    if axis == 0:
+        outer, outer_stride, run, stride = 1, 0, s1, s1
+    elif axis == 1:
+        outer, outer_stride, run, stride = X.shape[1], s1, s2, s2
+    else:
+        outer, outer_stride, run, stride = X.shape[1] * X.shape[2], s2, 1, 1
+    lo = g[axis]
+    hi = g[axis] + n[axis]
+    for v in range(X.shape[0]):
+        for o in range(outer):
+            base = v * vs + o * outer_stride
+            for layer in range(g[axis]):
+                dl = base + (lo - 1 - layer) * stride  # lower ghost <- the upper interior's image
+                sl = base + (hi - 1 - layer) * stride
+                du = base + (hi + layer) * stride  # upper ghost <- the lower interior's image
+                su = base + (lo + layer) * stride
+                for r in range(run):
+                    Xf[dl + r] = Xf[sl + r]
+                for r in range(run):
+                    Xf[du + r] = Xf[su + r]
 
 
 @kernel(inline="always", error_model=ERROR_MODEL)
@@ -900,6 +978,7 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
     wl, wr = np.empty(nw), np.empty(nw)
     fl, fr, flux = np.empty(nv), np.empty(nv), np.empty(nv)
     full = BOTH if viscous else HYPERBOLIC
+    light, haff, b_per_coef = sink_setup(rot, sink)  # (haff: Haff's step is the sink: hydro_cells)
     steps = 0
     rejected = 0
     removed = 0.0
@@ -950,19 +1029,25 @@ def advance_from(U, t, t_end, dt_fixed, cfl, cfl_diff, accuracy, rate0, max_step
         if status == OK and not too_long:
             a2, d2 = stage(U1, W, C, dU, nd, ncomp, rot, n_dof, rho, h, g, n, periodic, part,
                             transport, walls, wl, wr, fl, fr, flux)
-            ok = rk_update(U, U1, dU, dt, True, nd, rot, rho, packing, g, n)  # U = (U + U1 + dt dU)/2
-            status, ci, cj, ck = _status(ok, U, nd, ncomp, rot, rho, packing, g, n)
-            if status == OK and sts:
-                s2, d2 = diffusion_sts(U, 0.5 * dt, cfl_diff, sts_max, Y0, Ya, Yb, L0, Lj, W, C, nd, ncomp, rot,
-                                       n_dof, rho, h, g, n, periodic, transport, walls, wl, wr, fl, fr, flux)
-                if s2 > sts_max:
-                    too_long = True
-                    ta, td = a2, d2
-                else:
-                    status, ci, cj, ck = check_state(U, nd, ncomp, rot, rho, packing, g, n)
-            if status == OK and not too_long:
-                rem2, r2, ok = sink_checked(U, 0.5 * dt, nd, ncomp, rot, rho, packing, sink, g, n)
+            if haff and not sts:  # U = (U + U1 + dt dU)/2, the half sink and the check in one pass
+                rem2, r2, ok = average_haff_sink(U, U1, dU, dt, 0.5 * dt, nd, ncomp, rho, light, b_per_coef,
+                                                 packing, g, n)
                 status, ci, cj, ck = _status(ok, U, nd, ncomp, rot, rho, packing, g, n)
+            else:
+                ok = rk_update(U, U1, dU, dt, True, nd, rot, rho, packing, g, n)  # U = (U + U1 + dt dU)/2
+                status, ci, cj, ck = _status(ok, U, nd, ncomp, rot, rho, packing, g, n)
+                if status == OK and sts:
+                    s2, d2 = diffusion_sts(U, 0.5 * dt, cfl_diff, sts_max, Y0, Ya, Yb, L0, Lj, W, C, nd, ncomp,
+                                           rot, n_dof, rho, h, g, n, periodic, transport, walls, wl, wr, fl, fr,
+                                           flux)
+                    if s2 > sts_max:
+                        too_long = True
+                        ta, td = a2, d2
+                    else:
+                        status, ci, cj, ck = check_state(U, nd, ncomp, rot, rho, packing, g, n)
+                if status == OK and not too_long:
+                    rem2, r2, ok = sink_checked(U, 0.5 * dt, nd, ncomp, rot, rho, packing, sink, g, n)
+                    status, ci, cj, ck = _status(ok, U, nd, ncomp, rot, rho, packing, g, n)
         if status == PACKING:
             return t, steps, rejected, removed, PACKING, ci, cj, ck, dt_min, dt_max
         if status != OK or too_long:
