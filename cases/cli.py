@@ -267,10 +267,13 @@ def run(args, comm=None):
 def _check_mpi_solver(scene, comm):
     from continuum.steppers import solver_names, traits
 
-    if comm is not None and (scene.solver is None or not traits(scene.solver).mpi):
+    if comm is None:
+        return
+    solver = scene.field_solver()  # (the level's default when no --solver is given)
+    if solver not in solver_names() or not traits(solver).mpi:
         mpi = " or ".join(f"--solver {n}" for n in solver_names() if traits(n).mpi)
         raise UsageError("--solver", f"started as {comm.size} MPI processes, but only {mpi} runs "
-                                     f"in parallel (got {scene.solver!r}); see docs/mpi.md")
+                                     f"in parallel (got {solver!r}); see docs/mpi.md")
 
 
 def _fail(comm, message, code):

@@ -424,8 +424,9 @@ def clustering_3d(model: Model = "model-i", restitution: Restitution = "constant
     """3D steel spheres in a periodic cube larger than its critical size, from small random
     velocities: clustering in three dimensions (defaults as clustering_2d; phi = 0.1; the default
     48^3 cells, two mean free paths each, end at max/min phi about 19, the variance of phi about
-    700 times its level after the acoustic transient, the statistics within 0.6 % (mean Theta_T),
-    4 % (var phi) and 3 % (the time to tenfold var phi) of 64^3; 32^3 is 3 %, 13 % and 11 % off)."""
+    700 times its level after the acoustic transient, the statistics within 0.9 % (mean Theta_T),
+    4 % (var phi; 9 % at worst over the run) and 5 % (the time to tenfold var phi) of 64^3:
+    benchmarks/clustering_default_accuracy.py)."""
     particles = steel_spheres()
     m = make_model(particles, model, restitution, closure, radial=radial)
     if length is None:

@@ -48,9 +48,11 @@ check; continuum.discretisation.hydro_cells). How it is fast
   to cell there, and mispredicted branches cost more than the arithmetic; 1D profiles keep the
   textbook branches, which predict;
 * a sweep is compiled per literal dimension and axis (_sweep_<d>_<a>), its loops over missing
-  axes with constant bounds: LLVM folds the axis' offsets and the dimension's components. The six
-  are compiled once per cache (their signatures do not depend on the closures), which adds to the
-  first compile of the hydrodynamic level.
+  axes with constant bounds: LLVM folds the axis' offsets and the dimension's components; and once
+  more with every flag literal for the default scenes' case (_sweep_plain_<d>_<a>: all fluxes, no
+  Theta_R, no wall faces, a density-gradient heat flux). The twelve are compiled once per cache
+  (their signatures do not depend on the closures), which adds to the first compile of the
+  hydrodynamic level.
 """
 
 from __future__ import annotations
