@@ -168,3 +168,33 @@ def test_the_periodic_ghost_copy_equals_fill_ghosts(problem):
     hk.cell_coefficients(W2, C2, pr.nd, pr.ncomp, pr.rho, pr.transport_args, pr.h, pr.g, pr.n)
     assert np.array_equal(W1, W2)  # (the corners of two axes' ghost layers included)
     assert np.array_equal(C1, C2)
+
+
+@nb.njit
+def _generic_rhs(W, C, dU, nd, ncomp, rot, two_n, h, g, n, rho):
+    """rhs through the sweeps with run-time flags (_sweep_<d>_<a>), whatever the flags allow."""
+    if nd == 1:
+        hk._sweep_1_0(W, C, dU, ncomp, rot, two_n, h, g, n, True, True, 0, True, rho)
+    elif nd == 2:
+        hk._sweep_2_0(W, C, dU, ncomp, rot, two_n, h, g, n, True, True, 0, True, rho)
+        hk._sweep_2_1(W, C, dU, ncomp, rot, two_n, h, g, n, True, True, 0, True, rho)
+    else:
+        hk._sweep_3_0(W, C, dU, ncomp, rot, two_n, h, g, n, True, True, 0, True, rho)
+        hk._sweep_3_1(W, C, dU, ncomp, rot, two_n, h, g, n, True, True, 0, True, rho)
+        hk._sweep_3_2(W, C, dU, ncomp, rot, two_n, h, g, n, True, True, 0, True, rho)
+
+
+def test_the_sweeps_with_literal_flags_equal_the_run_time_ones(problem):
+    pr = problem
+    if pr.rotating or not pr.transport.has_density_heat or not all(pr.periodic[:pr.nd]):
+        pytest.skip("the literal sweeps serve periodic grids without Theta_R, with mu")
+    U = _state(pr)
+    shape = U.shape[1:]
+    W, C = np.zeros((pr.nd + 3,) + shape), np.zeros((hk.NCOEF,) + shape)
+    hc.primitives_coefficients(U, W, C, pr.nd, pr.ncomp, pr.rot, pr.rho, pr.transport_args, pr.h, pr.g, pr.n)
+    hk._ghosts_coefficients(W, C, pr.nd, pr.rho, pr.transport_args, pr.g, pr.n, pr.periodic, pr.h, pr.wall_args)
+    d1, d2 = np.zeros(U.shape), np.zeros(U.shape)
+    hk.rhs(W, C, d1, pr.nd, pr.ncomp, pr.rot, float(pr.n_dof), pr.h, pr.g, pr.n, hk.BOTH, 0, True, pr.rho,
+           pr.h, pr.h, pr.h, pr.h, pr.h)
+    _generic_rhs(W, C, d2, pr.nd, pr.ncomp, pr.rot, 2.0 / pr.n_dof, pr.h, pr.g, pr.n, pr.rho)
+    assert np.array_equal(d1, d2) and np.abs(d1).max() > 0.0

@@ -537,7 +537,7 @@ def rhs(W, C, dU, nd, ncomp, rot, n_dof, h, g, n, parts, wall_faces, density_hea
 
 # _sweep with every flag literal for the case of the default scenes (all fluxes, no Theta_R, no
 # wall faces, the density-gradient heat flux of the default Garzo-Dufty transport): the flags'
-# branches cost about a quarter of a sweep when they are run-time values (docs/performance/README.md)
+# branches, as run-time values, cost a fifth of a sweep (docs/performance/README.md, step cost)
 @kernel(error_model=ERROR_MODEL)
 def _sweep_plain_1_0(W, C, dU, ncomp, two_n, h, g, n, rho):
     _sweep(W, C, dU, 0, 1, ncomp, 0.0, two_n, h, g, n, True, True, True, 0, True, rho)
